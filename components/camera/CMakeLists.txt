@@ -1,0 +1,1 @@
+# camera: the package's targets are defined here

@@ -1,0 +1,1 @@
+# controller: the package's targets are defined here

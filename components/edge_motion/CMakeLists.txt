@@ -1,0 +1,1 @@
+# edge_motion: the package's targets are defined here

@@ -1,0 +1,1 @@
+# estimator: the package's targets are defined here

@@ -1,0 +1,1 @@
+# sequence_io: the package's targets are defined here

@@ -1,0 +1,1 @@
+# tip_voter: the package's targets are defined here

@@ -1,0 +1,1 @@
+# subdirectories are added as packages land

@@ -1,0 +1,1 @@
+# hal: the SEA hardware abstraction and the simulated Domo
