@@ -1,0 +1,60 @@
+#pragma once
+
+#include "tipflow/estimator/types.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tipflow::estimator {
+
+// MAP estimate of the tool tip in {H} (paper §3.2, eq 1-2) from a batch of
+// observations. Throws EstimatorError when the detections cannot support one.
+Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& observations,
+                      const Config& config = {});
+
+// As estimate_tip, with extra Nelder-Mead starting points (e.g. a previous optimum).
+Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& observations,
+                      const Config& config, const std::vector<Eigen::Vector3d>& extra_starts);
+
+// T_c(x_t): the pixel where a point of {H} appears. Throws EstimatorError when
+// the point is not in front of the camera.
+Eigen::Vector2d predict(const Camera& camera, const Eigen::Isometry3d& T_cam_hand,
+                        const Eigen::Vector3d& tip_hand);
+
+// Mean distance [px] between the predicted tip and labelled pixels (Figure 8).
+double mean_prediction_error(const Camera& camera,
+                             const std::vector<Eigen::Isometry3d>& T_cam_hand,
+                             const std::vector<Eigen::Vector2d>& labelled_px,
+                             const Eigen::Vector3d& tip_hand);
+
+// Validates a camera and a configuration; throws EstimatorError naming the field.
+void validate(const Camera& camera, const Config& config);
+
+// Incremental use of the same model: every `reoptimise_every` additions the
+// estimate is recomputed, Nelder-Mead warm-started from the previous optima
+// alongside a fresh (cheaper) RANSAC search.
+class OnlineEstimator {
+public:
+    OnlineEstimator(Camera camera, Config config = {}, int reoptimise_every = 10);
+
+    void add(Observation observation);
+    // The estimate of the latest re-optimisation; nullopt until one succeeded.
+    std::optional<Estimate> current() const { return current_; }
+    // Re-optimise now with all observations so far; returns the new estimate.
+    std::optional<Estimate> refit();
+    // Why the latest re-optimisation gave no estimate (empty if it gave one).
+    const std::string& last_error() const { return last_error_; }
+    std::size_t size() const { return observations_.size(); }
+
+private:
+    Camera camera_;
+    Config config_;
+    int reoptimise_every_;
+    int since_refit_ = 0;
+    std::vector<Observation> observations_;
+    std::optional<Estimate> current_;
+    std::string last_error_;
+};
+
+}  // namespace tipflow::estimator

@@ -1,0 +1,204 @@
+#include "tipflow/estimator/estimator.hpp"
+
+#include "cost_model.hpp"
+#include "initialisation.hpp"
+#include "search.hpp"
+#include "validate.hpp"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace tipflow::estimator {
+
+namespace {
+
+using detail::CostModel;
+using detail::Optimum;
+
+std::string fmt(const Eigen::Vector3d& x) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f)", x.x(), x.y(), x.z());
+    return buf;
+}
+
+int support_of(const CostModel& model, const Eigen::Vector3d& x) {
+    int n = 0;
+    for (int f = 0; f < model.frames(); ++f) n += model.explaining_candidate(f, x) >= 0;
+    return n;
+}
+
+// The paper takes the tip to be the most distal part moving with the hand, so
+// among well-supported optima the one farthest from the hand origin wins.
+std::vector<Alternative> rank_alternatives(const CostModel& model, const Config& config,
+                                           const std::vector<Optimum>& optima) {
+    std::vector<Alternative> alts;
+    int best_support = 0;
+    for (const Optimum& o : optima) {
+        Alternative a;
+        a.tip_hand = o.x;
+        a.log_posterior = -o.cost;
+        a.support = support_of(model, o.x);
+        a.distance_from_hand = o.x.norm();
+        best_support = std::max(best_support, a.support);
+        alts.push_back(a);
+    }
+    const double needed = std::max<double>(
+        {double(config.min_detections), config.min_support_fraction * model.frames(),
+         config.support_ratio * best_support});
+    int chosen = -1;
+    for (std::size_t i = 0; i < alts.size(); ++i) {
+        alts[i].well_supported = alts[i].support >= needed;
+        if (alts[i].well_supported &&
+            (chosen < 0 || alts[i].distance_from_hand > alts[chosen].distance_from_hand)) {
+            chosen = static_cast<int>(i);
+        }
+    }
+    if (chosen < 0) {
+        throw EstimatorError("no 3D point is consistent with at least " +
+                             std::to_string(config.min_detections) + " detections (best explains " +
+                             std::to_string(best_support) + " of " + std::to_string(model.frames()) +
+                             " frames)");
+    }
+    alts[chosen].chosen = true;
+    return alts;
+}
+
+// Largest angle between the viewing rays of the inlier frames at x, as the
+// ray farthest from the mean against all others (two linear passes).
+double viewpoint_change(const CostModel& model, const std::vector<int>& frames, const Eigen::Vector3d& x) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int f : frames) mean += (model.camera_centre(f) - x).normalized();
+    int far = frames.front();
+    double far_dot = 2.0;
+    for (int f : frames) {
+        const double d = (model.camera_centre(f) - x).normalized().dot(mean.normalized());
+        if (d < far_dot) far_dot = d, far = f;
+    }
+    const Eigen::Vector3d r = (model.camera_centre(far) - x).normalized();
+    double widest = 0.0;
+    for (int f : frames) {
+        const double c = std::clamp(r.dot((model.camera_centre(f) - x).normalized()), -1.0, 1.0);
+        widest = std::max(widest, std::acos(c));
+    }
+    return widest;
+}
+
+void fill_inliers(const CostModel& model, const std::vector<Observation>& observations,
+                  const Camera& camera, Estimate& e) {
+    e.chosen_candidate.assign(observations.size(), -1);
+    double sq = 0.0;
+    std::vector<double> radii;
+    const double focal = 0.5 * (camera.K(0, 0) + camera.K(1, 1));
+    for (int f = 0; f < model.frames(); ++f) {
+        const int k = model.explaining_candidate(f, e.tip_hand);
+        if (k < 0) continue;
+        const int obs = model.observation_index(f);
+        e.chosen_candidate[obs] = k;
+        e.inlier_frames.push_back(obs);
+        double u, v;
+        model.project(f, e.tip_hand, u, v);
+        sq += (model.candidate(f, k) - Eigen::Vector2d(u, v)).squaredNorm();
+        const double scale = observations[obs].candidates[k].scale;
+        if (scale >= 0.0) radii.push_back(scale * model.candidate_depth(f, e.tip_hand) / focal);
+    }
+    e.detections_used = static_cast<int>(e.inlier_frames.size());
+    e.detections_total = model.frames();
+    e.reprojection_rms_px = e.detections_used > 0 ? std::sqrt(sq / e.detections_used) : 0.0;
+    if (!radii.empty()) {
+        std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+        e.tip_radius = radii[radii.size() / 2];
+    }
+}
+
+void fill_covariance(const CostModel& model, const Config& config, Estimate& e) {
+    const Eigen::Matrix3d H = detail::hessian(model, e.tip_hand, config.hessian_step);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(H);
+    Eigen::Vector3d lambda = eig.eigenvalues();
+    const double floor = std::max(1e-9 * std::abs(lambda.maxCoeff()), 1e-6);
+    if (!(lambda.minCoeff() > floor)) {
+        e.warnings.push_back("the posterior is not curved in every direction at the optimum; "
+                             "the covariance is regularised there");
+        lambda = lambda.cwiseMax(floor);
+    }
+    e.covariance = eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+}
+
+Estimate finalise(const CostModel& model, const Camera& camera, const Config& config,
+                  const std::vector<Observation>& observations, std::vector<Alternative> alts) {
+    Estimate e;
+    for (const Alternative& a : alts) {
+        if (a.chosen) e.tip_hand = a.tip_hand;
+    }
+    fill_inliers(model, observations, camera, e);
+    if (e.detections_used < config.min_detections) {
+        throw EstimatorError("only " + std::to_string(e.detections_used) + " detections agree with the "
+                             "best tip; at least " + std::to_string(config.min_detections) + " needed");
+    }
+    std::vector<int> inlier_frames;
+    for (int f = 0; f < model.frames(); ++f) {
+        if (e.chosen_candidate[model.observation_index(f)] >= 0) inlier_frames.push_back(f);
+    }
+    const double change = viewpoint_change(model, inlier_frames, e.tip_hand);
+    if (change < config.min_viewpoint_change) {
+        throw EstimatorError("the inlier detections span only " + std::to_string(change) +
+                             " rad of viewpoint change; at least " +
+                             std::to_string(config.min_viewpoint_change) + " rad needed");
+    }
+    fill_covariance(model, config, e);
+    e.on_prior_boundary = model.prior().penetration(e.tip_hand) > 0.0 ||
+                          model.prior().distance_to_boundary(e.tip_hand) < config.boundary_margin;
+    if (e.on_prior_boundary) {
+        e.warnings.push_back("the optimum " + fmt(e.tip_hand) +
+                             " lies on the boundary of the prior (robot body or 1 m limit)");
+    }
+    for (const Alternative& a : alts) {
+        if (a.well_supported && !a.chosen) {
+            e.warnings.push_back("another well-supported optimum " + fmt(a.tip_hand) + " explains " +
+                                 std::to_string(a.support) + " frames; chose the more distal " +
+                                 fmt(e.tip_hand));
+        }
+    }
+    e.alternatives = std::move(alts);
+    return e;
+}
+
+}  // namespace
+
+Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& observations,
+                      const Config& config) {
+    return estimate_tip(camera, observations, config, {});
+}
+
+Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& observations,
+                      const Config& config, const std::vector<Eigen::Vector3d>& extra_starts) {
+    validate(camera, config);
+    validate_observations(observations);
+    const CostModel model(camera, observations, config);
+    if (model.frames() < config.min_detections) {
+        throw EstimatorError("only " + std::to_string(model.frames()) + " of " +
+                             std::to_string(observations.size()) +
+                             " observations have a tip candidate; at least " +
+                             std::to_string(config.min_detections) + " needed");
+    }
+    const detail::Seeds seeds = detail::ransac_seeds(model, config, config.ransac_iterations);
+    std::vector<Eigen::Vector3d> starts;
+    for (const Eigen::Vector3d& s : extra_starts) {
+        if (s.allFinite() && model.prior().penetration(s) == 0.0) starts.push_back(s);
+    }
+    starts.insert(starts.end(), seeds.points.begin(), seeds.points.end());
+    if (starts.empty()) {
+        throw EstimatorError(seeds.hypotheses == 0
+                                 ? "too little viewpoint change: no pair of detections triangulates "
+                                   "to a point in front of the camera"
+                                 : "no 3D point is consistent with at least " +
+                                       std::to_string(config.min_detections) + " detections");
+    }
+    const std::vector<Optimum> optima = detail::optimise_from(model, config, starts);
+    return finalise(model, camera, config, observations, rank_alternatives(model, config, optima));
+}
+
+}  // namespace tipflow::estimator

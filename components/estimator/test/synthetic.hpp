@@ -1,0 +1,29 @@
+#pragma once
+
+#include "tipflow/estimator/types.hpp"
+
+#include <random>
+#include <vector>
+
+// Synthetic tool-turning sequences shared by the tests and the benchmark.
+namespace tipflow::estimator::synthetic {
+
+Camera camera();  // 640x480, f = 525, c = (319.5, 239.5)
+
+// A hand 0.4-0.7 m in front of the camera, the tool pointing up in the image,
+// turned mostly about axes across +z_H; every pose keeps `keep_visible` in view.
+std::vector<Eigen::Isometry3d> turning_hand_poses(int n, unsigned seed,
+                                                  const Eigen::Vector3d& keep_visible);
+
+Candidate noisy_projection(const Camera& cam, const Eigen::Isometry3d& T_cam_hand,
+                           const Eigen::Vector3d& p_hand, double noise_px, std::mt19937& rng);
+Candidate uniform_outlier(const Camera& cam, std::mt19937& rng);
+
+// One candidate per frame: the tip with noise, or a uniform outlier.
+std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d& tip, double noise_px,
+                                                   double outlier_fraction, unsigned seed,
+                                                   std::vector<bool>* is_outlier = nullptr);
+
+inline const Eigen::Vector3d kTip{0.01, -0.005, 0.25};
+
+}  // namespace tipflow::estimator::synthetic

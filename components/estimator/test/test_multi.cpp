@@ -1,0 +1,106 @@
+#include "synthetic.hpp"
+#include "tipflow/estimator/estimator.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+using namespace tipflow::estimator;
+namespace syn = tipflow::estimator::synthetic;
+
+namespace {
+
+const Eigen::Vector3d kFist{0.0, 0.0, 0.03};
+
+// Frames of several candidates: the points given are projected with noise and
+// shuffled into random ranks among `extra` uniform outliers.
+std::vector<Observation> mixed_sequence(const std::vector<Eigen::Vector3d>& points, int extra,
+                                        unsigned seed, std::vector<int>* tip_rank) {
+    const Camera cam = syn::camera();
+    std::mt19937 rng(seed);
+    std::vector<Observation> obs;
+    for (const Eigen::Isometry3d& T : syn::turning_hand_poses(200, seed, points.front())) {
+        std::vector<std::pair<int, Candidate>> c;
+        for (std::size_t p = 0; p < points.size(); ++p) {
+            c.push_back({int(p), syn::noisy_projection(cam, T, points[p], 2.0, rng)});
+        }
+        for (int k = 0; k < extra; ++k) c.push_back({-1, syn::uniform_outlier(cam, rng)});
+        std::shuffle(c.begin(), c.end(), rng);
+        Observation o{T, {}};
+        for (std::size_t k = 0; k < c.size(); ++k) {
+            o.candidates.push_back(c[k].second);
+            if (c[k].first == 0 && tip_rank != nullptr) tip_rank->push_back(int(k));
+        }
+        obs.push_back(o);
+    }
+    return obs;
+}
+
+}  // namespace
+
+TEST_CASE("the tip is found when it is the 2nd or 3rd candidate", "[estimator][multi]") {
+    const Camera cam = syn::camera();
+    std::mt19937 rng(5);
+    std::vector<Observation> obs;
+    std::vector<int> rank;
+    for (const Eigen::Isometry3d& T : syn::turning_hand_poses(200, 51u, syn::kTip)) {
+        Observation o{T, {syn::uniform_outlier(cam, rng), syn::uniform_outlier(cam, rng)}};
+        const int r = 1 + int(rng() % 2);
+        o.candidates.insert(o.candidates.begin() + r, syn::noisy_projection(cam, T, syn::kTip, 2.0, rng));
+        rank.push_back(r);
+        obs.push_back(o);
+    }
+    const Estimate e = estimate_tip(cam, obs);
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.005);
+    int right = 0;
+    for (std::size_t i = 0; i < obs.size(); ++i) right += e.chosen_candidate[i] == rank[i];
+    CHECK(right >= 195);
+}
+
+TEST_CASE("a fist as well supported as the tip loses to the distal tip", "[estimator][multi]") {
+    std::vector<int> rank;
+    const auto obs = mixed_sequence({syn::kTip, kFist}, 0, 61u, &rank);
+    const Estimate e = estimate_tip(syn::camera(), obs);
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.005);
+    REQUIRE_FALSE(e.warnings.empty());
+    CHECK_THAT(e.warnings.front(), Catch::Contains("distal"));
+    const auto fist = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                   [](const Alternative& a) { return (a.tip_hand - kFist).norm() < 0.01; });
+    REQUIRE(fist != e.alternatives.end());
+    CHECK(fist->well_supported);
+    CHECK_FALSE(fist->chosen);
+    CHECK(fist->support > 150);
+    const int chosen = int(std::count_if(e.alternatives.begin(), e.alternatives.end(),
+                                         [](const Alternative& a) { return a.chosen; }));
+    CHECK(chosen == 1);
+    for (std::size_t i = 0; i < obs.size(); ++i) CHECK(e.chosen_candidate[i] == rank[i]);
+}
+
+TEST_CASE("a fist inside the body prior is no candidate at all", "[estimator][multi]") {
+    const auto obs = mixed_sequence({syn::kTip, kFist}, 1, 62u, nullptr);
+    Config cfg;
+    cfg.body = {BodyVolume::sphere(Eigen::Vector3d::Zero(), 0.045),
+                BodyVolume::capsule({-0.06, 0, 0}, {-0.31, 0, 0}, 0.04)};
+    const Estimate e = estimate_tip(syn::camera(), obs, cfg);
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.005);
+    for (const Alternative& a : e.alternatives) {
+        if (!a.chosen) CHECK_FALSE(a.well_supported);
+    }
+    CHECK_FALSE(e.on_prior_boundary);
+}
+
+TEST_CASE("an optimum pushed onto the prior's edge is flagged", "[estimator][multi]") {
+    const auto obs = syn::single_candidate_sequence(200, syn::kTip, 2.0, 0.1, 71u);
+    Config cfg;
+    cfg.body = {BodyVolume::box(syn::kTip, Eigen::Vector3d(0.01, 0.01, 0.01))};
+    const Estimate e = estimate_tip(syn::camera(), obs, cfg);
+    CHECK(e.on_prior_boundary);
+    CHECK_THAT(e.warnings.front(), Catch::Contains("boundary"));
+    CHECK((e.tip_hand - syn::kTip).cwiseAbs().maxCoeff() > 0.0099);
+
+    Config near;
+    near.max_distance_from_hand = 0.24;
+    const Estimate f = estimate_tip(syn::camera(), obs, near);
+    CHECK(f.on_prior_boundary);
+    CHECK(f.tip_hand.norm() < 0.2401);
+}
