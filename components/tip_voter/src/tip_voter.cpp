@@ -1,0 +1,224 @@
+#include <tipflow/tip_voter/tip_voter.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace tipflow::tip_voter {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+bool empty(int x0, int x1) { return x1 < x0; }
+
+}  // namespace
+
+TipVoter::TipVoter(const Params& params, cv::Size image_size) : params_(params), image_size_(image_size) {
+  validate(params_);
+  n_s_.assign(tip_voter::plane_count(params_), 1.0);
+  build_angle_table({});
+  configure();
+}
+
+TipVoter::TipVoter(const Params& params, cv::Size image_size, const Calibration& calibration)
+    : TipVoter(params, image_size) {
+  set_calibration(calibration);
+}
+
+void TipVoter::set_calibration(const Calibration& calibration) {
+  if (!same_voting_geometry(calibration.params, params_))
+    throw TipVoterError("calibration was made for other Params (r_min, r_max, c, beta or blur differ)");
+  if (calibration.n_s.size() != radii_.size())
+    throw TipVoterError("calibration has " + std::to_string(calibration.n_s.size()) + " n_s values for " +
+                        std::to_string(radii_.size()) + " planes");
+  if (calibration.n_theta.empty()) throw TipVoterError("calibration has an empty n_theta table");
+  for (double v : calibration.n_s)
+    if (!std::isfinite(v) || v <= 0.0) throw TipVoterError("calibration n_s values must be positive");
+  for (double v : calibration.n_theta)
+    if (!std::isfinite(v) || v <= 0.0) throw TipVoterError("calibration n_theta values must be positive");
+  n_s_ = calibration.n_s;
+  build_angle_table(calibration.n_theta);
+}
+
+void TipVoter::set_image_size(cv::Size image_size) {
+  image_size_ = image_size;
+  configure();
+}
+
+void TipVoter::configure() {
+  if (image_size_.width < 1 || image_size_.height < 1)
+    throw TipVoterError("image size must be positive, got " + std::to_string(image_size_.width) + "x" +
+                        std::to_string(image_size_.height));
+  radii_ = scale_radii(params_);
+  bin_lengths_ = bin_lengths(params_);
+  const int c = plane_count();
+  plane_sizes_.resize(c);
+  votes_.resize(c);
+  blurred_.resize(c);
+  dirty_.assign(c, Region{});
+  active_.assign(c, Region{});
+  int widest = 1;
+  for (int s = 0; s < c; ++s) {
+    const int l = bin_lengths_[s];
+    // Bins whose centre b l lies within half a bin of a pixel of the image (eq 6 rounding).
+    const cv::Size size((image_size_.width - 1 + l / 2) / l + 1, (image_size_.height - 1 + l / 2) / l + 1);
+    plane_sizes_[s] = size;
+    votes_[s] = cv::Mat1f::zeros(size.height + 2, size.width + 2);
+    blurred_[s] = cv::Mat1f::zeros(size.height + 2, size.width + 2);
+    widest = std::max(widest, size.width);
+  }
+  prior_gx_.assign(widest, 1.0f);
+  prior_dx2_.assign(widest, 0.0f);
+  const int half = params_.blur_sigma > 0.0
+                       ? static_cast<int>(std::ceil(params_.blur_truncation * params_.blur_sigma - 1e-9))
+                       : 0;
+  kernel_.assign(2 * half + 1, 0.0f);
+  double sum = 0.0;
+  for (int i = -half; i <= half; ++i) {
+    const double g = half == 0 ? 1.0 : std::exp(-0.5 * i * i / (params_.blur_sigma * params_.blur_sigma));
+    kernel_[i + half] = static_cast<float>(g);
+    sum += g;
+  }
+  // Unit gain keeps a vote's mass (eq 8 with a normalised G).
+  for (float& k : kernel_) k = static_cast<float>(k / sum);
+  maxima_.reserve(4096);
+  candidates_.reserve(params_.top_k);
+}
+
+void TipVoter::build_angle_table(const std::vector<double>& n_theta) {
+  angle_nx_.resize(kAngleBins);
+  angle_ny_.resize(kAngleBins);
+  angle_n_theta_.resize(kAngleBins);
+  for (int i = 0; i < kAngleBins; ++i) {
+    const double theta = -kPi / 2 + kPi * i / kAngleBins;
+    // The direction of eq 6, orthogonal to the edge: [cos(theta + pi/2), sin(theta + pi/2)].
+    angle_nx_[i] = static_cast<float>(std::cos(theta + kPi / 2));
+    angle_ny_[i] = static_cast<float>(std::sin(theta + kPi / 2));
+    angle_n_theta_[i] = n_theta.empty() ? 1.0f : static_cast<float>(interpolate_n_theta(n_theta, theta));
+  }
+}
+
+cv::Mat1f TipVoter::inner(const cv::Mat1f& padded, int s) const {
+  return padded(cv::Rect(1, 1, plane_sizes_[s].width, plane_sizes_[s].height));
+}
+
+cv::Mat1f TipVoter::plane(int plane) const { return inner(blurred_.at(plane), plane); }
+
+void TipVoter::clear_planes() {
+  for (int s = 0; s < plane_count(); ++s) {
+    const Region& d = dirty_[s];
+    if (!empty(d.x0, d.x1)) inner(votes_[s], s)(cv::Rect(d.x0, d.y0, d.x1 - d.x0 + 1, d.y1 - d.y0 + 1)) = 0.0f;
+    const Region& a = active_[s];
+    if (!empty(a.x0, a.x1)) inner(blurred_[s], s)(cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1)) = 0.0f;
+    dirty_[s] = Region{};
+    active_[s] = Region{};
+  }
+}
+
+void TipVoter::prepare_edges(std::span<const VotingEdge> edges) {
+  edge_x_.resize(edges.size());
+  edge_y_.resize(edges.size());
+  edge_nx_.resize(edges.size());
+  edge_ny_.resize(edges.size());
+  edge_w_.resize(edges.size());
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const VotingEdge& e = edges[i];
+    if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.theta) || !std::isfinite(e.weight))
+      throw TipVoterError("edge " + std::to_string(i) + " has a non-finite x, y, theta or weight");
+    if (e.weight < 0.0f) throw TipVoterError("edge " + std::to_string(i) + " has a negative weight");
+    if (e.weight == 0.0f) continue;
+    double theta = e.theta;
+    if (theta < -kPi / 2 || theta > kPi / 2) theta = std::remainder(theta, kPi);
+    // theta = pi/2 lands on index kAngleBins, the same line as -pi/2: the mask wraps it.
+    const int a = static_cast<int>((theta + kPi / 2) * (kAngleBins / kPi) + 0.5) & (kAngleBins - 1);
+    edge_x_[n] = e.x;
+    edge_y_[n] = e.y;
+    edge_nx_[n] = angle_nx_[a];
+    edge_ny_[n] = angle_ny_[a];
+    // n_theta of eq 9 multiplies the edge's weight w_i.
+    edge_w_[n] = e.weight * angle_n_theta_[a];
+    ++n;
+  }
+  edge_x_.resize(n);
+  edge_y_.resize(n);
+  edge_nx_.resize(n);
+  edge_ny_.resize(n);
+  edge_w_.resize(n);
+}
+
+void TipVoter::vote_plane(int s) {
+  const float inv_l = 1.0f / static_cast<float>(bin_lengths_[s]);
+  const float reach = static_cast<float>(radii_[s]) * inv_l;
+  const float n_s = static_cast<float>(n_s_[s]);
+  const float cols = static_cast<float>(plane_sizes_[s].width);
+  const float rows = static_cast<float>(plane_sizes_[s].height);
+  float* origin = votes_[s].ptr<float>(1) + 1;
+  const std::size_t stride = votes_[s].step1();
+  int x0 = plane_sizes_[s].width, y0 = plane_sizes_[s].height, x1 = -1, y1 = -1;
+  auto add = [&](float fx, float fy, float w) {
+    // fx, fy already carry the +0.5 of round(): truncation of a non-negative value is floor.
+    if (fx < 0.0f || fy < 0.0f || fx >= cols || fy >= rows) return;
+    const int bx = static_cast<int>(fx), by = static_cast<int>(fy);
+    origin[by * stride + bx] += w;
+    x0 = std::min(x0, bx);
+    x1 = std::max(x1, bx);
+    y0 = std::min(y0, by);
+    y1 = std::max(y1, by);
+  };
+  const std::size_t n = edge_x_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    // Eq 6: b_s = round((x +- r_s [cos(theta+pi/2), sin(theta+pi/2)]) / l_s); eq 7: both votes.
+    const float cx = edge_x_[i] * inv_l + 0.5f, cy = edge_y_[i] * inv_l + 0.5f;
+    const float dx = reach * edge_nx_[i], dy = reach * edge_ny_[i];
+    const float w = edge_w_[i] * n_s;
+    add(cx + dx, cy + dy, w);
+    add(cx - dx, cy - dy, w);
+  }
+  dirty_[s] = Region{x0, y0, x1, y1};
+}
+
+void TipVoter::blur_plane(int s) {
+  const Region& d = dirty_[s];
+  if (empty(d.x0, d.x1)) return;
+  const int half = static_cast<int>(kernel_.size() / 2);
+  Region a{std::max(0, d.x0 - half), std::max(0, d.y0 - half), std::min(plane_sizes_[s].width - 1, d.x1 + half),
+           std::min(plane_sizes_[s].height - 1, d.y1 + half)};
+  active_[s] = a;
+  const cv::Rect roi(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1);
+  const cv::Mat1f src = inner(votes_[s], s)(roi);
+  cv::Mat1f dst = inner(blurred_[s], s)(roi);
+  if (half == 0) {
+    src.copyTo(dst);
+    return;
+  }
+  // Eq 8: separable truncated FIR Gaussian. Bins outside the ROI are zero, so the
+  // zero border is exact.
+  const cv::Mat1f k(1, static_cast<int>(kernel_.size()), const_cast<float*>(kernel_.data()));
+  cv::sepFilter2D(src, dst, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+}
+
+void TipVoter::accumulate(std::span<const VotingEdge> edges) {
+  prepare_edges(edges);
+  clear_planes();
+  for (int s = 0; s < plane_count(); ++s) {
+    vote_plane(s);
+    blur_plane(s);
+  }
+}
+
+const std::vector<Candidate>& TipVoter::detect(std::span<const VotingEdge> edges, const SpatialPrior* prior) {
+  accumulate(edges);
+  return find_candidates(prior);
+}
+
+const std::vector<Candidate>& TipVoter::detect(std::span<const VotingEdge> edges, cv::Size image_size,
+                                               const SpatialPrior* prior) {
+  if (image_size != image_size_) set_image_size(image_size);
+  return detect(edges, prior);
+}
+
+}  // namespace tipflow::tip_voter
