@@ -1,1 +1,35 @@
-# sequence_io: the package's targets are defined here
+add_library(tipflow_sequence_io STATIC
+  src/atomic_file.cpp
+  src/detections.cpp
+  src/error.cpp
+  src/estimate.cpp
+  src/number_text.cpp
+  src/png_header.cpp
+  src/sequence.cpp
+  src/sequence_reader.cpp
+  src/sequence_writer.cpp
+  src/validate.cpp
+  src/yaml_fields.cpp)
+target_include_directories(tipflow_sequence_io PUBLIC include PRIVATE src)
+target_link_libraries(tipflow_sequence_io
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgcodecs yaml-cpp)
+
+tipflow_add_test(NAME tipflow_sequence_io_tests
+  SOURCES
+    test/test_sample.cpp
+    test/test_sequence_roundtrip.cpp
+    test/test_sequence_errors.cpp
+    test/test_detections.cpp
+    test/test_estimate.cpp
+  LIBS tipflow_sequence_io opencv_imgcodecs)
+
+add_executable(tipflow_sequence_io_bench_read bench/bench_read.cpp)
+target_link_libraries(tipflow_sequence_io_bench_read PRIVATE tipflow_sequence_io opencv_imgcodecs)
+set_target_properties(tipflow_sequence_io_bench_read PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+set(TIPFLOW_SAMPLE_SEQUENCE_DIR "/work/shared/samples/brush-320x240" CACHE PATH
+    "The shared sample sequence read by the sequence_io tests")
+target_compile_definitions(tipflow_sequence_io_tests PRIVATE
+  TIPFLOW_SAMPLE_DIR="${TIPFLOW_SAMPLE_SEQUENCE_DIR}")
