@@ -1,0 +1,110 @@
+#include "affine_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace tipflow::edge_motion {
+
+namespace {
+
+// Residual p - M q in the current image, q = p - d. Its covariance is A cov A^T with A the linear
+// part of M; between consecutive frames A ~ I, so cov itself is used.
+cv::Vec2d residual(const cv::Matx23d& M, const MotionEdge& e) {
+  const double qx = e.p.x - e.d.x, qy = e.p.y - e.d.y;
+  return {e.p.x - (M(0, 0) * qx + M(0, 1) * qy + M(0, 2)), e.p.y - (M(1, 0) * qx + M(1, 1) * qy + M(1, 2))};
+}
+
+cv::Matx22d information(const MotionEdge& e) { return cv::Matx22d(e.cov(0, 0), e.cov(0, 1), e.cov(1, 0), e.cov(1, 1)).inv(); }
+
+double mahalanobis(const cv::Vec2d& r, const cv::Matx22d& W) {
+  return std::sqrt(std::max(0.0, r[0] * (W(0, 0) * r[0] + W(0, 1) * r[1]) + r[1] * (W(1, 0) * r[0] + W(1, 1) * r[1])));
+}
+
+cv::Matx23d median_translation(const std::vector<MotionEdge>& edges) {
+  cv::Matx23d M(1, 0, 0, 0, 1, 0);
+  if (edges.empty()) return M;
+  std::vector<float> dx, dy;
+  for (const auto& e : edges) {
+    dx.push_back(e.d.x);
+    dy.push_back(e.d.y);
+  }
+  const auto mid = dx.size() / 2;
+  std::nth_element(dx.begin(), dx.begin() + mid, dx.end());
+  std::nth_element(dy.begin(), dy.begin() + mid, dy.end());
+  M(0, 2) = dx[mid];
+  M(1, 2) = dy[mid];
+  return M;
+}
+
+double robust_weight(double m, bool huber_stage, const Params& params) {
+  if (huber_stage) return m <= params.huber_k ? 1.0 : params.huber_k / m;
+  if (m >= params.tukey_c) return 0.0;
+  const double u = 1.0 - (m / params.tukey_c) * (m / params.tukey_c);
+  return u * u;
+}
+
+// One weighted least-squares step: minimise sum_i w_i r_i^T W_i r_i over the 6 affine entries,
+// with r_i = p_i - M q_i, in coordinates centred on `c` for conditioning. False if degenerate.
+bool solve_step(const std::vector<MotionEdge>& edges, const std::vector<cv::Matx22d>& W,
+                const std::vector<double>& w, cv::Point2d c, cv::Matx23d& M) {
+  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (w[i] <= 0.0) continue;
+    const auto& e = edges[i];
+    const Eigen::Vector3d phi(e.p.x - e.d.x - c.x, e.p.y - e.d.y - c.y, 1.0);
+    const Eigen::Vector2d p(e.p.x - c.x, e.p.y - c.y);
+    const Eigen::Matrix3d outer = w[i] * phi * phi.transpose();
+    const Eigen::Matrix2d Wi{{W[i](0, 0), W[i](0, 1)}, {W[i](1, 0), W[i](1, 1)}};
+    const Eigen::Vector2d Wp = w[i] * (Wi * p);
+    for (int a = 0; a < 2; ++a) {
+      for (int k = 0; k < 2; ++k) N.block<3, 3>(3 * a, 3 * k) += Wi(a, k) * outer;
+      b.segment<3>(3 * a) += Wp[a] * phi;
+    }
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(N);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * ldlt.vectorD().maxCoeff())) return false;
+  const Eigen::Matrix<double, 6, 1> m = ldlt.solve(b);
+  // Undo the centring: p - c = A (q - c) + t'  =>  p = A q + (t' + c - A c).
+  M = cv::Matx23d(m[0], m[1], m[2] + c.x - m[0] * c.x - m[1] * c.y, m[3], m[4], m[5] + c.y - m[3] * c.x - m[4] * c.y);
+  return true;
+}
+
+}  // namespace
+
+double affine_mahalanobis(const cv::Matx23d& M, const MotionEdge& edge) {
+  return mahalanobis(residual(M, edge), information(edge));
+}
+
+// Weighted least squares with each edge's inverse covariance, so an edge constrains the fit only
+// across its length; cv::estimateAffine2D would treat every edge as an isotropic point match and
+// let the aperture problem drag the fit along straight edges. IRLS: Huber first (convex, so it
+// converges from the median-translation start), then Tukey's biweight to drop independent movers.
+AffineFit fit_affine(const std::vector<MotionEdge>& edges, const Params& params) {
+  cv::Matx23d M = median_translation(edges);
+  std::vector<cv::Matx22d> W;
+  W.reserve(edges.size());
+  cv::Point2d c(0, 0);
+  for (const auto& e : edges) {
+    W.push_back(information(e));
+    c += cv::Point2d(e.p.x, e.p.y);
+  }
+  if (!edges.empty()) c *= 1.0 / static_cast<double>(edges.size());
+
+  std::vector<double> w(edges.size());
+  const int huber_iterations = (params.affine_iterations + 1) / 2;
+  for (int it = 0; it < params.affine_iterations; ++it) {
+    for (size_t i = 0; i < edges.size(); ++i)
+      w[i] = robust_weight(mahalanobis(residual(M, edges[i]), W[i]), it < huber_iterations, params);
+    if (!solve_step(edges, W, w, c, M)) break;
+  }
+  int inliers = 0;
+  for (size_t i = 0; i < edges.size(); ++i)
+    if (mahalanobis(residual(M, edges[i]), W[i]) < params.tukey_c) ++inliers;
+  return {M, inliers};
+}
+
+}  // namespace tipflow::edge_motion

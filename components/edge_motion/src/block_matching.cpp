@@ -1,0 +1,140 @@
+#include "block_matching.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/core/hal/intrin.hpp>
+
+namespace tipflow::edge_motion {
+
+BlockMatcher::BlockMatcher(const Params& params)
+    : r_(params.patch_radius),
+      R_(params.search_radius),
+      side_(2 * params.search_radius + 1),
+      // +1 for the refinement's gradients; the SIMD rows read 8 px from the window's left side.
+      border_(std::max(r_ + R_ + 1, R_ - r_ + 8)),
+      noise_var_(static_cast<float>(params.match_noise_sigma * params.match_noise_sigma)),
+      floor_var_(static_cast<float>(params.cov_floor_sigma * params.cov_floor_sigma)),
+      ssd_(static_cast<size_t>(side_ * side_)) {}
+
+// SSD(e) = sum over the patch of (cur(p + k) - prev(p + e + k))^2, for all e in [-R, R]^2.
+// Hand-written because cv::matchTemplate allocates per call and computes far more than a
+// (2R+1)^2 window. Patches up to 8 px wide take one 128-bit register per row: the differences are
+// squared and pair-summed by v_dotprod (pmaddwd), the eighth lane masked off for a 7-px patch.
+void BlockMatcher::fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y) {
+  const int w = 2 * r_ + 1;
+#if CV_SIMD128
+  if (w <= 8) {
+    cv::v_int16x8 rows[8];
+    alignas(16) short mask_lanes[8];
+    for (int j = 0; j < 8; ++j) mask_lanes[j] = j < w ? -1 : 0;
+    const cv::v_int16x8 mask = cv::v_load_aligned(mask_lanes);
+    for (int i = 0; i < w; ++i)
+      rows[i] = cv::v_reinterpret_as_s16(cv::v_load_expand(cur.ptr<uchar>(y - r_ + i) + (x - r_)));
+    for (int ey = -R_; ey <= R_; ++ey) {
+      int* out = ssd_.data() + (ey + R_) * side_;
+      const uchar* q0 = prev.ptr<uchar>(y - r_ + ey) + (x - r_ - R_);
+      for (int k = 0; k < side_; ++k) {
+        cv::v_int32x4 acc = cv::v_setzero_s32();
+        const uchar* q = q0 + k;
+        for (int i = 0; i < w; ++i, q += prev.step) {
+          const cv::v_int16x8 diff = (rows[i] - cv::v_reinterpret_as_s16(cv::v_load_expand(q))) & mask;
+          acc += cv::v_dotprod(diff, diff);
+        }
+        out[k] = cv::v_reduce_sum(acc);
+      }
+    }
+    return;
+  }
+#endif
+  std::fill(ssd_.begin(), ssd_.end(), 0);
+  for (int ey = -R_; ey <= R_; ++ey) {
+    int* acc = ssd_.data() + (ey + R_) * side_;
+    for (int i = -r_; i <= r_; ++i) {
+      const uchar* c = cur.ptr<uchar>(y + i) + (x - r_);
+      const uchar* q = prev.ptr<uchar>(y + i + ey) + (x - r_ - R_);
+      for (int j = 0; j < w; ++j)
+        for (int k = 0; k < side_; ++k) {
+          const int diff = c[j] - q[j + k];
+          acc[k] += diff * diff;
+        }
+    }
+  }
+}
+
+// One Lucas-Kanade step from the best integer offset, with the gradient averaged over both
+// patches: a parabola through the SSD samples is biased toward the integer grid by up to 0.2 px
+// on our test textures. The Tikhonov term keeps the step along a straight edge, where the
+// gradients carry no information, near zero.
+BlockMatcher::Refined BlockMatcher::refine(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int bx, int by) const {
+  double gxx = 0.0, gxy = 0.0, gyy = 0.0, bxr = 0.0, byr = 0.0;
+  for (int i = -r_; i <= r_; ++i) {
+    const uchar* c = cur.ptr<uchar>(y + i) + x;
+    const uchar* c_up = cur.ptr<uchar>(y + i - 1) + x;
+    const uchar* c_down = cur.ptr<uchar>(y + i + 1) + x;
+    const uchar* q = prev.ptr<uchar>(y + i + by) + x + bx;
+    const uchar* q_up = prev.ptr<uchar>(y + i + by - 1) + x + bx;
+    const uchar* q_down = prev.ptr<uchar>(y + i + by + 1) + x + bx;
+    for (int j = -r_; j <= r_; ++j) {
+      const double gx = 0.25 * (c[j + 1] - c[j - 1] + q[j + 1] - q[j - 1]);
+      const double gy = 0.25 * (c_down[j] - c_up[j] + q_down[j] - q_up[j]);
+      const double diff = c[j] - q[j];
+      gxx += gx * gx;
+      gxy += gx * gy;
+      gyy += gy * gy;
+      bxr += gx * diff;
+      byr += gy * diff;
+    }
+  }
+  const double half_trace = 0.5 * (gxx + gyy);
+  const double lambda_max = half_trace + std::sqrt(0.25 * (gxx - gyy) * (gxx - gyy) + gxy * gxy);
+  const double lambda = 1e-3 * (gxx + gyy) + 1e-6;
+  gxx += lambda;
+  gyy += lambda;
+  const double det = gxx * gyy - gxy * gxy;
+  const double sx = std::clamp((gyy * bxr - gxy * byr) / det, -1.0, 1.0);
+  const double sy = std::clamp((gxx * byr - gxy * bxr) / det, -1.0, 1.0);
+  return {{static_cast<float>(bx + sx), static_cast<float>(by + sy)}, lambda_max};
+}
+
+// The matching error is read as a likelihood L(e) = exp(-(SSD(e) - SSD_min) / (2 s^2)), the
+// Gaussian likelihood of per-pixel residuals of variance s^2; its second moments about the best
+// match are the covariance, which grows along a straight edge (aperture problem) and splits over
+// repeated texture. s^2 = max(noise^2, SSD_min / N, lambda_max / 16): a poor best match
+// (occlusion, deformation) flattens L; the last term tempers L to the integer search grid, whose
+// cells lie up to ~0.35 px off the true motion and so raise SSD by ~lambda_max * 0.35^2 = 2 s^2
+// (lambda_max the gradient structure tensor's larger eigenvalue); without it a sharp straight
+// edge would keep only the few cells that happen to sit on its valley.
+cv::Matx22f BlockMatcher::second_moments(cv::Point2f best, int ssd_min, double lambda_max) const {
+  const float n_pixels = static_cast<float>((2 * r_ + 1) * (2 * r_ + 1));
+  const float s2 = std::max({noise_var_, static_cast<float>(ssd_min) / n_pixels, static_cast<float>(lambda_max / 16.0)});
+  const float inv_scale = 1.0f / (2.0f * s2);
+  const float cutoff = 20.0f / inv_scale;  // exp(-20) adds nothing measurable
+  float sum = 0.0f, sxx = 0.0f, sxy = 0.0f, syy = 0.0f;
+  for (int ey = -R_; ey <= R_; ++ey) {
+    const int* row = ssd_.data() + (ey + R_) * side_;
+    for (int ex = -R_; ex <= R_; ++ex) {
+      const float excess = static_cast<float>(row[ex + R_] - ssd_min);
+      if (excess > cutoff) continue;
+      const float l = std::exp(-excess * inv_scale);
+      const float ux = ex - best.x, uy = ey - best.y;
+      sum += l;
+      sxx += l * ux * ux;
+      sxy += l * ux * uy;
+      syy += l * uy * uy;
+    }
+  }
+  return {sxx / sum + floor_var_, sxy / sum, sxy / sum, syy / sum + floor_var_};
+}
+
+BlockMatch BlockMatcher::match(const cv::Mat& prev, const cv::Mat& cur, int x, int y) {
+  fill_ssd(prev, cur, x, y);
+  const auto best_it = std::min_element(ssd_.begin(), ssd_.end());
+  const int best_index = static_cast<int>(best_it - ssd_.begin());
+  const int bx = best_index % side_ - R_, by = best_index / side_ - R_;
+  const Refined e = refine(prev, cur, x, y, bx, by);
+  // e is where the cur patch sits in prev, so the motion prev -> cur is -e.
+  return {-e.offset, second_moments(e.offset, *best_it, e.lambda_max)};
+}
+
+}  // namespace tipflow::edge_motion
