@@ -1,13 +1,15 @@
 // Median time of TipVoter::detect on a 640x480 frame for 1000 / 3000 / 10000 edges,
 // scattered over the whole image (worst case) and clustered in a 200x200 region.
+// Times are this thread's CPU time, so a loaded shared machine does not inflate them.
 #include <tipflow/tip_voter/tip_voter.hpp>
 
 #include "synthetic_edges.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <random>
+
+#include <time.h>
 
 namespace tv = tipflow::tip_voter;
 
@@ -17,24 +19,29 @@ struct Timing {
   double accumulate_ms, search_ms, total_ms;
 };
 
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
 
 Timing measure(tv::TipVoter& voter, const std::vector<std::vector<tv::VotingEdge>>& frames, int repeats) {
-  using clock = std::chrono::steady_clock;
   std::vector<double> acc, search, total;
   for (int i = 0; i < repeats; ++i) {
     const auto& edges = frames[i % frames.size()];
-    const auto t0 = clock::now();
+    const double t0 = cpu_ms();
     voter.accumulate(edges);
-    const auto t1 = clock::now();
+    const double t1 = cpu_ms();
     voter.find_candidates();
-    const auto t2 = clock::now();
-    acc.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    search.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
-    total.push_back(std::chrono::duration<double, std::milli>(t2 - t0).count());
+    const double t2 = cpu_ms();
+    acc.push_back(t1 - t0);
+    search.push_back(t2 - t1);
+    total.push_back(t2 - t0);
   }
   return {median(acc), median(search), median(total)};
 }
@@ -47,7 +54,7 @@ int main() {
   tv::TipVoter voter(params, size, tv::load_calibration(tv::default_calibration_file(), params));
   std::printf("planes %d, r %.1f..%.1f px, bins:", voter.plane_count(), params.r_min, params.r_max);
   for (int s = 0; s < voter.plane_count(); ++s) std::printf(" %d", voter.bin_length(s));
-  std::printf("\n%-10s %7s %14s %12s %10s\n", "layout", "edges", "vote+blur ms", "search ms", "total ms");
+  std::printf("\n%-10s %7s %14s %12s %14s\n", "layout", "edges", "vote+blur ms", "search ms", "total CPU ms");
   std::mt19937 rng(7);
   for (const bool clustered : {false, true}) {
     for (const int n : {1000, 3000, 10000}) {
@@ -60,7 +67,7 @@ int main() {
       }
       measure(voter, frames, 20);
       const Timing t = measure(voter, frames, 300);
-      std::printf("%-10s %7d %14.3f %12.3f %10.3f\n", clustered ? "clustered" : "scattered", n, t.accumulate_ms,
+      std::printf("%-10s %7d %14.3f %12.3f %14.3f\n", clustered ? "clustered" : "scattered", n, t.accumulate_ms,
                   t.search_ms, t.total_ms);
     }
   }

@@ -1,6 +1,8 @@
 // Section 4.2: selecting interest points, the scale-space maxima of the planes.
 #include <tipflow/tip_voter/tip_voter.hpp>
 
+#include <opencv2/core/hal/intrin.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -16,6 +18,23 @@ double parabola_peak(double a, double b, double c) {
 
 bool better(const Candidate& a, const Candidate& b) { return a.score < b.score; }
 
+// Largest value of a float region. Hand-written with OpenCV's portable SIMD because
+// cv::minMaxLoc also tracks locations and runs scalar.
+float region_max(const cv::Mat1f& region) {
+  float best = 0.0f;
+  for (int y = 0; y < region.rows; ++y) {
+    const float* row = region.ptr<float>(y);
+    int x = 0;
+#if CV_SIMD
+    cv::v_float32 m = cv::vx_setzero_f32();
+    for (; x + cv::v_float32::nlanes <= region.cols; x += cv::v_float32::nlanes) m = cv::v_max(m, cv::vx_load(row + x));
+    best = std::max(best, cv::v_reduce_max(m));
+#endif
+    for (; x < region.cols; ++x) best = std::max(best, row[x]);
+  }
+  return best;
+}
+
 }  // namespace
 
 const std::vector<Candidate>& TipVoter::find_candidates(const SpatialPrior* prior) {
@@ -24,9 +43,9 @@ const std::vector<Candidate>& TipVoter::find_candidates(const SpatialPrior* prio
   for (int s = 0; s < plane_count(); ++s) {
     if (prior) apply_prior(s, *prior);
     const Region& a = active_[s];
-    double m = 0.0;
-    if (a.x1 >= a.x0) cv::minMaxLoc(plane(s)(cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1)), nullptr, &m);
-    global = std::max(global, m);
+    if (a.x1 >= a.x0)
+      global = std::max(global, static_cast<double>(region_max(plane(s)(cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1,
+                                                                                 a.y1 - a.y0 + 1)))));
   }
   // Empty bins are never interest points, whatever min_score says.
   const double floor_score = std::max(0.0, params_.min_score);
@@ -80,6 +99,14 @@ void TipVoter::collect_maxima(int s, float threshold) {
     const float* mid = p.ptr<float>(by + 1) + 1;
     const float* down = p.ptr<float>(by + 2) + 1;
     for (int bx = a.x0; bx <= a.x1; ++bx) {
+#if CV_SIMD
+      // Skip a whole vector of bins at or below the threshold, most of them in practice.
+      constexpr int lanes = cv::v_float32::nlanes;
+      if (bx + lanes - 1 <= a.x1 && !cv::v_check_any(cv::vx_load(mid + bx) > cv::vx_setall_f32(threshold))) {
+        bx += lanes - 1;
+        continue;
+      }
+#endif
       const float v = mid[bx];
       if (!(v > threshold)) continue;
       if (v < mid[bx - 1] || v < mid[bx + 1] || v < up[bx - 1] || v < up[bx] || v < up[bx + 1] ||

@@ -119,12 +119,11 @@ void TipVoter::clear_planes() {
 }
 
 void TipVoter::prepare_edges(std::span<const VotingEdge> edges) {
-  edge_x_.resize(edges.size());
-  edge_y_.resize(edges.size());
-  edge_nx_.resize(edges.size());
-  edge_ny_.resize(edges.size());
-  edge_w_.resize(edges.size());
-  std::size_t n = 0;
+  constexpr int kBandShift = 4;
+  const int bands = (image_size_.height >> kBandShift) + 1;
+  staged_.clear();
+  band_of_.clear();
+  band_start_.assign(bands + 1, 0);
   for (std::size_t i = 0; i < edges.size(); ++i) {
     const VotingEdge& e = edges[i];
     if (!std::isfinite(e.x) || !std::isfinite(e.y) || !std::isfinite(e.theta) || !std::isfinite(e.weight))
@@ -135,19 +134,17 @@ void TipVoter::prepare_edges(std::span<const VotingEdge> edges) {
     if (theta < -kPi / 2 || theta > kPi / 2) theta = std::remainder(theta, kPi);
     // theta = pi/2 lands on index kAngleBins, the same line as -pi/2: the mask wraps it.
     const int a = static_cast<int>((theta + kPi / 2) * (kAngleBins / kPi) + 0.5) & (kAngleBins - 1);
-    edge_x_[n] = e.x;
-    edge_y_[n] = e.y;
-    edge_nx_[n] = angle_nx_[a];
-    edge_ny_[n] = angle_ny_[a];
     // n_theta of eq 9 multiplies the edge's weight w_i.
-    edge_w_[n] = e.weight * angle_n_theta_[a];
-    ++n;
+    staged_.push_back({e.x, e.y, angle_nx_[a], angle_ny_[a], e.weight * angle_n_theta_[a]});
+    const int band = std::clamp(static_cast<int>(std::max(e.y, 0.0f)) >> kBandShift, 0, bands - 1);
+    band_of_.push_back(band);
+    ++band_start_[band + 1];
   }
-  edge_x_.resize(n);
-  edge_y_.resize(n);
-  edge_nx_.resize(n);
-  edge_ny_.resize(n);
-  edge_w_.resize(n);
+  // Counting sort by image band: the votes then sweep the planes top to bottom, which
+  // keeps the scattered writes in cache whatever order the edges came in.
+  for (int b = 0; b < bands; ++b) band_start_[b + 1] += band_start_[b];
+  edges_.resize(staged_.size());
+  for (std::size_t i = 0; i < staged_.size(); ++i) edges_[band_start_[band_of_[i]]++] = staged_[i];
 }
 
 void TipVoter::vote_plane(int s) {
@@ -169,12 +166,11 @@ void TipVoter::vote_plane(int s) {
     y0 = std::min(y0, by);
     y1 = std::max(y1, by);
   };
-  const std::size_t n = edge_x_.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (const PreparedEdge& e : edges_) {
     // Eq 6: b_s = round((x +- r_s [cos(theta+pi/2), sin(theta+pi/2)]) / l_s); eq 7: both votes.
-    const float cx = edge_x_[i] * inv_l + 0.5f, cy = edge_y_[i] * inv_l + 0.5f;
-    const float dx = reach * edge_nx_[i], dy = reach * edge_ny_[i];
-    const float w = edge_w_[i] * n_s;
+    const float cx = e.x * inv_l + 0.5f, cy = e.y * inv_l + 0.5f;
+    const float dx = reach * e.nx, dy = reach * e.ny;
+    const float w = e.w * n_s;
     add(cx + dx, cy + dy, w);
     add(cx - dx, cy - dy, w);
   }

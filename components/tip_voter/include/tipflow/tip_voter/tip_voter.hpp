@@ -86,7 +86,12 @@ class TipVoter {
   std::vector<Region> dirty_;       // bins touched by this frame's votes, per plane
   std::vector<Region> active_;      // bins of blurred_ that may be non-zero, per plane
 
-  std::vector<float> edge_x_, edge_y_, edge_nx_, edge_ny_, edge_w_;
+  // An edge ready to vote: position, unit normal of eq 6 and weight n_theta w_i.
+  struct PreparedEdge {
+    float x, y, nx, ny, w;
+  };
+  std::vector<PreparedEdge> staged_, edges_;  // edges_ is staged_ ordered by image band
+  std::vector<int> band_of_, band_start_;
   std::vector<float> prior_gx_, prior_dx2_;  // per-column Gaussian factor and squared distance
   std::vector<Candidate> maxima_;
   std::vector<Candidate> candidates_;
