@@ -6,7 +6,8 @@
 
 namespace tipflow::sequence_io::detail {
 
-// Shortest text that reads back to exactly the same double (std::to_chars).
+// Shortest text that reads back to exactly the same double (std::to_chars),
+// with a ".0" before a bare exponent so YAML 1.1 readers see a float.
 std::string format_double(double value);
 
 // The whole of `text` as a number (an optional leading '+' is allowed);

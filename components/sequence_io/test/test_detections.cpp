@@ -68,7 +68,7 @@ TEST_CASE("detections: write then read is bit-exact", "[detections]") {
       {0, {{0, -0.0, 7.0, 0.0, 3.0}}}};
   const auto file = dir.path() / "out.csv";
   write_detections(file, written);
-  CHECK_THAT(read_text(file), Contains("frame,u,v,scale_px,score\n2,0.1,") && Contains(",,-5e-300\n"));
+  CHECK_THAT(read_text(file), Contains("frame,u,v,scale_px,score\n2,0.1,") && Contains(",,-5.0e-300\n"));
   const auto got = read_detections(file, 3);
   REQUIRE(got.size() == 2);
   CHECK(got[0].frame == 0);

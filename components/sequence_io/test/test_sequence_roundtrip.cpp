@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <random>
+#include <regex>
 
 #include <Eigen/Geometry>
 
@@ -37,7 +38,7 @@ Frame random_frame(std::mt19937_64& rng, double t) {
   const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
   f.T_cam_hand.topLeftCorner<3, 3>() = Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix();
   f.T_cam_hand.topRightCorner<3, 1>() = Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 0.5 + 0.1 * u(rng));
-  f.joints = {u(rng), u(rng) * 1e-7, -0.0, 1e300 * u(rng)};
+  f.joints = {u(rng), u(rng) * 1e-7, -0.0, 1e300 * u(rng), 1e-5, 2e22};
   f.truth_tip_px = Eigen::Vector2d(100 * u(rng) + 100, 1.0 / 3.0);
   f.truth_tip_radius_px = 5.0 + u(rng);
   return f;
@@ -61,6 +62,10 @@ TEST_CASE("write then read gives bit-exact numbers and identical images", "[roun
   CHECK_FALSE(std::filesystem::exists(dir.path() / "sequence.yaml"));
   writer.finish(truth);
   CHECK_FALSE(std::filesystem::exists(dir.path() / "sequence.yaml.partial"));
+  const std::string text = read_text(dir.path() / "sequence.yaml");
+  CHECK_THAT(text, Contains("e-") && !Contains("'") && !Contains("\""));
+  // YAML 1.1 readers need a '.' in "1.0e-05"; "1e-05" would be a string to them.
+  CHECK_FALSE(std::regex_search(text, std::regex("[ \\[,]-?[0-9]+e[-+]")));
 
   const Sequence seq = read_sequence(dir.path(), {.load_truth = true});
   CHECK(seq.camera.width == 24);
@@ -99,6 +104,7 @@ TEST_CASE("written sequence.yaml follows the spec layout", "[roundtrip]") {
   CHECK_THAT(yaml, Contains("- image: frames/000000.png\n"));
   CHECK_THAT(yaml, Contains("T_cam_hand: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"));
   CHECK_THAT(yaml, !Contains("truth") && !Contains("joints"));
+  CHECK_THAT(yaml, !Contains("'") && !Contains("\""));
   CHECK(std::filesystem::exists(dir.path() / "frames/000000.png"));
 }
 
