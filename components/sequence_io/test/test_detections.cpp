@@ -59,6 +59,9 @@ TEST_CASE("detections: CRLF, no final newline, empty scale, extra columns, any f
   CHECK_FALSE(groups[1].best().scale_px.has_value());
   CHECK(groups[0].best().score == 8.0);
   CHECK(read_csv(dir, kHeader).empty());
+  const auto bom = read_csv(dir, "\xEF\xBB\xBF" + kHeader + "\n1, 2.5 ,3,,4\n\n");
+  REQUIRE(bom.size() == 1);
+  CHECK(bom[0].best().u == 2.5);
 }
 
 TEST_CASE("detections: write then read is bit-exact", "[detections]") {
