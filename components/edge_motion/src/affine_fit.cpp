@@ -94,12 +94,22 @@ AffineFit fit_affine(const std::vector<MotionEdge>& edges, const Params& params)
   }
   if (!edges.empty()) c *= 1.0 / static_cast<double>(edges.size());
 
+  // Each stage stops early once the model moves every point of a 1000 px image by < 1e-3 px.
   std::vector<double> w(edges.size());
   const int huber_iterations = (params.affine_iterations + 1) / 2;
   for (int it = 0; it < params.affine_iterations; ++it) {
+    const bool huber_stage = it < huber_iterations;
     for (size_t i = 0; i < edges.size(); ++i)
-      w[i] = robust_weight(mahalanobis(residual(M, edges[i]), W[i]), it < huber_iterations, params);
+      w[i] = robust_weight(mahalanobis(residual(M, edges[i]), W[i]), huber_stage, params);
+    const cv::Matx23d before = M;
     if (!solve_step(edges, W, w, c, M)) break;
+    const cv::Matx23d change = M - before;
+    const double moved = 1000.0 * (std::abs(change(0, 0)) + std::abs(change(0, 1)) + std::abs(change(1, 0)) + std::abs(change(1, 1))) +
+                         std::abs(change(0, 2)) + std::abs(change(1, 2));
+    if (moved < 1e-3) {
+      if (!huber_stage) break;
+      it = huber_iterations - 1;
+    }
   }
   int inliers = 0;
   for (size_t i = 0; i < edges.size(); ++i)

@@ -59,12 +59,13 @@ struct Share {
   double top_near_tool = 0.0;     // fraction of the 20 heaviest edges
 };
 
-// "Near the tool": within 15 px of the segment from the palm's projection to the labelled tip.
+// "On the tool or fist": within 15 px of the segment from the palm's projection to the labelled
+// tip, or within 35 px of the palm (the fist, ~0.045 m in radius at ~0.45 m depth).
 Share share_near_tool(const em::Result& r, cv::Point2f palm, cv::Point2f tip) {
   std::vector<std::pair<float, bool>> w;
   double total = 0.0, near = 0.0;
   for (const auto& e : r.edges) {
-    const bool is_near = distance_to_segment(e.p, palm, tip) < 15.0;
+    const bool is_near = distance_to_segment(e.p, palm, tip) < 15.0 || cv::norm(e.p - palm) < 35.0;
     w.emplace_back(e.weight, is_near);
     total += e.weight;
     if (is_near) near += e.weight;
@@ -100,5 +101,9 @@ TEST_CASE("on the brush sample the heaviest edges are on the moving tool, more s
   }
   WARN("plain share " << plain_share << " gated share " << gated_share << " plain top " << plain_top << " gated top "
                       << gated_top << " majority " << plain_top_majority << " / " << gated_top_majority);
-  REQUIRE(gated_share > plain_share);
+  // People walking behind the tool take much of the plain weight; the gate removes most of it.
+  REQUIRE(gated_share > 1.5 * plain_share);
+  REQUIRE(gated_top > 2.0 * plain_top);
+  REQUIRE(gated_top > 0.35);
+  REQUIRE(gated_top_majority > 3 * plain_top_majority);
 }

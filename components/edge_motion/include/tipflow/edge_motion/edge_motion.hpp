@@ -28,7 +28,7 @@ struct Params {
   int search_radius = 7;          // displacements searched in [-R, R]^2 px
   double match_noise_sigma = 3.0; // per-pixel grey-level noise floor of the matching likelihood
   double cov_floor_sigma = 0.25;  // isotropic floor added to every covariance (px), keeps exact matches finite
-  int affine_iterations = 12;     // IRLS iterations of the robust affine fit
+  int affine_iterations = 12;     // most IRLS iterations of the affine fit: half Huber, then half Tukey; each stage stops on convergence
   double huber_k = 2.0;           // Mahalanobis distance where the first IRLS stage turns from L2 to L1
   double tukey_c = 4.0;           // Mahalanobis distance beyond which the second stage rejects an edge
   double gate_reach = 0.4;        // kinematic gate: hand-attached points (tool, fist, forearm) lie this close to the hand origin (m)
