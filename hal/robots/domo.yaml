@@ -48,9 +48,9 @@ sea:
   r_elbow:          {gear_ratio: 120, rotor_inertia: 8.0e-6, stiffness: 300, motor_damping: 0.2, link_damping: 0.03,
                      motor_torque_limit: 25, force_pid: [40, 10, 0.3], position_pid: [40, 20, 2.5]}
   r_wrist_pitch:    {gear_ratio: 120, rotor_inertia: 2.5e-6, stiffness: 150, motor_damping: 0.05, link_damping: 0.01,
-                     motor_torque_limit: 8, force_pid: [40, 10, 0.2], position_pid: [8, 4, 0.15]}
+                     motor_torque_limit: 8, force_pid: [40, 10, 0.2], position_pid: [10, 5, 0.3]}
   r_wrist_yaw:      {gear_ratio: 120, rotor_inertia: 2.5e-6, stiffness: 150, motor_damping: 0.05, link_damping: 0.01,
-                     motor_torque_limit: 8, force_pid: [40, 10, 0.2], position_pid: [8, 4, 0.15]}
+                     motor_torque_limit: 8, force_pid: [40, 10, 0.2], position_pid: [10, 5, 0.3]}
 
 # The robot's body as simple volumes, a prior for the tip estimator: a tip cannot
 # be inside the robot. frame: hand ({H}) or world ({W}).

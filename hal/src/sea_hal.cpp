@@ -30,8 +30,12 @@ SeaHal::SeaHal(std::vector<std::string> names, std::vector<JointLimits> limits, 
     check_positive(options_.control_period, "control_period");
     check_positive(options_.setpoint_speed, "setpoint_speed");
     check_positive(options_.setpoint_acceleration, "setpoint_acceleration");
-    if (!(options_.limit_margin >= 0.0) || !(options_.hold_gain_scale >= 0.0))
-        throw HalError("SeaHal: options limit_margin and hold_gain_scale must be >= 0");
+    check_positive(options_.feedforward_ramp, "feedforward_ramp");
+    if (!(options_.feedforward_limit >= 0.0 && options_.feedforward_limit <= 1.0))
+        throw HalError("SeaHal: option feedforward_limit must be in [0, 1]");
+    check_positive(options_.guard_speed, "guard_speed");
+    if (!(options_.limit_margin >= 0.0) || !(options_.hold_gain_scale >= 0.0) || !(options_.guard_damping >= 0.0))
+        throw HalError("SeaHal: options limit_margin, hold_gain_scale and guard_damping must be >= 0");
     for (std::size_t i = 0; i < limits_.size(); ++i)
         if (limits_[i].upper - limits_[i].lower <= 2.0 * options_.limit_margin)
             throw HalError("SeaHal: joint '" + names_[i] + "' has a range no wider than twice limit_margin");
@@ -74,7 +78,8 @@ CommandResult SeaHal::command(const JointCommand& cmd) {
     for (int i = 0; i < dof(); ++i) {
         const double lo = limits_[i].lower + options_.limit_margin, hi = limits_[i].upper - options_.limit_margin;
         target_[i] = std::clamp(cmd.position[i], lo, hi);
-        torque_ff_[i] = cmd.torque.size() ? std::clamp(cmd.torque[i], -limits_[i].effort, limits_[i].effort) : 0.0;
+        const double ff_max = options_.feedforward_limit * limits_[i].effort;
+        torque_ff_[i] = cmd.torque.size() ? std::clamp(cmd.torque[i], -ff_max, ff_max) : 0.0;
         clamped = clamped || target_[i] != cmd.position[i] || (cmd.torque.size() && torque_ff_[i] != cmd.torque[i]);
     }
     if (tripped_) integral_.setZero();
@@ -135,6 +140,23 @@ void SeaHal::advance_setpoint(const Eigen::VectorXd& target, double dt) {
     }
 }
 
+// Feed-forward fades out toward the angle limit it pushes at, so no commanded
+// torque can force a joint past its limits.
+double SeaHal::guarded_feedforward(int i, double q) const {
+    const double ff = torque_ff_[i];
+    const double room = ff > 0.0 ? limits_[i].upper - options_.limit_margin - q : q - limits_[i].lower - options_.limit_margin;
+    return ff * std::clamp(room / options_.feedforward_ramp, 0.0, 1.0);
+}
+
+// Above guard_speed times the velocity limit, a drive torque that would speed the
+// joint up further is withheld and the excess speed is damped.
+double SeaHal::velocity_guard(int i, double qdot, double drive) const {
+    const double excess = std::abs(qdot) - options_.guard_speed * limits_[i].velocity;
+    if (excess <= 0.0) return drive;
+    const double braking = -std::copysign(options_.guard_damping * gains_[i].kd * excess, qdot);
+    return (drive * qdot > 0.0 ? 0.0 : drive) + braking;
+}
+
 void SeaHal::control_tick() {
     const double dt = options_.control_period;
     const Sensors s = read_sensors();
@@ -154,7 +176,9 @@ void SeaHal::control_tick() {
             integral_[i] = std::clamp(integral_[i] + error * dt, -i_max, i_max);
         }
         const double pid = k.kp * error + k.ki * integral_[i] + k.kd * (setpoint_velocity_[i] - s.velocity[i]);
-        torque_setpoint_[i] = std::clamp(g[i] + torque_ff_[i] + scale * pid, -limits_[i].effort, limits_[i].effort);
+        const double drive = guarded_feedforward(i, s.position[i]) + scale * pid;
+        const double tau = g[i] + velocity_guard(i, s.velocity[i], drive);
+        torque_setpoint_[i] = std::clamp(tau, -limits_[i].effort, limits_[i].effort);
     }
     drive(torque_setpoint_, dt);
     time_ += dt;

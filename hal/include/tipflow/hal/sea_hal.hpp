@@ -41,9 +41,13 @@ struct SeaHalOptions {
     double watchdog_timeout = 0.050;  // s without a command before holding compliantly
     double control_period = 0.001;    // s, the outer loop's period (1 kHz)
     double limit_margin = 0.03;       // rad kept between a setpoint and an angle limit
-    double setpoint_speed = 0.8;      // fraction of the velocity limit the setpoint may move at
-    double setpoint_acceleration = 8.0; // setpoint acceleration bound, in velocity limits per second (1/s)
+    double setpoint_speed = 0.7;      // fraction of the velocity limit the setpoint may move at
+    double setpoint_acceleration = 4.0; // setpoint acceleration bound, in velocity limits per second (1/s)
     double hold_gain_scale = 0.25;    // outer-loop gain factor while the watchdog holds
+    double feedforward_limit = 0.1;   // feed-forward torque bound, fraction of the effort limit
+    double feedforward_ramp = 0.2;    // rad over which feed-forward fades out toward a limit
+    double guard_speed = 0.9;         // fraction of the velocity limit above which the guard acts
+    double guard_damping = 4.0;       // guard damping, in units of the joint's position kd
     bool gravity_compensation = true; // add the model's g(q) + M(q) qddot_sp to the torque setpoint
 };
 
@@ -94,6 +98,8 @@ private:
     void control_tick();
     void trip_watchdog(const Eigen::VectorXd& q);
     void advance_setpoint(const Eigen::VectorXd& target, double dt);
+    double guarded_feedforward(int i, double q) const;
+    double velocity_guard(int i, double qdot, double drive) const;
 
     std::vector<std::string> names_;
     std::vector<JointLimits> limits_;
