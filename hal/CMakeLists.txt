@@ -18,3 +18,7 @@ target_compile_definitions(tipflow_hal PUBLIC TIPFLOW_HAL_ROBOTS_DIR="${CMAKE_CU
 tipflow_add_test(NAME tipflow_hal_tests
   SOURCES test/test_robot_model.cpp test/test_sea_actuator.cpp test/test_sim_sea_arm.cpp
   LIBS tipflow_hal)
+
+add_executable(tipflow_hal_bench_sea bench/sea_bench.cpp)
+target_link_libraries(tipflow_hal_bench_sea PRIVATE tipflow_hal)
+set_target_properties(tipflow_hal_bench_sea PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

@@ -35,7 +35,7 @@ home:
 #   force_pid [kp,ki,kd] inner loop on spring torque: motor torque (joint side) =
 #                        tau_d + kp*e + ki*int(e) - kd*d(tau_s)/dt, e = tau_d - tau_s
 #                        kp dimensionless (N m / N m), ki 1/s, kd s
-#   position_pid         outer loop on joint angle: tau_d = g(q) + tau_ff +
+#   position_pid         outer loop on joint angle: tau_d = g(q) + M(q) qdd_sp + tau_ff +
 #                        kp*(q_sp - q) + ki*int(q_sp - q) + kd*(qdot_sp - qdot)
 #                        kp N m/rad, ki N m/(rad s), kd N m s/rad
 sea:

@@ -176,8 +176,8 @@ void SeaHal::control_tick() {
             integral_[i] = std::clamp(integral_[i] + error * dt, -i_max, i_max);
         }
         const double pid = k.kp * error + k.ki * integral_[i] + k.kd * (setpoint_velocity_[i] - s.velocity[i]);
-        const double drive = guarded_feedforward(i, s.position[i]) + scale * pid;
-        const double tau = g[i] + velocity_guard(i, s.velocity[i], drive);
+        const double push = guarded_feedforward(i, s.position[i]) + scale * pid;
+        const double tau = g[i] + velocity_guard(i, s.velocity[i], push);
         torque_setpoint_[i] = std::clamp(tau, -limits_[i].effort, limits_[i].effort);
     }
     drive(torque_setpoint_, dt);
