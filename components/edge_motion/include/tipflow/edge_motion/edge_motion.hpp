@@ -23,7 +23,7 @@ struct Params {
   double canny_high = 100.0;
   int canny_aperture = 3;         // Sobel aperture: 3, 5 or 7
   bool canny_l2_gradient = true;  // L2 (true) or L1 gradient magnitude
-  int max_edges = 1500;           // evenly subsample (raster order) when Canny finds more
+  int max_edges = 1000;           // evenly subsample (raster order) when Canny finds more
   int patch_radius = 3;           // block matching patch is (2r+1)^2 px
   int search_radius = 7;          // displacements searched in [-R, R]^2 px
   double match_noise_sigma = 3.0; // per-pixel grey-level noise floor of the matching likelihood
