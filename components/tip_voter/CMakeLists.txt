@@ -29,3 +29,4 @@ add_executable(tipflow_tip_voter_bench_voting bench/tip_voter_bench.cpp test/syn
 target_include_directories(tipflow_tip_voter_bench_voting PRIVATE test)
 target_link_libraries(tipflow_tip_voter_bench_voting PRIVATE tipflow_tip_voter)
 set_target_properties(tipflow_tip_voter_bench_voting PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+

@@ -18,7 +18,10 @@ void validate(const CalibrationSettings& st, const Params& params) {
   if (!std::isfinite(st.half_length) || st.half_length <= 0.0)
     throw TipVoterError("CalibrationSettings: half_length must be positive");
   const int l_max = bin_length(params, plane_count(params));
-  const double needed = st.half_length + params.r_max + (2.0 * params.blur_truncation * params.blur_sigma + 3.0) * l_max;
+  // The farthest sample, plus the blur and the 3x3 crest, must stay inside the canvas and
+  // away from the ends of the boundary line, which touch the canvas edge.
+  const double blur_bins = params.blur_sigma > 0.0 ? std::ceil(params.blur_truncation * params.blur_sigma - 1e-9) : 0.0;
+  const double needed = std::hypot(st.half_length, params.r_max) + (blur_bins + 2.0) * l_max;
   if (st.canvas_width < 2 * needed || st.canvas_height < 2 * needed)
     throw TipVoterError("CalibrationSettings: canvas " + std::to_string(st.canvas_width) + "x" +
                         std::to_string(st.canvas_height) + " is too small for half_length and r_max; need " +
