@@ -1,9 +1,13 @@
 // Median time of TipVoter::detect on a 640x480 frame for 1000 / 3000 / 10000 edges,
 // scattered over the whole image (worst case) and clustered in a 200x200 region.
 // Times are this thread's CPU time, so a loaded shared machine does not inflate them.
+// A second table compares eq 8's blur by cv::sepFilter2D (what the library uses) with a
+// plain hand-written separable loop, over full planes of every scale.
 #include <tipflow/tip_voter/tip_voter.hpp>
 
 #include "synthetic_edges.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -46,6 +50,56 @@ Timing measure(tv::TipVoter& voter, const std::vector<std::vector<tv::VotingEdge
   return {median(acc), median(search), median(total)};
 }
 
+// Zero-border separable FIR: rows into tmp, then columns into dst, inner loops over x.
+void hand_blur(const cv::Mat1f& src, cv::Mat1f& tmp, cv::Mat1f& dst, const std::vector<float>& k) {
+  const int h = static_cast<int>(k.size() / 2);
+  for (int y = 0; y < src.rows; ++y) {
+    const float* in = src.ptr<float>(y);
+    float* out = tmp.ptr<float>(y);
+    std::fill(out, out + src.cols, 0.0f);
+    for (int i = -h; i <= h; ++i) {
+      const float w = k[i + h];
+      for (int x = std::max(0, -i); x < std::min(src.cols, src.cols - i); ++x) out[x] += w * in[x + i];
+    }
+  }
+  for (int y = 0; y < src.rows; ++y) {
+    float* out = dst.ptr<float>(y);
+    std::fill(out, out + src.cols, 0.0f);
+    for (int i = -h; i <= h; ++i) {
+      if (y + i < 0 || y + i >= src.rows) continue;
+      const float* in = tmp.ptr<float>(y + i);
+      const float w = k[i + h];
+      for (int x = 0; x < src.cols; ++x) out[x] += w * in[x];
+    }
+  }
+}
+
+void compare_blur(const tv::TipVoter& voter) {
+  const std::vector<float> k{0.054f, 0.242f, 0.399f, 0.242f, 0.054f};
+  const cv::Mat1f kernel(1, 5, const_cast<float*>(k.data()));
+  double opencv_ms = 0.0, hand_ms = 0.0;
+  for (int s = 0; s < voter.plane_count(); ++s) {
+    const cv::Size size = voter.plane(s).size();
+    cv::Mat1f src(size), tmp(size), a(size), b(size);
+    cv::randu(src, 0.0f, 1.0f);
+    std::vector<double> t_cv, t_hand;
+    for (int i = 0; i < 200; ++i) {
+      const double t0 = cpu_ms();
+      cv::sepFilter2D(src, a, CV_32F, kernel, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+      const double t1 = cpu_ms();
+      hand_blur(src, tmp, b, k);
+      const double t2 = cpu_ms();
+      t_cv.push_back(t1 - t0);
+      t_hand.push_back(t2 - t1);
+    }
+    if (cv::norm(a, b, cv::NORM_INF) > 1e-4) std::printf("plane %d: the two blurs disagree\n", s);
+    opencv_ms += median(t_cv);
+    hand_ms += median(t_hand);
+  }
+  std::printf("\nblur of all %d full planes (5 taps): cv::sepFilter2D %.3f ms, hand loop %.3f ms\n",
+              voter.plane_count(), opencv_ms, hand_ms);
+}
+
 }  // namespace
 
 int main() {
@@ -71,5 +125,6 @@ int main() {
                   t.search_ms, t.total_ms);
     }
   }
+  compare_blur(voter);
   return 0;
 }
