@@ -1,0 +1,5 @@
+add_executable(tipflow main.cpp options.cpp cmd_graph.cpp cmd_run.cpp)
+target_link_libraries(tipflow PRIVATE tipflow_framework Boost::program_options)
+set_target_properties(tipflow PROPERTIES BUILD_RPATH "$ORIGIN/../lib" INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+add_dependencies(tipflow tipflow_plugins_all)
+install(TARGETS tipflow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,62 @@
+// tipflow: run, check and inspect component graphs, and the offline tools.
+#include <iostream>
+
+#include "commands.hpp"
+#include "tipflow/framework/version.hpp"
+
+namespace tipflow::cli {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> all = {
+      {"run", "run a graph file (Ctrl-C stops it cleanly)", cmd_run},
+      {"check", "validate a graph file and print it resolved", cmd_check},
+      {"dot", "print a graph file as Graphviz", cmd_dot},
+      {"plugins", "list every component type with its ports and parameters", cmd_plugins},
+  };
+  return all;
+}
+
+}  // namespace tipflow::cli
+
+static void usage(std::ostream& os) {
+  os << "tipflow " << tipflow::kFrameworkVersion
+     << " - component dataflow for robot perception and control\n\n"
+        "usage: tipflow <command> [options]\n\ncommands:\n";
+  for (const auto& c : tipflow::cli::commands()) {
+    std::string n = c.name;
+    n.resize(16, ' ');
+    os << "  " << n << c.summary << "\n";
+  }
+  os << "\n'tipflow <command> --help' describes a command's options.\n"
+        "Component libraries are searched in $TIPFLOW_PLUGIN_PATH (colon-separated),\n"
+        "then lib/tipflow beside this executable, then the install prefix.\n";
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    usage(std::cerr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    usage(std::cout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::cout << "tipflow " << tipflow::kFrameworkVersion << " (ABI " << tipflow::kAbiVersion << ")\n";
+    return 0;
+  }
+  for (const auto& c : tipflow::cli::commands()) {
+    if (name != c.name) continue;
+    tipflow::cli::Args args(argv + 1, argv + argc);
+    try {
+      return c.run(args);
+    } catch (const std::exception& e) {
+      std::cerr << "tipflow " << name << ": error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "tipflow: unknown command '" << name << "'\n\n";
+  usage(std::cerr);
+  return 2;
+}

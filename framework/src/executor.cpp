@@ -1,0 +1,673 @@
+#include "tipflow/framework/executor.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+namespace tipflow {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::int64_t kNever = INT64_MAX;
+
+struct Node;
+
+struct Target {
+  Node* node;
+  int port;
+};
+
+struct InputPort {
+  const PortSpec* spec = nullptr;
+  int depth = 4;
+  QueuePolicy policy = QueuePolicy::DropOldest;
+  int group = -1;               // index into Node::groups, or -1
+  std::deque<std::pair<std::uint64_t, AnyMessage>> queue;  // (arrival number, message)
+  AnyMessage latest;            // last consumed (trigger) or received (latched)
+  bool connected = false;
+};
+
+struct OutputPort {
+  const PortSpec* spec = nullptr;
+  std::vector<Target> targets;
+  std::vector<const ConnectionDecl*> remote;
+};
+
+struct SyncGroup {
+  std::string name;
+  std::vector<int> ports;
+  std::int64_t tolerance_ns = 0;
+};
+
+// What one activation consumes.
+struct Event {
+  enum Kind { None, Port, Group, Timer } kind = None;
+  int index = -1;
+};
+
+}  // namespace
+
+
+namespace {
+
+class NodeContext final : public Context {
+ public:
+  NodeContext(Executor::Impl* ex, Node* node) : ex_(ex), node_(node) {}
+  bool fired(std::string_view port) const override;
+  bool timer_fired() const override;
+  bool connected(std::string_view port) const override;
+  std::int64_t now_ns() const override;
+  bool deterministic() const override;
+  void end_of_stream() override;
+  void request_stop(std::string reason, int exit_code) override;
+  const std::string& name() const override;
+  void info(std::string_view text) override;
+  void warn(std::string_view text) override;
+
+ protected:
+  const AnyMessage& input_any(std::string_view port) const override;
+  void publish_any(std::string_view port, AnyMessage m) override;
+
+ private:
+  Executor::Impl* ex_;
+  Node* node_;
+};
+
+struct Node {
+  const ResolvedComponent* rc = nullptr;
+  std::string name;
+  ComponentPtr component;
+  std::unique_ptr<NodeContext> ctx;
+  std::vector<InputPort> inputs;
+  std::vector<OutputPort> outputs;
+  std::vector<SyncGroup> groups;
+  std::vector<AnyMessage> view;  // what input() sees during an activation
+  std::vector<bool> fired;       // per input port, this activation
+  bool timer_fired = false;
+  ErrorPolicy on_error = ErrorPolicy::Stop;
+  int max_restarts = 3;
+
+  // Timer (sources): period in ns, next due time on the graph clock.
+  std::int64_t period_ns = 0;
+  std::int64_t next_due = kNever;
+  bool timer_active = false;
+  bool timer_pending = false;
+  std::uint64_t timer_arrival = 0;
+
+  std::mutex m;
+  bool scheduled = false;
+  bool dead = false;             // failed for good
+  ComponentStats stats;
+  std::uint64_t last_activations = 0;
+
+  int input_index(std::string_view port) const {
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+      if (inputs[i].spec->name == port) return static_cast<int>(i);
+    return -1;
+  }
+  int output_index(std::string_view port) const {
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+      if (outputs[i].spec->name == port) return static_cast<int>(i);
+    return -1;
+  }
+};
+
+}  // namespace
+
+struct Executor::Impl {
+  const ResolvedGraph& graph;
+  const Registry& registry;
+  RunOptions opts;
+  EdgeBridge* bridge;
+  std::vector<std::unique_ptr<Node>> nodes;
+  bool has_remote_inputs = false;
+
+  std::mutex ready_m;
+  std::condition_variable ready_cv;
+  std::deque<Node*> ready;
+  std::atomic<int> in_flight{0};
+  std::atomic<std::uint64_t> arrivals{0};
+
+  std::mutex timer_m;
+  std::condition_variable timer_cv;
+  std::mutex main_m;               // the supervising thread waits here
+  std::condition_variable main_cv;
+
+  std::atomic<bool> stopping{false};
+  std::mutex result_m;
+  RunResult result;
+
+  std::int64_t sim_now = 0;
+  Clock::time_point t0;
+  std::mutex log_m;
+
+  Impl(const ResolvedGraph& g, const Registry& r, RunOptions o, EdgeBridge* b)
+      : graph(g), registry(r), opts(std::move(o)), bridge(b) {}
+
+  static std::string effective_process(const ComponentDecl& d) { return d.process.empty() ? "main" : d.process; }
+  bool is_local(const ComponentDecl& d) const { return opts.process.empty() || effective_process(d) == opts.process; }
+
+  Node* node_named(const std::string& name) {
+    for (auto& n : nodes)
+      if (n->name == name) return n.get();
+    return nullptr;
+  }
+
+  void build() {
+    for (const auto& rc : graph.components) {
+      if (!is_local(*rc.decl)) continue;
+      auto n = std::make_unique<Node>();
+      n->rc = &rc;
+      n->name = rc.decl->name;
+      n->stats.name = n->name;
+      n->stats.type = rc.decl->type;
+      n->on_error = rc.decl->on_error.value_or(graph.decl.on_error);
+      n->max_restarts = graph.decl.max_restarts;
+      for (const auto& p : rc.type->spec.ports()) {
+        if (p.is_input) {
+          InputPort in;
+          in.spec = &p;
+          if (!p.sync_group.empty()) {
+            auto g = std::find_if(n->groups.begin(), n->groups.end(), [&](const SyncGroup& s) { return s.name == p.sync_group; });
+            if (g == n->groups.end()) g = n->groups.insert(n->groups.end(), SyncGroup{p.sync_group, {}, 0});
+            in.group = static_cast<int>(g - n->groups.begin());
+          }
+          n->inputs.push_back(std::move(in));
+        } else {
+          OutputPort out;
+          out.spec = &p;
+          n->outputs.push_back(std::move(out));
+        }
+      }
+      n->view.resize(n->inputs.size());
+      n->fired.resize(n->inputs.size());
+      n->ctx = std::make_unique<NodeContext>(this, n.get());
+      nodes.push_back(std::move(n));
+    }
+    for (const auto& e : graph.decl.connections) wire(e);
+    for (auto& n : nodes)
+      for (std::size_t i = 0; i < n->inputs.size(); ++i) {
+        auto& in = n->inputs[i];
+        // A sync group pairs only the ports that are connected.
+        if (in.group >= 0 && in.connected) {
+          auto& g = n->groups[in.group];
+          g.ports.push_back(static_cast<int>(i));
+          g.tolerance_ns = std::max(g.tolerance_ns, in.spec->sync_tolerance_ns);
+        }
+      }
+  }
+
+  void wire(const ConnectionDecl& e) {
+    Node* from = node_named(e.from.component);
+    Node* to = node_named(e.to.component);
+    if (to) {
+      const int ip = to->input_index(e.to.port);
+      auto& in = to->inputs[ip];
+      in.connected = true;
+      in.depth = e.depth;
+      in.policy = e.policy;
+      if (!from && bridge) {
+        has_remote_inputs = true;
+        bridge->attach(e, [this, to, ip](AnyMessage m) { deliver(to, ip, std::move(m)); });
+      }
+    }
+    if (from) {
+      auto& out = from->outputs[from->output_index(e.from.port)];
+      if (to) out.targets.push_back({to, to->input_index(e.to.port)});
+      else if (bridge) out.remote.push_back(&e);
+    }
+  }
+
+  std::int64_t now_ns() const {
+    if (opts.deterministic) return sim_now;
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
+  }
+
+  void log(const Node* n, std::string_view level, std::string_view text) {
+    std::lock_guard lk(log_m);
+    if (opts.status_line) std::cerr << "\r\033[K";
+    std::cerr << "[" << std::fixed;
+    std::cerr.precision(3);
+    std::cerr << to_seconds(now_ns()) << "s] " << (n ? n->name : std::string("tipflow")) << ": " << level << text << "\n";
+  }
+
+  // --- delivery and scheduling ----------------------------------------
+
+  static bool group_complete(const Node& n, const SyncGroup& g) {
+    if (g.ports.empty()) return false;
+    for (int p : g.ports)
+      if (n.inputs[p].queue.empty()) return false;
+    return true;
+  }
+
+  // Drops unpaired messages so that the heads of a group's queues share a
+  // stamp (within tolerance); returns true when they do.
+  static bool align_group(Node& n, SyncGroup& g) {
+    while (group_complete(n, g)) {
+      std::int64_t newest = INT64_MIN;
+      for (int p : g.ports) newest = std::max(newest, n.inputs[p].queue.front().second.stamp_ns);
+      bool aligned = true;
+      for (int p : g.ports) {
+        auto& q = n.inputs[p].queue;
+        if (q.front().second.stamp_ns < newest - g.tolerance_ns) {
+          q.pop_front();
+          ++n.stats.dropped;
+          aligned = false;
+        }
+      }
+      if (aligned) return true;
+    }
+    return false;
+  }
+
+  // The next event, oldest arrival first; caller holds n.m.
+  static Event select_event(Node& n) {
+    Event best;
+    std::uint64_t best_arrival = UINT64_MAX;
+    if (n.timer_pending) {
+      best = {Event::Timer, -1};
+      best_arrival = n.timer_arrival;
+    }
+    for (std::size_t i = 0; i < n.inputs.size(); ++i) {
+      const auto& in = n.inputs[i];
+      if (in.group >= 0 || !in.spec->trigger || in.queue.empty()) continue;
+      if (in.queue.front().first < best_arrival) {
+        best = {Event::Port, static_cast<int>(i)};
+        best_arrival = in.queue.front().first;
+      }
+    }
+    for (std::size_t g = 0; g < n.groups.size(); ++g) {
+      if (!align_group(n, n.groups[g])) continue;
+      std::uint64_t arrival = 0;
+      for (int p : n.groups[g].ports) arrival = std::max(arrival, n.inputs[p].queue.front().first);
+      if (arrival < best_arrival) {
+        best = {Event::Group, static_cast<int>(g)};
+        best_arrival = arrival;
+      }
+    }
+    return best;
+  }
+
+  static bool has_event(Node& n) { return select_event(n).kind != Event::None; }
+
+  void schedule_locked(Node& n) {
+    if (n.scheduled || n.dead || !has_event(n)) return;
+    n.scheduled = true;
+    in_flight.fetch_add(1);
+    {
+      std::lock_guard lk(ready_m);
+      ready.push_back(&n);
+    }
+    if (!opts.deterministic) ready_cv.notify_one();
+  }
+
+  void deliver(Node* n, int port, AnyMessage m) {
+    std::lock_guard lk(n->m);
+    auto& in = n->inputs[port];
+    if (!in.spec->trigger && in.group < 0) {
+      in.latest = std::move(m);
+      return;
+    }
+    if (static_cast<int>(in.queue.size()) >= in.depth) {
+      ++n->stats.dropped;
+      if (in.policy == QueuePolicy::DropNewest) return;
+      in.queue.pop_front();
+    }
+    in.queue.emplace_back(arrivals.fetch_add(1), std::move(m));
+    schedule_locked(*n);
+  }
+
+  void publish(Node* n, std::string_view port, AnyMessage m) {
+    const int op = n->output_index(port);
+    if (op < 0) throw std::logic_error("component '" + n->name + "' published on undeclared output '" + std::string(port) + "'");
+    auto& out = n->outputs[op];
+    if (m.type != out.spec->type)
+      throw std::logic_error("component '" + n->name + "' published " + std::string(m.type) + " on output '" +
+                             std::string(port) + "', declared as " + out.spec->type);
+    ++n->stats.published;
+    for (const auto& t : out.targets) deliver(t.node, t.port, m);
+    for (const auto* e : out.remote) bridge->send(*e, m);
+  }
+
+  // --- running a node ---------------------------------------------------
+
+  void run_one(Node& n) {
+    Event ev;
+    {
+      std::lock_guard lk(n.m);
+      ev = select_event(n);
+      std::fill(n.fired.begin(), n.fired.end(), false);
+      n.timer_fired = false;
+      switch (ev.kind) {
+        case Event::Timer:
+          n.timer_pending = false;
+          n.timer_fired = true;
+          break;
+        case Event::Port: consume(n, ev.index); break;
+        case Event::Group:
+          for (int p : n.groups[ev.index].ports) consume(n, p);
+          break;
+        case Event::None: break;
+      }
+      for (std::size_t i = 0; i < n.inputs.size(); ++i) n.view[i] = n.inputs[i].latest;
+    }
+    if (ev.kind != Event::None && !stopping.load()) {
+      ++n.stats.activations;
+      guarded(n, "process()", [&] { n.component->process(*n.ctx); });
+    }
+    std::lock_guard lk(n.m);
+    n.scheduled = false;
+    in_flight.fetch_sub(1);
+    schedule_locked(n);
+  }
+
+  static void consume(Node& n, int port) {
+    auto& in = n.inputs[port];
+    in.latest = std::move(in.queue.front().second);
+    in.queue.pop_front();
+    n.fired[port] = true;
+  }
+
+  template <class F>
+  bool guarded(Node& n, const char* phase, F&& f) {
+    try {
+      f();
+      return true;
+    } catch (const std::exception& e) {
+      fail(n, phase, e.what());
+    } catch (...) {
+      fail(n, phase, "an exception that is not a std::exception");
+    }
+    return false;
+  }
+
+  void fail(Node& n, const char* phase, const std::string& what) {
+    ++n.stats.failures;
+    const std::string msg = "component '" + n.name + "' (" + n.rc->decl->type + ") failed in " + phase + ": " + what;
+    const bool in_process = std::string_view(phase) == "process()";
+    if (in_process && n.on_error == ErrorPolicy::Restart && n.stats.restarts < static_cast<std::uint64_t>(n.max_restarts)) {
+      log(&n, "error: ", msg + "; restarting it (" + std::to_string(n.stats.restarts + 1) + " of " +
+                             std::to_string(n.max_restarts) + ")");
+      restart(n);
+      return;
+    }
+    log(&n, "error: ", msg);
+    n.dead = true;
+    stop_run(msg, 1);
+  }
+
+  void restart(Node& n) {
+    ++n.stats.restarts;
+    try {
+      n.component->stop(*n.ctx);
+    } catch (...) {
+    }
+    n.component = registry.create(*n.rc->type);
+    {
+      std::lock_guard lk(n.m);
+      for (auto& in : n.inputs) {
+        in.queue.clear();
+        in.latest = {};
+      }
+    }
+    if (guarded(n, "configure()", [&] { n.component->configure(n.rc->params, *n.ctx); }))
+      guarded(n, "start()", [&] { n.component->start(*n.ctx); });
+  }
+
+  void stop_run(const std::string& reason, int code) {
+    {
+      std::lock_guard lk(result_m);
+      if (!stopping.load()) {
+        result.reason = reason;
+        result.exit_code = code;
+      }
+    }
+    stopping.store(true);
+    // Taking each mutex once orders the store before any waiter's next
+    // predicate check, so no wake-up is lost.
+    { std::lock_guard lk(ready_m); }
+    ready_cv.notify_all();
+    { std::lock_guard lk(timer_m); }
+    timer_cv.notify_all();
+    { std::lock_guard lk(main_m); }
+    main_cv.notify_all();
+  }
+
+  // --- timers -----------------------------------------------------------
+
+  void setup_timers() {
+    for (auto& n : nodes) {
+      const std::string& rate_param = n->rc->type->spec.timer_param();
+      if (rate_param.empty()) continue;
+      const double hz = n->rc->params.get<double>(rate_param);
+      if (hz <= 0) continue;
+      n->period_ns = std::max<std::int64_t>(1, static_cast<std::int64_t>(1e9 / hz + 0.5));
+      n->next_due = 0;
+      n->timer_active = true;
+    }
+  }
+
+  void fire_timer(Node& n) {
+    std::lock_guard lk(n.m);
+    if (!n.timer_active) return;
+    if (n.timer_pending) ++n.stats.dropped;  // overrun: the previous tick is still waiting
+    n.timer_pending = true;
+    n.timer_arrival = arrivals.fetch_add(1);
+    n.next_due += n.period_ns;
+    schedule_locked(n);
+  }
+
+  Node* earliest_timer() {
+    Node* best = nullptr;
+    for (auto& n : nodes) {
+      std::lock_guard lk(n->m);
+      if (n->timer_active && !n->dead && (!best || n->next_due < best->next_due)) best = n.get();
+    }
+    return best;
+  }
+
+  bool sources_done() {
+    for (auto& n : nodes) {
+      std::lock_guard lk(n->m);
+      if (n->timer_active && !n->dead) return false;
+    }
+    return true;
+  }
+
+  // --- the two run loops -------------------------------------------------
+
+  void run_deterministic() {
+    const std::int64_t end = opts.duration_s > 0 ? from_seconds(opts.duration_s) : kNever;
+    while (!stopping.load()) {
+      Node* next = nullptr;
+      {
+        std::lock_guard lk(ready_m);
+        if (!ready.empty()) {
+          next = ready.front();
+          ready.pop_front();
+        }
+      }
+      if (next) {
+        run_one(*next);
+        continue;
+      }
+      Node* t = earliest_timer();
+      if (!t) return stop_run("every source has ended and all messages are processed", 0);
+      if (t->next_due > end) {
+        sim_now = end;
+        return stop_run("the run's duration has elapsed", 0);
+      }
+      sim_now = std::max(sim_now, t->next_due);
+      fire_timer(*t);
+    }
+  }
+
+  void worker() {
+    while (true) {
+      Node* n = nullptr;
+      {
+        std::unique_lock lk(ready_m);
+        ready_cv.wait(lk, [&] { return stopping.load() || !ready.empty(); });
+        if (stopping.load()) return;
+        n = ready.front();
+        ready.pop_front();
+      }
+      run_one(*n);
+    }
+  }
+
+  void timer_loop() {
+    while (!stopping.load()) {
+      Node* t = earliest_timer();
+      std::unique_lock lk(timer_m);
+      if (!t) {
+        timer_cv.wait_for(lk, std::chrono::milliseconds(100));
+        continue;
+      }
+      const auto due = t0 + std::chrono::nanoseconds(t->next_due);
+      if (timer_cv.wait_until(lk, due, [&] { return stopping.load(); })) return;
+      if (Clock::now() < due) continue;
+      lk.unlock();
+      // A source that fell more than a period behind skips ticks rather
+      // than firing a burst.
+      {
+        std::lock_guard nl(t->m);
+        const std::int64_t now = now_ns();
+        if (t->next_due + t->period_ns < now) t->next_due = now - now % t->period_ns;
+      }
+      fire_timer(*t);
+    }
+  }
+
+  void run_threaded() {
+    std::vector<std::thread> workers;
+    for (int i = 0; i < std::max(1, opts.threads); ++i) workers.emplace_back([this] { worker(); });
+    std::thread timers([this] { timer_loop(); });
+    std::thread status;
+    if (opts.status_line) status = std::thread([this] { status_loop(); });
+    const auto end = opts.duration_s > 0 ? t0 + std::chrono::nanoseconds(from_seconds(opts.duration_s)) : Clock::time_point::max();
+    // Supervise: end on a stop, at the duration, or when the graph is idle
+    // with every source ended (checked at a short period).
+    {
+      std::unique_lock lk(main_m);
+      while (!stopping.load()) {
+        if (main_cv.wait_until(lk, std::min(end, Clock::now() + std::chrono::milliseconds(50)),
+                               [&] { return stopping.load(); }))
+          break;
+        if (Clock::now() >= end) {
+          lk.unlock();
+          stop_run("the run's duration has elapsed", 0);
+          break;
+        }
+        if (!has_remote_inputs && in_flight.load() == 0 && sources_done() && in_flight.load() == 0) {
+          lk.unlock();
+          stop_run("every source has ended and all messages are processed", 0);
+          break;
+        }
+      }
+    }
+    for (auto& w : workers) w.join();
+    timers.join();
+    if (status.joinable()) status.join();
+  }
+
+  void status_loop() {
+    auto last = Clock::now();
+    while (!stopping.load()) {
+      std::unique_lock lk(timer_m);
+      timer_cv.wait_for(lk, std::chrono::duration<double>(opts.status_period_s), [&] { return stopping.load(); });
+      lk.unlock();
+      const auto now = Clock::now();
+      const double dt = std::chrono::duration<double>(now - last).count();
+      last = now;
+      std::string line;
+      char buf[160];
+      for (auto& n : nodes) {
+        const std::uint64_t a = n->stats.activations;
+        std::snprintf(buf, sizeof buf, "%s%s %.1f/s", line.empty() ? "" : " | ", n->name.c_str(),
+                      dt > 0 ? (a - n->last_activations) / dt : 0.0);
+        n->last_activations = a;
+        line += buf;
+        if (n->stats.dropped) line += " (" + std::to_string(n->stats.dropped) + " dropped)";
+      }
+      std::lock_guard ll(log_m);
+      std::snprintf(buf, sizeof buf, "\r\033[K[%.1fs] ", to_seconds(now_ns()));
+      std::cerr << buf << line << std::flush;
+    }
+    std::lock_guard ll(log_m);
+    std::cerr << "\r\033[K" << std::flush;
+  }
+
+  RunResult run() {
+    build();
+    t0 = Clock::now();
+    for (auto& n : nodes) {
+      n->component = registry.create(*n->rc->type);
+      if (!guarded(*n, "configure()", [&] { n->component->configure(n->rc->params, *n->ctx); })) break;
+    }
+    if (!stopping.load())
+      for (auto& n : nodes)
+        if (!guarded(*n, "start()", [&] { n->component->start(*n->ctx); })) break;
+    if (!stopping.load()) {
+      setup_timers();
+      if (opts.deterministic) run_deterministic();
+      else run_threaded();
+    }
+    for (auto& n : nodes)
+      if (n->component && !n->dead) guarded(*n, "stop()", [&] { n->component->stop(*n->ctx); });
+    std::lock_guard lk(result_m);
+    result.sim_time_s = to_seconds(now_ns());
+    for (auto& n : nodes) result.stats.push_back(n->stats);
+    return result;
+  }
+};
+
+namespace {
+
+bool NodeContext::fired(std::string_view port) const {
+  const int i = node_->input_index(port);
+  return i >= 0 && node_->fired[i];
+}
+bool NodeContext::timer_fired() const { return node_->timer_fired; }
+bool NodeContext::connected(std::string_view port) const {
+  if (int i = node_->input_index(port); i >= 0) return node_->inputs[i].connected;
+  if (int o = node_->output_index(port); o >= 0)
+    return !node_->outputs[o].targets.empty() || !node_->outputs[o].remote.empty();
+  return false;
+}
+std::int64_t NodeContext::now_ns() const { return ex_->now_ns(); }
+bool NodeContext::deterministic() const { return ex_->opts.deterministic; }
+void NodeContext::end_of_stream() {
+  std::lock_guard lk(node_->m);
+  node_->timer_active = false;
+  node_->timer_pending = false;
+}
+void NodeContext::request_stop(std::string reason, int exit_code) {
+  ex_->stop_run("component '" + node_->name + "' asked to stop: " + reason, exit_code);
+}
+const std::string& NodeContext::name() const { return node_->name; }
+void NodeContext::info(std::string_view text) { ex_->log(node_, "", text); }
+void NodeContext::warn(std::string_view text) { ex_->log(node_, "warning: ", text); }
+const AnyMessage& NodeContext::input_any(std::string_view port) const {
+  const int i = node_->input_index(port);
+  if (i < 0) throw std::logic_error("component '" + node_->name + "' read undeclared input '" + std::string(port) + "'");
+  return node_->view[i];
+}
+void NodeContext::publish_any(std::string_view port, AnyMessage m) { ex_->publish(node_, port, std::move(m)); }
+
+}  // namespace
+
+Executor::Executor(const ResolvedGraph& graph, const Registry& registry, RunOptions opts, EdgeBridge* bridge)
+    : impl_(std::make_unique<Impl>(graph, registry, std::move(opts), bridge)) {}
+Executor::~Executor() = default;
+RunResult Executor::run() { return impl_->run(); }
+void Executor::request_stop() { impl_->stop_run("stop requested (signal)", 0); }
+
+}  // namespace tipflow

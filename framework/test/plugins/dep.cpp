@@ -1,0 +1,1 @@
+int tipflow_test_dep_value() { return 42; }

@@ -1,0 +1,232 @@
+// The executor: ordering, determinism, pairing, cycles, failures, no copies.
+#include <catch2/catch.hpp>
+
+#include "test_support.hpp"
+#include "tipflow/framework/executor.hpp"
+
+using namespace tipflow;
+using tipflow::test::read_file;
+using tipflow::test::resolve_text;
+using tipflow::test::temp_path;
+
+namespace {
+
+RunResult run_graph(const std::string& yaml, RunOptions opts = {}, LoadOptions lo = {}) {
+  auto g = resolve_text(yaml, lo);
+  Executor ex(g, tipflow::test::test_registry(), opts);
+  return ex.run();
+}
+
+RunOptions deterministic() {
+  RunOptions o;
+  o.deterministic = true;
+  return o;
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string l; std::getline(ss, l);) out.push_back(l);
+  return out;
+}
+
+std::string chain_graph(const std::string& out, int count, double rate_hz = 50) {
+  return "components:\n  src: {type: counter_source, params: {count: " + std::to_string(count) +
+         ", rate_hz: " + std::to_string(rate_hz) + "}}\n  a: {type: relay}\n  b: {type: relay}\n  rec: {type: recorder, params: {path: " + out +
+         "}}\nconnections: [src.out -> a.in, a.out -> b.in, b.out -> rec.in]\n";
+}
+
+}  // namespace
+
+TEST_CASE("a deterministic chain delivers every message, in order, uncopied") {
+  const auto out = temp_path("chain.txt");
+  RunResult r = run_graph(chain_graph(out.string(), 20), deterministic());
+  CHECK(r.exit_code == 0);
+  CHECK(r.reason.find("every source has ended") != std::string::npos);
+  auto l = lines(read_file(out));
+  REQUIRE(l.size() == 20);
+  for (int i = 0; i < 20; ++i) {
+    std::stringstream ss(l[i]);
+    long long stamp;
+    int seq, same;
+    double score;
+    ss >> stamp >> seq >> score >> same;
+    CHECK(seq == i);
+    CHECK(stamp == i * 20'000'000LL);  // 50 Hz on the simulated clock
+    CHECK(same == 1);                  // the very object the source made
+  }
+}
+
+TEST_CASE("a deterministic run twice gives identical outputs") {
+  const std::string graph = R"(components:
+  src: {type: counter_source, params: {count: 40, rate_hz: 30}}
+  poses: {type: pose_source, params: {count: 40, rate_hz: 30, skip: 4}}
+  acc: {type: accumulator}
+  loop: {type: relay}
+  rec: {type: recorder, params: {path: OUT}}
+  pairs: {type: pair_recorder, params: {path: PAIRS}}
+connections:
+  - src.out -> acc.in
+  - acc.out -> loop.in
+  - loop.out -> acc.feedback
+  - acc.out -> rec.in
+  - src.out -> pairs.a
+  - poses.out -> pairs.b
+)";
+  auto run_to = [&](const std::string& tag) {
+    std::string g = graph;
+    const auto out = temp_path("det_" + tag + ".txt"), pairs = temp_path("pairs_" + tag + ".txt");
+    g.replace(g.find("OUT"), 3, out.string());
+    g.replace(g.find("PAIRS"), 5, pairs.string());
+    RunResult r = run_graph(g, deterministic());
+    REQUIRE(r.exit_code == 0);
+    return read_file(out) + "--\n" + read_file(pairs);
+  };
+  const std::string first = run_to("1"), second = run_to("2");
+  CHECK(first == second);
+  CHECK(lines(first).size() > 40);
+}
+
+TEST_CASE("a cycle through a latched input runs and feeds back") {
+  const auto out = temp_path("cycle.txt");
+  const std::string g = "components:\n  src: {type: counter_source, params: {count: 5, rate_hz: 10}}\n"
+                        "  acc: {type: accumulator}\n  loop: {type: relay}\n  rec: {type: recorder, params: {path: " +
+                        out.string() +
+                        "}}\nconnections: [src.out -> acc.in, acc.out -> loop.in, loop.out -> acc.feedback, acc.out -> rec.in]\n";
+  REQUIRE(run_graph(g, deterministic()).exit_code == 0);
+  auto l = lines(read_file(out));
+  REQUIRE(l.size() == 5);
+  // score_k = k + score_{k-1}: 0, 1, 3, 6, 10
+  std::vector<double> want = {0, 1, 3, 6, 10};
+  for (int i = 0; i < 5; ++i) {
+    std::stringstream ss(l[i]);
+    long long st;
+    int seq;
+    double score;
+    ss >> st >> seq >> score;
+    CHECK(score == want[i]);
+  }
+}
+
+TEST_CASE("inputs of a sync group are paired by stamp; unpaired ones are dropped") {
+  const auto out = temp_path("pairs.txt");
+  const std::string g = "components:\n  src: {type: counter_source, params: {count: 12, rate_hz: 10}}\n"
+                        "  poses: {type: pose_source, params: {count: 12, rate_hz: 10, skip: 3}}\n"
+                        "  pairs: {type: pair_recorder, params: {path: " + out.string() +
+                        "}}\nconnections: [src.out -> pairs.a, poses.out -> pairs.b]\n";
+  RunResult r = run_graph(g, deterministic());
+  REQUIRE(r.exit_code == 0);
+  auto l = lines(read_file(out));
+  CHECK(l.size() == 8);  // every third pose is missing
+  for (const auto& s : l) {
+    std::stringstream ss(s);
+    long long a, b;
+    ss >> a >> b;
+    CHECK(a == b);
+  }
+}
+
+TEST_CASE("a throwing component stops the graph and is named") {
+  const auto out = temp_path("throw.txt");
+  const std::string g = "components:\n  src: {type: counter_source, params: {count: 10}}\n"
+                        "  bad: {type: thrower, params: {fail_at: 4}}\n  rec: {type: recorder, params: {path: " +
+                        out.string() + "}}\nconnections: [src.out -> bad.in, bad.out -> rec.in]\n";
+  RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code == 1);
+  CHECK(r.reason.find("component 'bad' (thrower) failed in process(): deliberate failure at message 4") !=
+        std::string::npos);
+  CHECK(lines(read_file(out)).size() == 4);
+}
+
+TEST_CASE("with on_error: restart the component is restarted and the graph goes on") {
+  const auto out = temp_path("restart.txt");
+  const std::string g = "settings: {on_error: restart, max_restarts: 2}\ncomponents:\n"
+                        "  src: {type: counter_source, params: {count: 10}}\n"
+                        "  bad: {type: thrower, params: {fail_at: 4}}\n  rec: {type: recorder, params: {path: " +
+                        out.string() + "}}\nconnections: [src.out -> bad.in, bad.out -> rec.in]\n";
+  RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code == 0);
+  CHECK(lines(read_file(out)).size() == 9);  // only message 4 is lost
+  auto bad = std::find_if(r.stats.begin(), r.stats.end(), [](auto& s) { return s.name == "bad"; });
+  REQUIRE(bad != r.stats.end());
+  CHECK(bad->restarts == 1);
+  CHECK(bad->failures == 1);
+}
+
+TEST_CASE("a component can end the run with a reason") {
+  const auto out = temp_path("stop.txt");
+  const std::string g = "components:\n  src: {type: counter_source, params: {count: 1000}}\n"
+                        "  rec: {type: recorder, params: {path: " + out.string() +
+                        ", stop_after: 7}}\nconnections: [src.out -> rec.in]\n";
+  RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code == 0);
+  CHECK(r.reason.find("component 'rec' asked to stop: recorded enough") != std::string::npos);
+  CHECK(lines(read_file(out)).size() == 7);
+}
+
+TEST_CASE("a configure() failure names the component") {
+  const std::string g = "components:\n  src: {type: counter_source}\n"
+                        "  rec: {type: recorder, params: {path: /nonexistent/dir/x.txt}}\nconnections: [src.out -> rec.in]\n";
+  RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code == 1);
+  CHECK(r.reason.find("component 'rec' (recorder) failed in configure(): cannot write") != std::string::npos);
+}
+
+TEST_CASE("the duration bounds a deterministic run") {
+  const auto out = temp_path("duration.txt");
+  RunOptions o = deterministic();
+  o.duration_s = 0.5;
+  RunResult r = run_graph(chain_graph(out.string(), 1000), o);
+  CHECK(r.reason.find("duration") != std::string::npos);
+  CHECK(lines(read_file(out)).size() == 26);  // ticks at 0, 20 ms, ..., 500 ms
+}
+
+TEST_CASE("queues drop by policy when full") {
+  auto run_policy = [&](const std::string& policy) {
+    const auto out = temp_path("drops_" + policy + ".txt");
+    const std::string g = "components:\n  src: {type: counter_source, params: {count: 1}}\n"
+                          "  burst: {type: burst, params: {n: 5}}\n"
+                          "  rec: {type: recorder, params: {path: " + out.string() +
+                          "}}\nconnections:\n  - src.out -> burst.in\n  - burst.out -> rec.in: {depth: 2, policy: " +
+                          policy + "}\n";
+    RunResult r = run_graph(g, deterministic());
+    REQUIRE(r.exit_code == 0);
+    auto rec = std::find_if(r.stats.begin(), r.stats.end(), [](auto& s) { return s.name == "rec"; });
+    CHECK(rec->dropped == 3);
+    std::vector<double> scores;
+    for (const auto& l : lines(read_file(out))) {
+      std::stringstream ss(l);
+      long long st;
+      int seq;
+      double score;
+      ss >> st >> seq >> score;
+      scores.push_back(score);
+    }
+    return scores;
+  };
+  CHECK(run_policy("drop_newest") == std::vector<double>{0, 1});
+  CHECK(run_policy("drop_oldest") == std::vector<double>{3, 4});
+}
+
+TEST_CASE("threaded mode delivers every message of a chain") {
+  const auto out = temp_path("threaded.txt");
+  RunOptions o;
+  o.threads = 2;
+  RunResult r = run_graph(chain_graph(out.string(), 30, 1000), o);
+  CHECK(r.exit_code == 0);
+  auto l = lines(read_file(out));
+  REQUIRE(l.size() == 30);
+  for (int i = 0; i < 30; ++i) CHECK(l[i].find(" " + std::to_string(i) + " ") != std::string::npos);
+}
+
+TEST_CASE("images travel between components without a copy") {
+  const auto out = temp_path("images.txt");
+  const std::string g = "components:\n  cam: {type: image_source, params: {count: 3}}\n"
+                        "  check: {type: image_check, params: {path: " + out.string() +
+                        "}}\nconnections: [cam.image -> check.image]\n";
+  REQUIRE(run_graph(g, deterministic()).exit_code == 0);
+  auto l = lines(read_file(out));
+  REQUIRE(l.size() == 3);
+  CHECK(l[0] == "1 0");
+  CHECK(l[2] == "1 6");
+}
