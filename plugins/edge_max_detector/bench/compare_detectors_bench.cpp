@@ -1,6 +1,9 @@
 // 2D tip detection on a recorded sequence (default: the shared brush sample): edges and
 // motion from tipflow_edge_motion, then the multi-scale voter and the edge-max baseline,
 // each compared with the labelled tip of every frame (the 2D part of paper Figure 8).
+// Then estimate-guided re-detection: both again with a SpatialPrior (hard disc of 30 px)
+// around the tip predicted from the sequence's 3D tip in the hand frame, as a converged
+// estimator would supply it.
 #include <tipflow/edge_max/edge_max.hpp>
 #include <tipflow/edge_motion/edge_motion.hpp>
 #include <tipflow/sequence_io/sequence.hpp>
@@ -67,7 +70,7 @@ int main(int argc, char** argv) {
   tv::TipVoter voter(paper, size, cal), refined_voter(refined, size, cal);
   tipflow::edge_max::EdgeMaxDetector edge_max;
   tipflow::edge_motion::EdgeMotion motion;
-  Errors voter_errors, refined_errors, edge_max_errors;
+  Errors voter_errors, refined_errors, edge_max_errors, voter_prior_errors, edge_max_prior_errors;
   std::vector<tv::VotingEdge> edges;
   cv::Mat prev, cur;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
@@ -90,6 +93,16 @@ int main(int argc, char** argv) {
       score(voter.detect(edges), voter_errors);
       score(refined_voter.detect(edges), refined_errors);
       score(edge_max.detect(edges), edge_max_errors);
+      if (seq.truth.tip_hand) {
+        const Eigen::Vector4d tip(seq.truth.tip_hand->x(), seq.truth.tip_hand->y(), seq.truth.tip_hand->z(), 1.0);
+        const Eigen::Vector3d p = seq.camera.K * (seq.frames[i].T_cam_hand * tip).head<3>();
+        tv::SpatialPrior prior;
+        prior.u = p.x() / p.z();
+        prior.v = p.y() / p.z();
+        prior.radius = 30.0;
+        score(voter.detect(edges, &prior), voter_prior_errors);
+        score(edge_max.detect(edges, &prior), edge_max_prior_errors);
+      }
     }
     std::swap(prev, cur);
   }
@@ -97,5 +110,9 @@ int main(int argc, char** argv) {
   print("multi-scale (paper)", voter_errors);
   print("multi-scale (refine)", refined_errors);
   print("edge max (2005)", edge_max_errors);
+  if (!voter_prior_errors.px.empty()) {
+    print("multi-scale + prior", voter_prior_errors);
+    print("edge max + prior", edge_max_prior_errors);
+  }
   return 0;
 }
