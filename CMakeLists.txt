@@ -40,3 +40,5 @@ add_subdirectory(hal)
 add_subdirectory(components)
 add_subdirectory(plugins)
 add_subdirectory(bench)
+# The command-line tool last: it links the libraries of every package.
+add_subdirectory(framework/cli)

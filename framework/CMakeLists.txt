@@ -44,5 +44,6 @@ install(TARGETS tipflow_msgs_dds LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 add_custom_target(tipflow_plugins_all)
 
-add_subdirectory(cli)
+add_subdirectory(transport)
+
 add_subdirectory(test)

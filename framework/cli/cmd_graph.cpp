@@ -37,7 +37,7 @@ std::optional<ResolvedGraph> load_checked(const po::variables_map& vm) {
 namespace {
 
 void print_port(const PortSpec& p) {
-  std::cout << "    " << (p.is_input ? "in  " : "out ") << std::left << std::setw(14) << p.name << std::setw(22)
+  std::cout << "    " << (p.is_input ? "in  " : "out ") << std::left << std::setw(14) << p.name << std::setw(28)
             << (p.type + " v" + std::to_string(p.type_version)) << p.doc;
   std::vector<std::string> flags;
   if (p.is_input && !p.required) flags.push_back("optional");
@@ -67,7 +67,7 @@ void print_param(const ParamSpec& p) {
 
 }  // namespace
 
-int cmd_plugins(const Args& args) {
+static int cmd_plugins(const Args& args) {
   po::options_description desc("tipflow plugins options");
   desc.add_options()("help,h", "show this help")("type", po::value<std::string>(), "show only this component type");
   add_plugin_options(desc);
@@ -99,7 +99,7 @@ int cmd_plugins(const Args& args) {
   return reg.problems().empty() ? 0 : 1;
 }
 
-int cmd_check(const Args& args) {
+static int cmd_check(const Args& args) {
   po::options_description desc("tipflow check options");
   add_graph_options(desc);
   po::positional_options_description pos;
@@ -114,7 +114,7 @@ int cmd_check(const Args& args) {
   return 0;
 }
 
-int cmd_dot(const Args& args) {
+static int cmd_dot(const Args& args) {
   po::options_description desc("tipflow dot options");
   add_graph_options(desc);
   po::positional_options_description pos;
@@ -126,5 +126,9 @@ int cmd_dot(const Args& args) {
   std::cout << to_dot(*g);
   return 0;
 }
+
+TIPFLOW_CLI_COMMAND("check", "validate a graph file and print it resolved", cmd_check, 20)
+TIPFLOW_CLI_COMMAND("dot", "print a graph file as Graphviz", cmd_dot, 30)
+TIPFLOW_CLI_COMMAND("plugins", "list every component type with its ports and parameters", cmd_plugins, 40)
 
 }  // namespace tipflow::cli

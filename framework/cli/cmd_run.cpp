@@ -46,7 +46,7 @@ class SignalWatcher {
 
 }  // namespace
 
-int cmd_run(const Args& args) {
+static int cmd_run(const Args& args) {
   po::options_description desc("tipflow run options");
   add_graph_options(desc);
   desc.add_options()("deterministic", "one thread, simulated clock, fixed order: reproducible bit for bit")(
@@ -84,5 +84,7 @@ int cmd_run(const Args& args) {
   }
   return r.exit_code;
 }
+
+TIPFLOW_CLI_COMMAND("run", "run a graph file (Ctrl-C stops it cleanly)", cmd_run, 10)
 
 }  // namespace tipflow::cli

@@ -1,6 +1,7 @@
 #pragma once
 
-// The `tipflow` subcommands. Each takes its own arguments (argv[0] is the
+// The `tipflow` subcommands. Each lives in its own cmd_*.cpp and registers
+// itself with TIPFLOW_CLI_COMMAND; it takes its own arguments (args[0] is the
 // subcommand's name) and returns the process exit code.
 #include <string>
 #include <vector>
@@ -13,13 +14,16 @@ struct Command {
   const char* name;
   const char* summary;
   int (*run)(const Args& args);
+  int order;  // position in `tipflow --help`
 };
 
-const std::vector<Command>& commands();
+std::vector<Command>& commands();
 
-int cmd_plugins(const Args& args);
-int cmd_check(const Args& args);
-int cmd_dot(const Args& args);
-int cmd_run(const Args& args);
+struct CommandRegistrar {
+  explicit CommandRegistrar(Command c) { commands().push_back(c); }
+};
 
 }  // namespace tipflow::cli
+
+#define TIPFLOW_CLI_COMMAND(name, summary, fn, order) \
+  static const ::tipflow::cli::CommandRegistrar tipflow_cli_command_##fn{{name, summary, fn, order}};

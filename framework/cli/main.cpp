@@ -1,4 +1,5 @@
 // tipflow: run, check and inspect component graphs, and the offline tools.
+#include <algorithm>
 #include <iostream>
 
 #include "commands.hpp"
@@ -6,23 +7,20 @@
 
 namespace tipflow::cli {
 
-const std::vector<Command>& commands() {
-  static const std::vector<Command> all = {
-      {"run", "run a graph file (Ctrl-C stops it cleanly)", cmd_run},
-      {"check", "validate a graph file and print it resolved", cmd_check},
-      {"dot", "print a graph file as Graphviz", cmd_dot},
-      {"plugins", "list every component type with its ports and parameters", cmd_plugins},
-  };
+std::vector<Command>& commands() {
+  static std::vector<Command> all;
   return all;
 }
 
 }  // namespace tipflow::cli
 
 static void usage(std::ostream& os) {
+  auto cmds = tipflow::cli::commands();
+  std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
   os << "tipflow " << tipflow::kFrameworkVersion
      << " - component dataflow for robot perception and control\n\n"
         "usage: tipflow <command> [options]\n\ncommands:\n";
-  for (const auto& c : tipflow::cli::commands()) {
+  for (const auto& c : cmds) {
     std::string n = c.name;
     n.resize(16, ' ');
     os << "  " << n << c.summary << "\n";

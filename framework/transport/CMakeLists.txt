@@ -1,0 +1,1 @@
+# DDS transport: targets defined here
