@@ -43,8 +43,9 @@ class TipVoter {
   int bin_length(int plane) const { return bin_lengths_.at(plane); }
   const std::vector<double>& n_s() const { return n_s_; }
 
-  // The blurred, normalised response of a plane; element (by, bx) is the bin centred on
-  // image pixel (bx l_s, by l_s).
+  // A view of a plane's blurred, normalised response (and prior weight, if one was
+  // given), valid until the next frame; element (by, bx) is the bin centred on image
+  // pixel (bx l_s, by l_s).
   cv::Mat1f plane(int plane) const;
   // Response at image position (u, v) in a plane, bilinear between bin centres.
   double sample(int plane, double u, double v) const;
