@@ -10,6 +10,8 @@ add_library(tipflow_sim_render STATIC
   src/sim_renderer.cpp
   src/textures.cpp
   src/tools.cpp)
+# The per-sample loops need auto-vectorisation (-O3) to fit 5 ms per frame.
+set_source_files_properties(src/rasterizer.cpp src/sensor_noise.cpp PROPERTIES COMPILE_OPTIONS -O3)
 target_include_directories(tipflow_sim_render PUBLIC include PRIVATE src)
 target_link_libraries(tipflow_sim_render PUBLIC Eigen3::Eigen opencv_core PRIVATE opencv_imgproc opencv_videoio)
 
@@ -23,3 +25,4 @@ add_executable(tipflow_sim_render_demo bench/render_demo.cpp)
 target_link_libraries(tipflow_sim_render_demo PRIVATE tipflow_sim_render opencv_imgcodecs)
 set_target_properties(tipflow_sim_render_bench tipflow_sim_render_demo PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+include(${CMAKE_CURRENT_SOURCE_DIR}/component.cmake OPTIONAL)

@@ -57,7 +57,7 @@ MeshPart lathe(const std::vector<Ring>& profile, int segments, const Material& m
   return part;
 }
 
-MeshPart disc(double z, double rx, double ry, int segments, const Material& material,
+MeshPart disc(double z, double rx, double ry, Facing facing, int segments, const Material& material,
               const Eigen::Isometry3d& place) {
   MeshPart part;
   part.material = material;
@@ -67,10 +67,13 @@ MeshPart disc(double z, double rx, double ry, int segments, const Material& mate
     const double c = std::cos(phi), s = std::sin(phi);
     part.vertices.push_back({Eigen::Vector3f(rx * c, ry * s, z), Eigen::Vector3f::UnitZ(),
                              Eigen::Vector2f(0.5f + 0.5f * c, 0.5f + 0.5f * s)});
-    part.triangles.push_back({0, 1 + j, 1 + (j + 1) % segments});
+    const int next = 1 + (j + 1) % segments;
+    if (facing == Facing::up) part.triangles.push_back({0, 1 + j, next});
+    else part.triangles.push_back({0, next, 1 + j});
   }
   place_vertices(part, place);
-  const Eigen::Vector3f n = place.linear().cast<float>() * Eigen::Vector3f::UnitZ();
+  const float sign = facing == Facing::up ? 1.0f : -1.0f;
+  const Eigen::Vector3f n = place.linear().cast<float>() * Eigen::Vector3f(0, 0, sign);
   for (auto& v : part.vertices) v.n = n;
   return part;
 }

@@ -21,8 +21,10 @@ struct Ring {
 MeshPart lathe(const std::vector<Ring>& profile, int segments, const Material& material,
                const Eigen::Isometry3d& place = Eigen::Isometry3d::Identity());
 
+enum class Facing { up, down };  // which way (+z or -z) a cap's outer side faces
+
 // Flat elliptic cap at height z closing a lathe.
-MeshPart disc(double z, double rx, double ry, int segments, const Material& material,
+MeshPart disc(double z, double rx, double ry, Facing facing, int segments, const Material& material,
               const Eigen::Isometry3d& place = Eigen::Isometry3d::Identity());
 
 // Rounded box |x/a|^n + |y/b|^n + |z/c|^n = 1 (n = 2 is an ellipsoid).

@@ -24,13 +24,8 @@ void Rasterizer::clear() {
 void Rasterizer::shade(ScreenVertex& s, const Material& m) const {
   const Eigen::Vector3f view = -s.p.normalized();
   const Eigen::Vector3f half = (view + light_).normalized();
-  auto light = [&](const Eigen::Vector3f& n, float& diffuse, float& specular) {
-    diffuse = m.ambient + m.diffuse * std::max(0.0f, n.dot(light_));
-    const float h = std::max(0.0f, n.dot(half));
-    specular = m.specular > 0 ? m.specular * std::pow(h, m.shininess) : 0.0f;
-  };
-  light(s.n, s.front_diffuse, s.front_specular);
-  light(-s.n, s.back_diffuse, s.back_specular);
+  s.diffuse = m.ambient + m.diffuse * std::max(0.0f, s.n.dot(light_));
+  s.specular = m.specular > 0 ? 255.0f * m.specular * std::pow(std::max(0.0f, s.n.dot(half)), m.shininess) : 0.0f;
 }
 
 void Rasterizer::add(const MeshPart& part, const Eigen::Isometry3d& T_cam_part) {
@@ -70,22 +65,25 @@ void Rasterizer::rasterise() {
   depth_.assign(n, 0.0f);
   colour_.resize(n);
   owner_.assign(n, Owner::none);
+  span_lo_.assign(size_t(roi_.height) * ss_, stride_);
+  span_hi_.assign(size_t(roi_.height) * ss_, -1);
   for (const Batch& b : batches_) {
     const ScreenVertex* sv = vertices_.data() + b.first;
     const Owner owner = b.part->is_tool ? Owner::tool : Owner::body;
     for (const auto& t : b.part->triangles) {
       const ScreenVertex *a = sv + t[0], *c = sv + t[1], *d = sv + t[2];
       if (a->iz == 0 || c->iz == 0 || d->iz == 0) continue;  // crosses the near plane: not drawn
+      // Surfaces are closed or modelled on both sides (cup and neck walls), so
+      // a triangle facing away from the camera is always hidden: cull it.
       const Eigen::Vector3f fn = (c->p - a->p).cross(d->p - a->p);
-      const bool viewer_side = fn.dot(-a->p) > 0;
-      const bool normal_side = fn.dot(a->n + c->n + d->n) > 0;
-      draw_triangle(a, c, d, viewer_side == normal_side, b.part->material, owner);
+      if ((fn.dot(-a->p) > 0) != (fn.dot(a->n + c->n + d->n) > 0)) continue;
+      draw_triangle(a, c, d, b.part->material, owner);
     }
   }
 }
 
 void Rasterizer::draw_triangle(const ScreenVertex* a, const ScreenVertex* b, const ScreenVertex* c,
-                               bool front, const Material& m, Owner owner) {
+                               const Material& m, Owner owner) {
   auto edge = [](const ScreenVertex* p, const ScreenVertex* q, float x, float y) {
     return (q->x - p->x) * (y - p->y) - (q->y - p->y) * (x - p->x);
   };
@@ -99,39 +97,69 @@ void Rasterizer::draw_triangle(const ScreenVertex* a, const ScreenVertex* b, con
   const int ymax = std::min(roi_.height * ss_ - 1, int(std::floor(std::max({a->y, b->y, c->y}) - oy)));
   if (xmin > xmax || ymin > ymax) return;
 
-  // Attributes divided by depth interpolate linearly in the image.
-  const float inv = 1.0f / area;
-  const float dif[3] = {front ? a->front_diffuse : a->back_diffuse, front ? b->front_diffuse : b->back_diffuse,
-                        front ? c->front_diffuse : c->back_diffuse};
-  const float spc[3] = {front ? a->front_specular : a->back_specular, front ? b->front_specular : b->back_specular,
-                        front ? c->front_specular : c->back_specular};
+  // Attributes divided by depth are linear in the image: q = sum_i (w_i / area) q_i.
+  constexpr int kq = 5;  // 1/z, u/z, v/z, diffuse/z, specular/z
   const ScreenVertex* v[3] = {a, b, c};
-  const cv::Mat& tex = m.texture;
-  const int tw = tex.cols, th = tex.rows;
-  for (int y = ymin; y <= ymax; ++y) {
-    const float py = float(y) + oy;
-    const float px0 = float(xmin) + ox;
-    float w0 = edge(b, c, px0, py), w1 = edge(c, a, px0, py), w2 = edge(a, b, px0, py);
-    const float d0 = -(c->y - b->y), d1 = -(a->y - c->y), d2 = -(b->y - a->y);
-    for (int x = xmin; x <= xmax; ++x, w0 += d0, w1 += d1, w2 += d2) {
-      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-      const float l0 = w0 * inv * v[0]->iz, l1 = w1 * inv * v[1]->iz, l2 = w2 * inv * v[2]->iz;
-      const float iz = l0 + l1 + l2;
-      const size_t idx = size_t(y) * stride_ + x;
-      if (iz <= depth_[idx]) continue;
-      depth_[idx] = iz;
-      owner_[idx] = owner;
-      const float k = 1.0f / iz;
-      const float tu = (l0 * v[0]->u + l1 * v[1]->u + l2 * v[2]->u) * k;
-      const float tv = (l0 * v[0]->v + l1 * v[1]->v + l2 * v[2]->v) * k;
-      const float diffuse = (l0 * dif[0] + l1 * dif[1] + l2 * dif[2]) * k;
-      const float specular = 255.0f * (l0 * spc[0] + l1 * spc[1] + l2 * spc[2]) * k;
-      const int tx = std::clamp(int(tu * tw), 0, tw - 1);
-      const int ty = std::clamp(int((1.0f - tv) * th), 0, th - 1);
-      const cv::Vec3b& t = tex.at<cv::Vec3b>(ty, tx);
-      colour_[idx] = cv::Vec3b(cv::saturate_cast<uchar>(t[0] * diffuse + specular),
-                               cv::saturate_cast<uchar>(t[1] * diffuse + specular),
-                               cv::saturate_cast<uchar>(t[2] * diffuse + specular));
+  float q[3][kq];
+  for (int i = 0; i < 3; ++i) {
+    const float iz = v[i]->iz / area;
+    q[i][0] = iz, q[i][1] = v[i]->u * iz, q[i][2] = v[i]->v * iz, q[i][3] = v[i]->diffuse * iz,
+    q[i][4] = v[i]->specular * iz;
+  }
+  const float d[3] = {-(c->y - b->y), -(a->y - c->y), -(b->y - a->y)};  // edge steps along x
+  float dq[kq];
+  for (int k = 0; k < kq; ++k) dq[k] = d[0] * q[0][k] + d[1] * q[1][k] + d[2] * q[2][k];
+  // Raw pointers in locals: byte stores may alias anything, and would make the
+  // compiler reload every member and Mat field per sample.
+  const uchar* texels = m.texture.data;
+  const size_t tex_step = m.texture.step[0];
+  const int tw = m.texture.cols, th = m.texture.rows;
+  float* depth = depth_.data();
+  std::uint8_t* owners = owner_.data();
+  cv::Vec3b* colour = colour_.data();
+  int* span_lo = span_lo_.data();
+  int* span_hi = span_hi_.data();
+  // Edge functions at the first sample of the first row, their steps per row,
+  // and 1/step along x to find each row's span without a division per row.
+  const float px0 = float(xmin) + ox, py0 = float(ymin) + oy;
+  float e[3] = {edge(b, c, px0, py0), edge(c, a, px0, py0), edge(a, b, px0, py0)};
+  const float ey[3] = {c->x - b->x, a->x - c->x, b->x - a->x};
+  float inv_d[3];
+  for (int i = 0; i < 3; ++i) inv_d[i] = d[i] != 0 ? 1.0f / d[i] : 0.0f;
+  for (int y = ymin; y <= ymax; ++y, e[0] += ey[0], e[1] += ey[1], e[2] += ey[2]) {
+    // Scan only the span where all three edge functions can be >= 0 (thin
+    // triangles have bounding boxes far larger than themselves), with a
+    // sample or two of slack; the exact test stays per sample.
+    int first = 0, last = xmax - xmin;
+    for (int i = 0; i < 3; ++i) {
+      const float cross = std::clamp(-e[i] * inv_d[i], -1e6f, 1e6f);  // where edge i crosses zero
+      if (d[i] > 0) first = std::max(first, int(cross) - 1);
+      else if (d[i] < 0) last = std::min(last, int(cross) + 1);
+      else if (e[i] < 0) first = last + 1;
+    }
+    if (first > last) continue;
+    span_lo[y] = std::min(span_lo[y], xmin + first);
+    span_hi[y] = std::max(span_hi[y], xmin + last);
+    float w0 = e[0] + d[0] * first, w1 = e[1] + d[1] * first, w2 = e[2] + d[2] * first;
+    float r[kq];
+    for (int k = 0; k < kq; ++k) r[k] = w0 * q[0][k] + w1 * q[1][k] + w2 * q[2][k];
+    const size_t row = size_t(y) * stride_;
+    for (int x = xmin + first; x <= xmin + last; ++x) {
+      const size_t idx = row + x;
+      if (w0 >= 0 && w1 >= 0 && w2 >= 0 && r[0] > depth[idx]) {
+        depth[idx] = r[0];
+        owners[idx] = owner;
+        const float z = 1.0f / r[0];
+        const int tx = std::clamp(int(r[1] * z * tw), 0, tw - 1);
+        const int ty = std::clamp(int((1.0f - r[2] * z) * th), 0, th - 1);
+        const float diffuse = r[3] * z, specular = r[4] * z;
+        const uchar* t = texels + ty * tex_step + tx * 3;
+        colour[idx] = cv::Vec3b(cv::saturate_cast<uchar>(t[0] * diffuse + specular),
+                                cv::saturate_cast<uchar>(t[1] * diffuse + specular),
+                                cv::saturate_cast<uchar>(t[2] * diffuse + specular));
+      }
+      w0 += d[0], w1 += d[1], w2 += d[2];
+      for (int k = 0; k < kq; ++k) r[k] += dq[k];
     }
   }
 }
@@ -140,8 +168,13 @@ void Rasterizer::composite(cv::Mat& bgr) const {
   if (roi_.empty()) return;
   const int n = ss_ * ss_;
   for (int y = 0; y < roi_.height; ++y) {
+    // Only the columns some triangle was scanned in can be covered.
+    int lo = stride_, hi = -1;
+    for (int j = 0; j < ss_; ++j)
+      lo = std::min(lo, span_lo_[y * ss_ + j]), hi = std::max(hi, span_hi_[y * ss_ + j]);
+    if (hi < lo) continue;
     cv::Vec3b* out = bgr.ptr<cv::Vec3b>(roi_.y + y) + roi_.x;
-    for (int x = 0; x < roi_.width; ++x) {
+    for (int x = lo / ss_; x <= hi / ss_; ++x) {
       int covered = 0, sum[3] = {0, 0, 0};
       for (int j = 0; j < ss_; ++j) {
         const size_t row = size_t(y * ss_ + j) * stride_ + size_t(x) * ss_;

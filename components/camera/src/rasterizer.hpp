@@ -40,7 +40,7 @@ private:
     Eigen::Vector3f p, n;   // camera frame
     float x, y, iz;         // samples, 1/depth
     float u, v;
-    float front_diffuse, front_specular, back_diffuse, back_specular;
+    float diffuse, specular;  // shading factor, highlight in grey levels
   };
   struct Batch {
     const MeshPart* part;
@@ -50,7 +50,7 @@ private:
 
   void shade(ScreenVertex& s, const Material& m) const;
   void draw_triangle(const ScreenVertex* a, const ScreenVertex* b, const ScreenVertex* c,
-                     bool front, const Material& m, Owner owner);
+                     const Material& m, Owner owner);
 
   Intrinsics camera_;
   int ss_;
@@ -64,6 +64,7 @@ private:
   std::vector<float> depth_;  // 1/z, 0 = empty
   std::vector<cv::Vec3b> colour_;
   std::vector<std::uint8_t> owner_;
+  std::vector<int> span_lo_, span_hi_;  // per sample row: the columns triangles were scanned in
 };
 
 }  // namespace tipflow::camera::detail

@@ -120,10 +120,14 @@ RenderOutput SimRenderer::render(const RenderInput& in) {
   m.background.frame(in.t, out.bgr);
   const Eigen::Isometry3d T_cam_forearm =
       in.T_cam_forearm ? *in.T_cam_forearm : in.T_cam_hand * Eigen::Translation3d(kWristOffsetX, 0, 0);
+  // The fist first: it hides the tool's handle, whose samples then fail the
+  // depth test before shading.
   m.rasterizer.clear();
+  for (const MeshPart& part : arm_parts())
+    if (part.body == Body::hand) m.rasterizer.add(part, in.T_cam_hand);
   for (const MeshPart& part : m.tool->parts) m.rasterizer.add(part, in.T_cam_hand);
   for (const MeshPart& part : arm_parts())
-    m.rasterizer.add(part, part.body == Body::hand ? in.T_cam_hand : T_cam_forearm);
+    if (part.body == Body::forearm) m.rasterizer.add(part, T_cam_forearm);
   m.rasterizer.rasterise();
   m.rasterizer.composite(out.bgr);
   m.fill_tip(in, out);

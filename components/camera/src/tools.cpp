@@ -12,6 +12,7 @@ namespace tipflow::camera {
 namespace {
 
 using detail::disc;
+using detail::Facing;
 using detail::lathe;
 using detail::Ring;
 
@@ -36,7 +37,7 @@ ToolModel make_tool(std::string name, std::string description, double tip_z, dou
 ToolModel bottle() {
   ToolModel t = make_tool("bottle", "plastic bottle with a paper label, open mouth", 0.20, 0.0145);
   const Material plastic = material(detail::plain({190, 215, 180}, 0.05, 1), 0.55f, 40.0f);
-  t.parts.push_back(disc(-0.07, 0.030, 0.030, 40, plastic));
+  t.parts.push_back(disc(-0.07, 0.030, 0.030, Facing::down, 40, plastic));
   t.parts.push_back(lathe({{-0.07, 0.030}, {-0.066, 0.032}, {0.04, 0.032}}, 40, plastic));
   t.parts.push_back(lathe({{0.04, 0.0322}, {0.11, 0.0322}}, 40, material(detail::bottle_label(), 0.15f)));
   t.parts.push_back(lathe({{0.11, 0.032}, {0.125, 0.031}, {0.14, 0.026}, {0.155, 0.018},
@@ -45,7 +46,7 @@ ToolModel bottle() {
   t.parts.push_back(lathe({{0.19, 0.0135}, {0.19, 0.016}, {0.194, 0.016}, {0.196, 0.0145},
                            {0.20, 0.0145}, {0.20, 0.0115}, {0.185, 0.0115}},
                           40, plastic));
-  t.parts.push_back(disc(0.185, 0.0115, 0.0115, 40, material(detail::plain({45, 60, 45}, 0.1, 2))));
+  t.parts.push_back(disc(0.185, 0.0115, 0.0115, Facing::up, 40, material(detail::plain({45, 60, 45}, 0.1, 2))));
   return t;
 }
 
@@ -53,12 +54,12 @@ ToolModel bottle() {
 ToolModel cup() {
   ToolModel t = make_tool("cup", "paper cup with a printed pattern, wide open rim", 0.123, 0.0405);
   const Material inside = material(detail::plain({215, 225, 230}, 0.05, 3));
-  t.parts.push_back(disc(-0.03, 0.03, 0.03, 48, inside));
+  t.parts.push_back(disc(-0.03, 0.03, 0.03, Facing::down, 48, inside));
   t.parts.push_back(lathe({{-0.03, 0.030}, {0.12, 0.040}}, 48, material(detail::cup_print(), 0.1f)));
   t.parts.push_back(lathe({{0.12, 0.040}, {0.1215, 0.0412}, {0.123, 0.0405}, {0.123, 0.0392},
                            {0.1215, 0.0391}, {-0.025, 0.0292}},
                           48, inside));
-  t.parts.push_back(disc(-0.025, 0.0292, 0.0292, 48, material(detail::plain({150, 165, 175}, 0.1, 4))));
+  t.parts.push_back(disc(-0.025, 0.0292, 0.0292, Facing::up, 48, material(detail::plain({150, 165, 175}, 0.1, 4))));
   return t;
 }
 
@@ -84,7 +85,7 @@ ToolModel screwdriver() {
                           40, material(detail::grip_flutes({30, 160, 230}, 10), 0.4f, 30.0f)));
   const Material steel = material(detail::brushed_metal({160, 165, 170}), 0.9f, 80.0f);
   t.parts.push_back(lathe({{0.075, 0.003}, {0.19, 0.003}, {0.21, 0.003, 0.0007}}, 16, steel));
-  t.parts.push_back(disc(0.21, 0.003, 0.0007, 16, steel));
+  t.parts.push_back(disc(0.21, 0.003, 0.0007, Facing::up, 16, steel));
   return t;
 }
 
@@ -119,7 +120,7 @@ std::vector<MeshPart> build_arm() {
   std::vector<MeshPart> parts;
   const double c = 0.046, n = 3.0;
   const Material skin = material(detail::fist_skin({fist_v(-0.02, c, n), fist_v(0.0, c, n), fist_v(0.02, c, n)}, 0.2), 0.15f, 15.0f);
-  parts.push_back(detail::superellipsoid({0.05, 0.045, c}, n, 48, 32, skin));
+  parts.push_back(detail::superellipsoid({0.05, 0.045, c}, n, 36, 24, skin));
 
   const Eigen::Vector3d thumb_from(-0.035, -0.04, 0.03), thumb_to(0.025, -0.035, 0.04);
   Eigen::Isometry3d thumb = Eigen::Isometry3d::Identity();
@@ -143,7 +144,7 @@ std::vector<MeshPart> build_arm() {
                         material(detail::plain({120, 155, 210}, 0.15, 9), 0.1f, 15.0f), along_minus_x));
   parts.push_back(lathe({{0.03, 0.0}, {0.03, 0.039}, {0.04, 0.041}, {0.25, 0.046}, {0.26, 0.045}}, 40,
                         fabric, along_minus_x));
-  parts.push_back(disc(0.26, 0.045, 0.045, 40, fabric, along_minus_x));
+  parts.push_back(disc(0.26, 0.045, 0.045, Facing::up, 40, fabric, along_minus_x));
   for (size_t i = 0; i < parts.size(); ++i) {
     parts[i].is_tool = false;
     parts[i].body = i < 2 ? Body::hand : Body::forearm;
