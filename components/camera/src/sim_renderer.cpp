@@ -60,6 +60,7 @@ struct SimRenderer::Impl {
         intrinsics{float(c.K(0, 0)), float(c.K(1, 1)), float(c.K(0, 2)), float(c.K(1, 2)), c.width, c.height},
         rasterizer(intrinsics, c.anti_aliasing ? 2 : 1, c.light_dir, c.near_plane) {}
 
+  // The pinhole part of the paper's T_c (eq 1): the truth tip_px is T_c(x_t).
   Eigen::Vector2d project(const Eigen::Vector3d& p) const {
     return {config.K(0, 0) * p.x() / p.z() + config.K(0, 2), config.K(1, 1) * p.y() / p.z() + config.K(1, 2)};
   }
