@@ -1,0 +1,83 @@
+#pragma once
+
+// The DDS bridge: every edge of a graph between a component of this process
+// and one of another process is a Fast DDS topic
+// `tipflow/<graph>/<from_component>/<from_port>` carrying the generated type,
+// whose type name also carries the message version and the framework
+// version, so that mismatched peers never match (and are reported).
+#include <atomic>
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tipflow/framework/executor.hpp"
+#include "tipflow/transport/config.hpp"
+
+namespace tipflow::transport {
+
+struct BridgeOptions {
+  std::string process;   // this process
+  std::string host;      // this host's name in the graph ("" = local)
+  TransportConfig config;
+  // Lock-step (deterministic) edges: reliable, keep-all, lossless; inputs
+  // are taken one message at a time by the injected receiver components.
+  bool lockstep = false;
+};
+
+// A remote edge as seen by this process.
+struct RemoteEdgeInfo {
+  std::string topic;
+  std::string type_name;   // on the wire
+  std::string peer_process;
+  bool outgoing = false;
+};
+
+class DdsBridge final : public EdgeBridge {
+ public:
+  // Creates the participant and one writer (reader) per topic that this
+  // process writes (reads). Throws TransportError.
+  DdsBridge(const ResolvedGraph& graph, BridgeOptions opts);
+  ~DdsBridge() override;
+  DdsBridge(const DdsBridge&) = delete;
+  DdsBridge& operator=(const DdsBridge&) = delete;
+
+  void send(const ConnectionDecl& edge, const AnyMessage& m) override;
+  void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) override;
+
+  // Blocks until every remote edge has matched its peer processes, telling
+  // `log` whom it waits for. False if stopped, timed out or refused.
+  bool wait_for_peers(std::ostream& log);
+  // Every message sent is acknowledged, then this process says it finished.
+  void finish();
+  // Wakes every wait (signals).
+  void stop();
+  bool stopped() const { return stop_.load(); }
+
+  // Why a peer was refused (type, version or framework mismatch); "" if none.
+  std::string refusal() const;
+  // True when every process that feeds this one has announced it finished.
+  bool upstreams_finished() const;
+  bool has_remote_inputs() const;
+
+  // Lock-step input: the next message on `topic`, waiting for it; nullopt
+  // once its writer's process finished and all was taken, or on stop.
+  std::optional<AnyMessage> take_next(const std::string& topic);
+
+  std::vector<RemoteEdgeInfo> edges() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
+};
+
+// The topic an output port is published on.
+std::string topic_name(const GraphDecl& g, const Endpoint& from);
+// The wire type name of a message type: "<IDL name>@v<version>@tipflow-<framework version>".
+std::string wire_type_name(std::string_view message_name, const char* framework_version = nullptr);
+
+}  // namespace tipflow::transport

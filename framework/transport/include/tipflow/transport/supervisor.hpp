@@ -1,0 +1,32 @@
+#pragma once
+
+// Launching and supervising the processes of a graph placed on this host:
+// each is this program run again with `--process NAME`; restarted per its
+// policy (never | on_failure | always, at most max_restarts times); all are
+// stopped (SIGTERM, then SIGKILL after a grace period) on request.
+#include <atomic>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "tipflow/framework/graph.hpp"
+
+namespace tipflow::transport {
+
+struct ChildSpec {
+  ProcessDecl process;
+  std::vector<std::string> argv;  // argv[0] is the program
+};
+
+struct ChildOutcome {
+  std::string process;
+  int exit_code = 0;     // of its last run; 128+signal if killed
+  int restarts = 0;
+};
+
+// Runs the children until all have ended for good or `stop` becomes true
+// (then stops them). Returns each child's outcome.
+std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& children, const std::atomic<bool>& stop,
+                                    std::ostream& log, double grace_s = 5.0);
+
+}  // namespace tipflow::transport

@@ -1,0 +1,458 @@
+#include "tipflow/transport/dds_bridge.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <set>
+
+#include "participant.hpp"
+#include "tipflow_controlPubSubTypes.h"
+#include "type_table.hpp"
+
+namespace tipflow::transport {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+using Clock = std::chrono::steady_clock;
+
+std::string wire_type_name(std::string_view message_name, const char* framework_version) {
+  // "tipflow/Image" -> "tipflow::msg::Image"
+  std::string idl(message_name);
+  if (auto slash = idl.find('/'); slash != std::string::npos) idl = idl.substr(0, slash) + "::msg::" + idl.substr(slash + 1);
+  const TypeOps* ops = find_type(message_name);
+  const int version = ops ? ops->version : 0;
+  return idl + "@v" + std::to_string(version) + "@tipflow-" + (framework_version ? framework_version : kFrameworkVersion);
+}
+
+std::string topic_name(const GraphDecl& g, const Endpoint& from) {
+  return "tipflow/" + graph_wire_name(g) + "/" + from.component + "/" + from.port;
+}
+
+namespace {
+
+const ComponentDecl* component(const GraphDecl& g, const std::string& name) {
+  for (const auto& c : g.components)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::string port_type(const ResolvedGraph& g, const Endpoint& e) {
+  const ResolvedComponent* rc = g.find(e.component);
+  for (const auto& p : rc->type->spec.ports())
+    if (p.name == e.port) return p.type;
+  throw TransportError("no port '" + e.str() + "'");
+}
+
+// "key=value;..." carried in the endpoints' USER_DATA, naming the side.
+std::string field(const std::string& ud, const std::string& key) {
+  const std::string k = key + "=";
+  auto p = ud.find(k);
+  if (p == std::string::npos) return "?";
+  auto e = ud.find(';', p);
+  return ud.substr(p + k.size(), e == std::string::npos ? std::string::npos : e - p - k.size());
+}
+
+std::string side(const std::string& ud) {
+  return "process '" + field(ud, "process") + "' on host '" + field(ud, "host") + "'";
+}
+
+template <class Vec>
+std::string to_string_ud(const Vec& v) {
+  return std::string(v.begin(), v.end());
+}
+
+}  // namespace
+
+struct DdsBridge::Impl : public DomainParticipantListener {
+  struct Writer {
+    DataWriter* w = nullptr;
+    const TypeOps* ops = nullptr;
+    std::string type_name;
+    Endpoint primary_to;          // the one remote edge whose send() writes
+    std::set<std::string> peers;  // processes reading it
+  };
+  struct Reader {
+    DataReader* r = nullptr;
+    const TypeOps* ops = nullptr;
+    std::string type_name;
+    std::string peer;             // the process writing it
+    int local_targets = 0;
+    std::vector<std::function<void(AnyMessage)>> deliver;
+    bool ready = false;           // every local target attached
+  };
+
+  DdsBridge* self;
+  const ResolvedGraph& graph;
+  BridgeOptions opts;
+  std::string user_data;
+  DomainParticipant* participant = nullptr;
+  Publisher* pub = nullptr;
+  Subscriber* sub = nullptr;
+  std::map<std::string, Writer> writers;
+  std::map<std::string, Reader> readers;
+  std::map<std::string, Topic*> topics;
+  DataWriter* ctl_writer = nullptr;
+  DataReader* ctl_reader = nullptr;
+
+  mutable std::mutex m;
+  std::condition_variable cv;
+  std::string refusal;
+  std::map<std::string, std::uint32_t> states;  // process -> control::STATE_*
+
+  struct DataListener : public DataReaderListener {
+    Impl* impl;
+    Reader* rd;
+    void on_data_available(DataReader*) override { impl->drain(*rd); }
+  };
+  std::vector<std::unique_ptr<DataListener>> data_listeners;
+  struct CtlListener : public DataReaderListener {
+    Impl* impl;
+    void on_data_available(DataReader* r) override { impl->read_states(*r); }
+  } ctl_listener;
+
+  Impl(DdsBridge* s, const ResolvedGraph& g, BridgeOptions o) : self(s), graph(g), opts(std::move(o)) {
+    ctl_listener.impl = this;
+    user_data = "tipflow;graph=" + graph_wire_name(g.decl) + ";process=" + opts.process + ";host=" +
+                (opts.host.empty() ? "localhost" : opts.host) + ";pid=" + std::to_string(getpid());
+  }
+
+  void create() {
+    const auto& c = opts.config;
+    const bool is_server = c.discovery == Discovery::Server && c.server_process == opts.process;
+    auto qos = participant_qos(c, "tipflow/" + graph_wire_name(graph.decl) + "/" + opts.process, opts.host, is_server);
+    qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
+    participant = DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<DomainId_t>(c.domain), qos, this, StatusMask::none());
+    if (!participant) throw TransportError("cannot create the DDS participant of process '" + opts.process + "' (domain " +
+                                           std::to_string(c.domain) + "); see the Fast DDS log above");
+    pub = participant->create_publisher(PUBLISHER_QOS_DEFAULT);
+    sub = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+    create_control();
+    for (const auto& e : graph.decl.connections) add_edge(e);
+    announce(control::STATE_RUNNING);
+  }
+
+  Topic* topic(const std::string& name, const std::string& message_type, const TypeOps** ops_out, std::string* tn) {
+    const TypeOps* ops = find_type(message_type);
+    if (!ops) throw TransportError("message type '" + message_type + "' has no DDS type support (topic " + name + ")");
+    const std::string type_name = wire_type_name(message_type);
+    *ops_out = ops;
+    *tn = type_name;
+    if (auto it = topics.find(name); it != topics.end()) return it->second;
+    if (!participant->find_type(type_name).get()) {
+      TypeSupport ts(ops->make());
+      if (participant->register_type(ts, type_name) != ReturnCode_t::RETCODE_OK)
+        throw TransportError("cannot register DDS type " + type_name);
+    }
+    Topic* t = participant->create_topic(name, type_name, TOPIC_QOS_DEFAULT);
+    if (!t) throw TransportError("cannot create DDS topic " + name);
+    return topics[name] = t;
+  }
+
+  void add_edge(const ConnectionDecl& e) {
+    const ComponentDecl* from = component(graph.decl, e.from.component);
+    const ComponentDecl* to = component(graph.decl, e.to.component);
+    if (!from || !to) return;  // receivers injected for lock-step have no remote side
+    const std::string pf = process_of(*from), pt = process_of(*to);
+    if (pf == pt) return;
+    const std::string name = topic_name(graph.decl, e.from);
+    if (pf == opts.process) {
+      auto [it, fresh] = writers.try_emplace(name);
+      Writer& w = it->second;
+      w.peers.insert(pt);
+      if (!fresh) return;
+      w.primary_to = e.to;
+      Topic* t = topic(name, port_type(graph, e.from), &w.ops, &w.type_name);
+      w.w = pub->create_datawriter(t, writer_qos(e, *w.ops), nullptr, StatusMask::none());
+      if (!w.w) throw TransportError("cannot create the DDS writer of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
+    } else if (pt == opts.process) {
+      auto [it, fresh] = readers.try_emplace(name);
+      Reader& r = it->second;
+      ++r.local_targets;
+      if (!fresh) return;
+      r.peer = pf;
+      Topic* t = topic(name, port_type(graph, e.from), &r.ops, &r.type_name);
+      DataReaderListener* l = nullptr;
+      if (!opts.lockstep) {
+        auto dl = std::make_unique<DataListener>();
+        dl->impl = this;
+        dl->rd = &r;
+        l = dl.get();
+        data_listeners.push_back(std::move(dl));
+      }
+      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l, l ? StatusMask::data_available() : StatusMask::none());
+      if (!r.r) throw TransportError("cannot create the DDS reader of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
+    }
+  }
+
+  bool plain(const TypeOps& ops) const {
+    std::unique_ptr<TopicDataType> t(ops.make());
+    return t->is_plain() && ops.plain;
+  }
+
+  template <class Q>
+  void common_qos(Q& q, const ConnectionDecl& e, const TypeOps& ops) {
+    q.reliability().kind = e.reliable || opts.lockstep ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
+    q.durability().kind = VOLATILE_DURABILITY_QOS;
+    if (opts.lockstep) {
+      // Lossless: keep all, bounded so that a fast writer waits for its reader.
+      q.history().kind = KEEP_ALL_HISTORY_QOS;
+      q.resource_limits().max_samples = std::max(e.depth, 8);
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples_per_instance = std::max(e.depth, 8);
+    } else {
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = std::max(1, e.depth);
+    }
+    if (e.deadline_s > 0) q.deadline().period = eprosima::fastrtps::Duration_t(e.deadline_s);
+    if (opts.config.data_sharing && plain(ops)) q.data_sharing().automatic();
+    else q.data_sharing().off();
+    if (!plain(ops)) q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    q.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
+  }
+
+  DataWriterQos writer_qos(const ConnectionDecl& e, const TypeOps& ops) {
+    DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+    common_qos(q, e, ops);
+    q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0.2);
+    return q;
+  }
+
+  DataReaderQos reader_qos(const ConnectionDecl& e, const TypeOps& ops) {
+    DataReaderQos q = DATAREADER_QOS_DEFAULT;
+    common_qos(q, e, ops);
+    return q;
+  }
+
+  void create_control() {
+    TypeSupport ts(new control::ProcessStatePubSubType());
+    ts.register_type(participant);
+    const std::string name = "tipflow/" + graph_wire_name(graph.decl) + "/_process_state";
+    Topic* t = participant->create_topic(name, ts.get_type_name(), TOPIC_QOS_DEFAULT);
+    DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
+    wq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+    wq.reliability().kind = RELIABLE_RELIABILITY_QOS;
+    wq.history().kind = KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 1;
+    ctl_writer = pub->create_datawriter(t, wq);
+    DataReaderQos rq = DATAREADER_QOS_DEFAULT;
+    rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+    rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
+    rq.history().kind = KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 1;
+    ctl_reader = sub->create_datareader(t, rq, &ctl_listener, StatusMask::data_available());
+    if (!t || !ctl_writer || !ctl_reader) throw TransportError("cannot create the control topic " + name);
+  }
+
+  void announce(std::uint32_t state) {
+    control::ProcessState s;
+    s.process(eprosima::fastrtps::fixed_string<64>(opts.process));
+    s.state(state);
+    s.incarnation(static_cast<std::uint64_t>(getpid()));
+    ctl_writer->write(&s);
+  }
+
+  void read_states(DataReader& r) {
+    control::ProcessState s;
+    SampleInfo info;
+    while (r.take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) {
+        std::lock_guard lk(m);
+        states[s.process().to_string()] = s.state();
+        cv.notify_all();
+      }
+  }
+
+  void drain(Reader& rd) {
+    std::lock_guard lk(m);  // one taker at a time keeps the order
+    if (!rd.ready) return;  // left in the reader's cache until every target is attached
+    while (AnyMessage msg = rd.ops->take(*rd.r))
+      for (auto& d : rd.deliver) d(msg);
+  }
+
+  // --- discovery: type, version and framework checks -------------------
+
+  void check_remote(const std::string& topic_name, const std::string& remote_type, const std::string& remote_ud,
+                    bool remote_is_writer) {
+    std::string mine;
+    bool i_write = false;
+    if (auto w = writers.find(topic_name); w != writers.end()) mine = w->second.type_name, i_write = true;
+    else if (auto r = readers.find(topic_name); r != readers.end()) mine = r->second.type_name;
+    else return;
+    if (remote_type == mine) return;
+    const std::string msg = "refused peer on topic " + topic_name + ": this process '" + opts.process + "' " +
+                            (i_write ? "writes " : "reads ") + mine + ", but " + side(remote_ud) + " " +
+                            (remote_is_writer ? "writes " : "reads ") + remote_type +
+                            " (message type, its version or the framework version differ; the two never match)";
+    std::lock_guard lk(m);
+    if (refusal.empty()) refusal = msg;
+    cv.notify_all();
+  }
+
+  void on_publisher_discovery(DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
+                 to_string_ud(info.info.m_qos.m_userData.data_vec()), true);
+  }
+  void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+    check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
+                 to_string_ud(info.info.m_qos.m_userData.data_vec()), false);
+  }
+
+  // What this process still waits for; empty when every edge has matched.
+  std::vector<std::string> missing() {
+    std::vector<std::string> out;
+    for (auto& [name, w] : writers) {
+      PublicationMatchedStatus st;
+      w.w->get_publication_matched_status(st);
+      if (st.current_count < static_cast<int>(w.peers.size())) {
+        std::string ps;
+        for (const auto& p : w.peers) ps += (ps.empty() ? "" : ", ") + ("'" + p + "'");
+        out.push_back("process " + ps + " (reader of " + name + ", " + std::to_string(st.current_count) + " of " +
+                      std::to_string(w.peers.size()) + " matched)");
+      }
+    }
+    for (auto& [name, r] : readers) {
+      SubscriptionMatchedStatus st;
+      r.r->get_subscription_matched_status(st);
+      if (st.current_count < 1) out.push_back("process '" + r.peer + "' (writer of " + name + ")");
+    }
+    return out;
+  }
+
+  ~Impl() override {
+    if (!participant) return;
+    participant->delete_contained_entities();
+    DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+};
+
+DdsBridge::DdsBridge(const ResolvedGraph& graph, BridgeOptions opts) : impl_(std::make_unique<Impl>(this, graph, std::move(opts))) {
+  impl_->create();
+}
+
+DdsBridge::~DdsBridge() = default;
+
+void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
+  auto it = impl_->writers.find(topic_name(impl_->graph.decl, edge.from));
+  if (it == impl_->writers.end()) return;
+  auto& w = it->second;
+  // One topic serves every remote reader of this output: write it once.
+  if (w.primary_to.component != edge.to.component || w.primary_to.port != edge.to.port) return;
+  if (m.type != w.ops->name) throw TransportError("message of type " + std::string(m.type) + " sent on " + it->first);
+  // A lock-step writer waits (in steps of max_blocking_time) while its reader catches up.
+  while (!w.ops->write(*w.w, m))
+    if (!impl_->opts.lockstep || stop_.load()) return;
+}
+
+void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) {
+  auto it = impl_->readers.find(topic_name(impl_->graph.decl, edge.from));
+  if (it == impl_->readers.end()) throw TransportError("no DDS reader for the edge at " + to_string(edge.where));
+  auto& r = it->second;
+  {
+    std::lock_guard lk(impl_->m);
+    r.deliver.push_back(std::move(deliver));
+    r.ready = static_cast<int>(r.deliver.size()) >= r.local_targets;
+  }
+  if (r.ready) impl_->drain(r);
+}
+
+bool DdsBridge::wait_for_peers(std::ostream& log) {
+  const auto t0 = Clock::now();
+  auto next_report = t0 + std::chrono::milliseconds(500);
+  std::unique_lock lk(impl_->m);
+  while (true) {
+    if (!impl_->refusal.empty()) {
+      log << "tipflow: " << impl_->refusal << "\n";
+      return false;
+    }
+    if (stop_.load()) return false;
+    lk.unlock();
+    const auto miss = impl_->missing();
+    lk.lock();
+    if (miss.empty()) return true;
+    const auto now = Clock::now();
+    const double waited = std::chrono::duration<double>(now - t0).count();
+    if (impl_->opts.config.peer_timeout_s > 0 && waited > impl_->opts.config.peer_timeout_s) {
+      log << "tipflow: process '" << impl_->opts.process << "': gave up after " << waited << " s waiting for";
+      for (const auto& s : miss) log << "\n  " << s;
+      log << "\n";
+      return false;
+    }
+    if (now >= next_report) {
+      log << "tipflow: process '" << impl_->opts.process << "' is waiting for its peers:";
+      for (const auto& s : miss) log << "\n  " << s;
+      log << std::endl;
+      next_report = now + std::chrono::seconds(5);
+    }
+    impl_->cv.wait_for(lk, std::chrono::milliseconds(20));
+  }
+}
+
+void DdsBridge::finish() {
+  for (auto& [name, w] : impl_->writers) w.w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10.0));
+  impl_->announce(control::STATE_FINISHED);
+  impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
+}
+
+void DdsBridge::stop() {
+  stop_.store(true);
+  { std::lock_guard lk(impl_->m); }
+  impl_->cv.notify_all();
+}
+
+std::string DdsBridge::refusal() const {
+  std::lock_guard lk(impl_->m);
+  return impl_->refusal;
+}
+
+bool DdsBridge::upstreams_finished() const {
+  std::lock_guard lk(impl_->m);
+  for (const auto& [name, r] : impl_->readers) {
+    auto it = impl_->states.find(r.peer);
+    if (it == impl_->states.end() || it->second != control::STATE_FINISHED) return false;
+  }
+  return true;
+}
+
+bool DdsBridge::has_remote_inputs() const { return !impl_->readers.empty(); }
+
+std::optional<AnyMessage> DdsBridge::take_next(const std::string& topic) {
+  auto it = impl_->readers.find(topic);
+  if (it == impl_->readers.end()) throw TransportError("no DDS reader for topic " + topic);
+  auto& r = it->second;
+  while (true) {
+    // Read "finished" before taking: all that was sent before it is in the cache.
+    bool finished;
+    {
+      std::lock_guard lk(impl_->m);
+      auto st = impl_->states.find(r.peer);
+      finished = st != impl_->states.end() && st->second == control::STATE_FINISHED;
+    }
+    if (AnyMessage m = r.ops->take(*r.r)) return m;
+    if (finished || stop_.load()) return std::nullopt;
+    r.r->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.05));
+  }
+}
+
+std::vector<RemoteEdgeInfo> DdsBridge::edges() const {
+  std::vector<RemoteEdgeInfo> out;
+  for (const auto& [name, w] : impl_->writers)
+    for (const auto& p : w.peers) out.push_back({name, w.type_name, p, true});
+  for (const auto& [name, r] : impl_->readers) out.push_back({name, r.type_name, r.peer, false});
+  return out;
+}
+
+}  // namespace tipflow::transport

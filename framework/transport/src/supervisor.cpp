@@ -1,0 +1,122 @@
+#include "tipflow/transport/supervisor.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <ostream>
+#include <thread>
+
+#include "tipflow/transport/config.hpp"
+
+namespace tipflow::transport {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Child {
+  const ChildSpec* spec;
+  pid_t pid = -1;
+  int restarts = 0;
+  int code = 0;
+  bool done = false;
+};
+
+pid_t launch(const ChildSpec& s) {
+  std::vector<char*> argv;
+  for (const auto& a : s.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw TransportError("cannot start process '" + s.process.name + "': fork failed: " + std::strerror(errno));
+  if (pid == 0) {
+    // The parent blocks SIGINT/SIGTERM for its signal thread; the child must not inherit that.
+    sigset_t all;
+    sigfillset(&all);
+    sigprocmask(SIG_UNBLOCK, &all, nullptr);
+    execv(argv[0], argv.data());
+    std::fprintf(stderr, "tipflow: cannot run %s: %s\n", argv[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+bool wants_restart(const Child& c) {
+  const auto& p = c.spec->process;
+  if (c.restarts >= p.max_restarts) return false;
+  return p.restart == "always" || (p.restart == "on_failure" && c.code != 0);
+}
+
+void stop_all(std::vector<Child>& children, std::ostream& log, double grace_s) {
+  for (auto& c : children)
+    if (!c.done) kill(c.pid, SIGTERM);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(grace_s);
+  bool killed = false;
+  while (true) {
+    bool alive = false;
+    for (auto& c : children) {
+      if (c.done) continue;
+      int st = 0;
+      if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+        c.done = true;
+        c.code = exit_code(st);
+      } else {
+        alive = true;
+      }
+    }
+    if (!alive) return;
+    if (!killed && Clock::now() > deadline) {
+      for (auto& c : children)
+        if (!c.done) {
+          log << "tipflow: process '" << c.spec->process.name << "' did not stop within " << grace_s << " s; killing it\n";
+          kill(c.pid, SIGKILL);
+        }
+      killed = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace
+
+std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const std::atomic<bool>& stop, std::ostream& log,
+                                    double grace_s) {
+  std::vector<Child> children;
+  for (const auto& s : specs) children.push_back(Child{&s});
+  for (auto& c : children) c.pid = launch(*c.spec);
+  // Poll the children: a short period keeps restarts prompt without a
+  // SIGCHLD handler competing with the caller's signal handling.
+  while (true) {
+    if (stop.load()) {
+      stop_all(children, log, grace_s);
+      break;
+    }
+    bool any = false;
+    for (auto& c : children) {
+      if (c.done) continue;
+      any = true;
+      int st = 0;
+      if (waitpid(c.pid, &st, WNOHANG) != c.pid) continue;
+      c.code = exit_code(st);
+      if (wants_restart(c) && !stop.load()) {
+        ++c.restarts;
+        log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << "; restarting it ("
+            << c.restarts << " of " << c.spec->process.max_restarts << ")" << std::endl;
+        c.pid = launch(*c.spec);
+      } else {
+        c.done = true;
+        if (c.code != 0) log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << std::endl;
+      }
+    }
+    if (!any) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::vector<ChildOutcome> out;
+  for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts});
+  return out;
+}
+
+}  // namespace tipflow::transport

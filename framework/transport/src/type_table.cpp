@@ -1,0 +1,142 @@
+#include "type_table.hpp"
+
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <cstring>
+#include <mutex>
+#include <vector>
+
+#include "tipflow_msgsPubSubTypes.h"
+
+namespace tipflow::transport {
+namespace {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// Received images are recycled: constructing a msg::Image clears its whole
+// 3.6 MB buffer, which would cost more than the transfer itself.
+class ImagePool : public std::enable_shared_from_this<ImagePool> {
+ public:
+  std::shared_ptr<msg::Image> get() {
+    msg::Image* p = nullptr;
+    {
+      std::lock_guard lk(m_);
+      if (!free_.empty()) {
+        p = free_.back();
+        free_.pop_back();
+      }
+    }
+    if (!p) p = new msg::Image();
+    return std::shared_ptr<msg::Image>(p, [self = shared_from_this()](msg::Image* q) { self->put(q); });
+  }
+  ~ImagePool() {
+    for (auto* p : free_) delete p;
+  }
+
+ private:
+  void put(msg::Image* p) {
+    std::lock_guard lk(m_);
+    if (free_.size() < 8) free_.push_back(p);
+    else delete p;
+  }
+  std::mutex m_;
+  std::vector<msg::Image*> free_;
+};
+
+std::shared_ptr<ImagePool>& image_pool() {
+  static auto pool = std::make_shared<ImagePool>();
+  return pool;
+}
+
+// Copies the header and the used bytes only; false if the size is corrupt.
+bool copy_image(const msg::Image& s, msg::Image& d) {
+  if (s.data_size() > s.data().size()) return false;
+  d.stamp(s.stamp());
+  d.seq(s.seq());
+  d.frame_id(s.frame_id());
+  d.width(s.width());
+  d.height(s.height());
+  d.encoding(s.encoding());
+  d.step(s.step());
+  d.K(s.K());
+  d.data_size(s.data_size());
+  std::memcpy(d.data().data(), s.data().data(), s.data_size());
+  return true;
+}
+
+bool write_image(DataWriter& w, const AnyMessage& m) {
+  const auto& src = *static_cast<const msg::Image*>(m.ptr.get());
+  void* sample = nullptr;
+  if (w.loan_sample(sample) != ReturnCode_t::RETCODE_OK) return w.write(const_cast<msg::Image*>(&src)) == ReturnCode_t::RETCODE_OK;
+  if (!copy_image(src, *static_cast<msg::Image*>(sample)) || w.write(sample) != ReturnCode_t::RETCODE_OK) {
+    w.discard_loan(sample);
+    return false;
+  }
+  return true;
+}
+
+AnyMessage take_image(DataReader& r) {
+  LoanableSequence<msg::Image> data;
+  SampleInfoSeq infos;
+  while (r.take(data, infos, 1) == ReturnCode_t::RETCODE_OK) {
+    std::shared_ptr<msg::Image> out;
+    if (infos[0].valid_data) {
+      out = image_pool()->get();
+      // A data-shared sample may be overwritten by a fast writer while we
+      // copy it: check after copying and drop it rather than pass it garbled.
+      if (!copy_image(data[0], *out) || !r.is_sample_valid(&data[0], &infos[0])) out.reset();
+    }
+    r.return_loan(data, infos);
+    if (out) return make_any<msg::Image>(std::move(out));
+  }
+  return {};
+}
+
+template <class T>
+bool write_value(DataWriter& w, const AnyMessage& m) {
+  return w.write(const_cast<void*>(m.ptr.get())) == ReturnCode_t::RETCODE_OK;
+}
+
+template <class T>
+AnyMessage take_value(DataReader& r) {
+  auto out = std::make_shared<T>();
+  SampleInfo info;
+  while (r.take_next_sample(out.get(), &info) == ReturnCode_t::RETCODE_OK)
+    if (info.valid_data) return make_any<T>(std::move(out));
+  return {};
+}
+
+template <class T, class PubSub>
+TypeOps value_ops(bool plain) {
+  return {MessageTraits<T>::name, MessageTraits<T>::version, plain, []() -> TopicDataType* { return new PubSub(); },
+          &write_value<T>, &take_value<T>};
+}
+
+const std::vector<TypeOps>& table() {
+  static const std::vector<TypeOps> t = [] {
+    std::vector<TypeOps> v;
+    v.push_back({MessageTraits<msg::Image>::name, MessageTraits<msg::Image>::version, true,
+                 []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image});
+    v.push_back(value_ops<msg::EdgeSet, msg::EdgeSetPubSubType>(false));
+    v.push_back(value_ops<msg::TipDetection, msg::TipDetectionPubSubType>(false));
+    v.push_back(value_ops<msg::HandPose, msg::HandPosePubSubType>(false));
+    v.push_back(value_ops<msg::JointState, msg::JointStatePubSubType>(false));
+    v.push_back(value_ops<msg::JointCommand, msg::JointCommandPubSubType>(false));
+    v.push_back(value_ops<msg::TipEstimate, msg::TipEstimatePubSubType>(false));
+    v.push_back(value_ops<msg::ImageTarget, msg::ImageTargetPubSubType>(false));
+    return v;
+  }();
+  return t;
+}
+
+}  // namespace
+
+const TypeOps* find_type(std::string_view name) {
+  for (const auto& t : table())
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+}  // namespace tipflow::transport

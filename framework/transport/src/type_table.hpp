@@ -1,0 +1,28 @@
+#pragma once
+
+// Maps each message type's MessageTraits name to its generated DDS type
+// support and typed write/take functions.
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/topic/TopicDataType.hpp>
+
+#include <string_view>
+
+#include "tipflow/framework/component.hpp"
+
+namespace tipflow::transport {
+
+struct TypeOps {
+  std::string_view name;  // MessageTraits<T>::name
+  int version;
+  bool plain;             // fixed size: loaned and data-shared
+  eprosima::fastdds::dds::TopicDataType* (*make)();
+  // Writes the message; false on failure (e.g. timed out while the history is full).
+  bool (*write)(eprosima::fastdds::dds::DataWriter&, const AnyMessage&);
+  // Takes one valid sample; an empty AnyMessage when there is none.
+  AnyMessage (*take)(eprosima::fastdds::dds::DataReader&);
+};
+
+const TypeOps* find_type(std::string_view name);
+
+}  // namespace tipflow::transport
