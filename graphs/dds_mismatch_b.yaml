@@ -1,0 +1,9 @@
+# See dds_mismatch_a.yaml: here source.out carries hand poses.
+name: dds_mismatch
+components:
+  source: {type: pose_source, process: a, params: {count: 5}}
+  sink: {type: pair_recorder, process: b, params: {path: /dev/null}}
+connections:
+  - source.out -> sink.b
+transport:
+  peer_timeout: 20
