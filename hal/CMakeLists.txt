@@ -22,3 +22,5 @@ tipflow_add_test(NAME tipflow_hal_tests
 add_executable(tipflow_hal_bench_sea bench/sea_bench.cpp)
 target_link_libraries(tipflow_hal_bench_sea PRIVATE tipflow_hal)
 set_target_properties(tipflow_hal_bench_sea PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+add_subdirectory(component)

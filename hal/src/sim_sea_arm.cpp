@@ -11,8 +11,8 @@ std::vector<PidGains> position_gains(const RobotModel& model) {
     return g;
 }
 
-SeaHalOptions with_model_watchdog(SeaHalOptions o, const RobotModel& model) {
-    o.watchdog_timeout = model.watchdog_timeout();
+SeaHalOptions with_model_watchdog(SeaHalOptions o, const RobotModel& model, double override_timeout) {
+    o.watchdog_timeout = override_timeout < 0.0 ? model.watchdog_timeout() : override_timeout;
     return o;
 }
 
@@ -20,7 +20,7 @@ SeaHalOptions with_model_watchdog(SeaHalOptions o, const RobotModel& model) {
 
 SimSeaArm::SimSeaArm(const RobotModel& model, SimSeaArmOptions options)
     : SeaHal(model.joint_names(), model.joint_limits(), position_gains(model),
-             with_model_watchdog(options.hal, model)),
+             with_model_watchdog(options.hal, model, options.watchdog_timeout)),
       model_(model),
       sim_(options) {
     if (sim_.substeps < 1) throw HalError("SimSeaArm: substeps must be >= 1");

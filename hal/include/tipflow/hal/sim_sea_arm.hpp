@@ -11,7 +11,8 @@
 namespace tipflow::hal {
 
 struct SimSeaArmOptions {
-    SeaHalOptions hal;       // hal.watchdog_timeout is replaced by the model's
+    SeaHalOptions hal;       // hal.watchdog_timeout is replaced by watchdog_timeout below
+    double watchdog_timeout = -1.0;  // s; < 0: the model's (robot yaml)
     int substeps = 10;       // mechanics substeps per control period (10 kHz at 1 kHz control)
     bool gravity = true;     // gravity acts on the links
 };
