@@ -33,3 +33,14 @@ set(TIPFLOW_SAMPLE_SEQUENCE_DIR "/work/shared/samples/brush-320x240" CACHE PATH
     "The shared sample sequence read by the sequence_io tests")
 target_compile_definitions(tipflow_sequence_io_tests PRIVATE
   TIPFLOW_SAMPLE_DIR="${TIPFLOW_SAMPLE_SEQUENCE_DIR}")
+
+# The sequence_writer component: frames + hand poses from a graph to a sequence.
+tipflow_add_component(NAME tipflow_component_sequence_writer
+  SOURCES src/sequence_writer_component.cpp
+  LIBS tipflow_sequence_io)
+
+tipflow_add_test(NAME tipflow_sequence_io_component_tests
+  SOURCES test/component/test_sequence_writer_component.cpp
+  LIBS tipflow_sequence_io tipflow_component_test_support opencv_imgcodecs)
+add_dependencies(tipflow_sequence_io_component_tests
+  tipflow_component_sequence_writer tipflow_component_sea_hal tipflow_component_test_probes)
