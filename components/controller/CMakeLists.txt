@@ -15,3 +15,14 @@ target_include_directories(tipflow_controller_bench_controller PRIVATE test)
 target_link_libraries(tipflow_controller_bench_controller PRIVATE tipflow_controller)
 set_target_properties(tipflow_controller_bench_controller PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The controller and image_target components (one library: the loop's two ends).
+tipflow_add_component(NAME tipflow_component_controller
+  SOURCES src/component/controller_component.cpp src/component/image_target_component.cpp
+  LIBS tipflow_controller tipflow_hal)
+
+tipflow_add_test(NAME tipflow_controller_component_tests
+  SOURCES test/component/test_controller_component.cpp
+  LIBS tipflow_controller tipflow_hal tipflow_component_test_support)
+add_dependencies(tipflow_controller_component_tests
+  tipflow_component_controller tipflow_component_sea_hal tipflow_component_test_probes)
