@@ -1,32 +1,44 @@
-// tipflow run: one process of a graph, under signal control.
+// tipflow run: a graph in one process, or its processes on this host
+// (launched and supervised), or one process of it (--process, what a remote
+// machine runs), its cross-process edges carried by DDS.
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <filesystem>
+#include <functional>
 #include <iomanip>
+#include <mutex>
 #include <thread>
 
 #include "options.hpp"
 #include "tipflow/framework/executor.hpp"
+#include "tipflow/transport/dds_bridge.hpp"
+#include "tipflow/transport/lockstep.hpp"
+#include "tipflow/transport/supervisor.hpp"
 
 namespace tipflow::cli {
 namespace {
 
+namespace tr = tipflow::transport;
+
 // Signals arrive on a dedicated thread (they are blocked elsewhere), so
-// stopping the executor happens in ordinary thread context.
+// stopping happens in ordinary thread context.
 class SignalWatcher {
  public:
-  explicit SignalWatcher(Executor& ex) {
+  explicit SignalWatcher(std::function<void()> on_signal) {
     sigemptyset(&set_);
     sigaddset(&set_, SIGINT);
     sigaddset(&set_, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &set_, nullptr);
-    thread_ = std::thread([this, &ex] {
+    thread_ = std::thread([this, f = std::move(on_signal)] {
       timespec tick{0, 100'000'000};
       while (!done_.load()) {
         if (sigtimedwait(&set_, nullptr, &tick) > 0) {
-          ex.request_stop();
+          fired_.store(true);
+          f();
           return;
         }
       }
@@ -37,43 +49,17 @@ class SignalWatcher {
     thread_.join();
     pthread_sigmask(SIG_UNBLOCK, &set_, nullptr);
   }
+  bool fired() const { return fired_.load(); }
 
  private:
   sigset_t set_;
-  std::atomic<bool> done_{false};
+  std::atomic<bool> done_{false}, fired_{false};
   std::thread thread_;
 };
 
-}  // namespace
-
-static int cmd_run(const Args& args) {
-  po::options_description desc("tipflow run options");
-  add_graph_options(desc);
-  desc.add_options()("deterministic", "one thread, simulated clock, fixed order: reproducible bit for bit")(
-      "duration", po::value<double>(), "stop after this many seconds of graph time (default: the graph's setting)")(
-      "threads", po::value<int>()->default_value(2), "worker threads (threaded mode)")(
-      "no-status", "do not print the live status line")("process", po::value<std::string>(),
-                                                        "run only this process of a multi-process graph");
-  po::positional_options_description pos;
-  pos.add("graph", 1);
-  po::variables_map vm;
-  if (!parse(args, desc, pos, vm, "tipflow run GRAPH.yaml [--set C.K=V]... [--arg N=V]... [--deterministic]")) return 0;
-  auto g = load_checked(vm);
-  if (!g) return 1;
-  RunOptions opts;
-  opts.deterministic = vm.count("deterministic") || g->decl.deterministic;
-  opts.duration_s = vm.count("duration") ? vm["duration"].as<double>() : g->decl.duration_s;
-  opts.threads = vm["threads"].as<int>();
-  opts.status_line = !vm.count("no-status") && !opts.deterministic && isatty(STDERR_FILENO);
-  if (vm.count("process")) opts.process = vm["process"].as<std::string>();
-  Executor ex(*g, Registry::global(), opts);
-  RunResult r;
-  {
-    SignalWatcher signals(ex);
-    r = ex.run();
-  }
-  std::cerr << "tipflow run: " << r.reason << " (graph time " << std::fixed << std::setprecision(2) << r.sim_time_s
-            << " s)\n";
+void print_summary(const RunResult& r, const std::string& process) {
+  std::cerr << "tipflow run" << (process.empty() ? "" : " [" + process + "]") << ": " << r.reason << " (graph time "
+            << std::fixed << std::setprecision(2) << r.sim_time_s << " s)\n";
   for (const auto& s : r.stats) {
     std::cerr << "  " << std::left << std::setw(16) << s.name << std::setw(20) << s.type << s.activations << " runs, "
               << s.published << " published";
@@ -82,9 +68,190 @@ static int cmd_run(const Args& args) {
     if (s.restarts) std::cerr << ", " << s.restarts << " restarts";
     std::cerr << "\n";
   }
+}
+
+bool print_graph_error(const GraphError& e) {
+  for (const auto& d : e.diagnostics()) {
+    std::cerr << to_string(d.where) << ": error: " << d.message << "\n";
+    if (!d.hint.empty()) std::cerr << "  hint: " << d.hint << "\n";
+  }
+  return false;
+}
+
+std::string this_host(const po::variables_map& vm) {
+  if (vm.count("host")) return vm["host"].as<std::string>();
+  char buf[256] = {};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+bool placed_here(const ProcessDecl& p, const std::string& host) { return p.host.empty() || p.host == host; }
+
+int run_in_process(const ResolvedGraph& g, const RunOptions& opts) {
+  Executor ex(g, Registry::global(), opts);
+  RunResult r;
+  {
+    SignalWatcher signals([&] { ex.request_stop(); });
+    r = ex.run();
+  }
+  print_summary(r, "");
   return r.exit_code;
 }
 
-TIPFLOW_CLI_COMMAND("run", "run a graph file (Ctrl-C stops it cleanly)", cmd_run, 10)
+// Every process of the graph placed on this host, each run as `tipflow run ... --process NAME`.
+int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& host, bool host_given) {
+  std::vector<tr::ChildSpec> children;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  for (const auto& p : tr::graph_processes(g.decl)) {
+    if (!placed_here(p, host)) continue;
+    tr::ChildSpec c{p, {self}};
+    c.argv.insert(c.argv.end(), args.begin(), args.end());
+    c.argv.push_back("--process");
+    c.argv.push_back(p.name);
+    if (!host_given && !p.host.empty()) c.argv.insert(c.argv.end(), {"--host", host});
+    children.push_back(std::move(c));
+  }
+  if (children.empty()) {
+    std::cerr << "tipflow run: no process of this graph is placed on host '" << host
+              << "' (use --host NAME to say which host this is)\n";
+    return 2;
+  }
+  std::atomic<bool> stop{false};
+  std::vector<tr::ChildOutcome> out;
+  {
+    SignalWatcher signals([&] { stop.store(true); });
+    out = tr::supervise(children, stop, std::cerr);
+  }
+  int code = 0;
+  std::cerr << "tipflow run: supervised processes ended\n";
+  for (const auto& o : out) {
+    std::cerr << "  process " << std::left << std::setw(16) << o.process << "exit code " << o.exit_code;
+    if (o.restarts) std::cerr << ", " << o.restarts << " restarts";
+    std::cerr << "\n";
+    if (o.exit_code != 0 && !stop.load()) code = std::max(code, o.exit_code);
+  }
+  return code;
+}
+
+// One process of the graph, its remote edges on DDS.
+int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& host, const tr::TransportConfig& cfg) {
+  tr::BridgeOptions bo{opts.process, host, cfg, opts.deterministic};
+  std::unique_ptr<tr::DdsBridge> bridge;
+  try {
+    bridge = std::make_unique<tr::DdsBridge>(g, bo);
+  } catch (const tr::TransportError& e) {
+    std::cerr << "tipflow run [" << opts.process << "]: " << e.what() << "\n";
+    return 2;
+  }
+  // Lock-step: remote inputs come through receivers that wait for each message.
+  std::optional<ResolvedGraph> lockstep;
+  if (opts.deterministic) {
+    tr::register_receivers(Registry::global());
+    lockstep.emplace(resolve_graph(tr::lockstep_graph(g, opts.process), Registry::global()));
+    tr::set_lockstep_bridge(bridge.get());
+  }
+  Executor ex(lockstep ? *lockstep : g, Registry::global(), opts, bridge.get());
+  RunResult r;
+  bool signalled = false;
+  {
+    SignalWatcher signals([&] {
+      bridge->stop();
+      ex.request_stop();
+    });
+    if (!bridge->wait_for_peers(std::cerr)) {
+      const std::string why = bridge->refusal();
+      tr::set_lockstep_bridge(nullptr);
+      if (signals.fired()) return 0;
+      if (why.empty()) return 4;
+      std::cerr << "tipflow run [" << opts.process << "]: refused to run: " << why << "\n";
+      return 3;
+    }
+    std::cerr << "tipflow run [" << opts.process << "]: every peer has matched; running\n";
+    // A live process fed from others ends when they have all finished; a
+    // peer that turns up with a mismatched type stops it.
+    std::mutex wm;
+    std::condition_variable wcv;
+    bool done = false;
+    std::thread watch([&] {
+      std::unique_lock lk(wm);
+      while (!wcv.wait_for(lk, std::chrono::milliseconds(50), [&] { return done; })) {
+        if (!bridge->refusal().empty() || (!opts.deterministic && bridge->has_remote_inputs() && bridge->upstreams_finished())) {
+          ex.request_stop();
+          return;
+        }
+      }
+    });
+    r = ex.run();
+    {
+      std::lock_guard lk(wm);
+      done = true;
+    }
+    wcv.notify_all();
+    watch.join();
+    signalled = signals.fired();
+  }
+  tr::set_lockstep_bridge(nullptr);
+  if (const std::string why = bridge->refusal(); !why.empty()) {
+    std::cerr << "tipflow run [" << opts.process << "]: " << why << "\n";
+    r.exit_code = 3;
+  }
+  if (r.exit_code == 0 && !signalled) bridge->finish();
+  print_summary(r, opts.process);
+  return r.exit_code;
+}
+
+}  // namespace
+
+static int cmd_run(const Args& args) {
+  po::options_description desc("tipflow run options");
+  add_graph_options(desc);
+  desc.add_options()("deterministic",
+                     "one thread, simulated clock, fixed order: reproducible bit for bit; across processes, lock-step "
+                     "lossless edges (docs/distributed.md)")(
+      "duration", po::value<double>(), "stop after this many seconds of graph time (default: the graph's setting)")(
+      "threads", po::value<int>()->default_value(2), "worker threads (threaded mode)")(
+      "no-status", "do not print the live status line")(
+      "process", po::value<std::string>(),
+      "run only this process of a multi-process graph (what a remote machine runs); without it, every process placed "
+      "on this host is started and supervised")(
+      "host", po::value<std::string>(), "the name of this host in the graph's `processes:` (default: the hostname)");
+  po::positional_options_description pos;
+  pos.add("graph", 1);
+  po::variables_map vm;
+  if (!parse(args, desc, pos, vm,
+             "tipflow run GRAPH.yaml [--set C.K=V]... [--arg N=V]... [--deterministic] [--process NAME] [--host NAME]"))
+    return 0;
+  auto g = load_checked(vm);
+  if (!g) return 1;
+  tr::TransportConfig cfg;
+  try {
+    cfg = tr::parse_transport(g->decl);
+  } catch (const GraphError& e) {
+    print_graph_error(e);
+    return 1;
+  }
+  RunOptions opts;
+  opts.deterministic = vm.count("deterministic") || g->decl.deterministic;
+  opts.duration_s = vm.count("duration") ? vm["duration"].as<double>() : g->decl.duration_s;
+  opts.threads = vm["threads"].as<int>();
+  opts.status_line = !vm.count("no-status") && !opts.deterministic && isatty(STDERR_FILENO);
+  const std::string host = this_host(vm);
+  const auto procs = tr::graph_processes(g->decl);
+  if (!vm.count("process")) {
+    if (procs.size() <= 1 && (procs.empty() || procs[0].host.empty())) return run_in_process(*g, opts);
+    return run_supervised(args, *g, host, vm.count("host") > 0);
+  }
+  opts.process = vm["process"].as<std::string>();
+  auto it = std::find_if(procs.begin(), procs.end(), [&](const ProcessDecl& p) { return p.name == opts.process; });
+  if (it == procs.end()) {
+    std::string names;
+    for (const auto& p : procs) names += (names.empty() ? "" : ", ") + p.name;
+    std::cerr << "tipflow run: the graph has no process '" << opts.process << "' (its processes: " << names << ")\n";
+    return 2;
+  }
+  return run_one_process(*g, opts, it->host.empty() ? "" : host, cfg);
+}
+
+TIPFLOW_CLI_COMMAND("run", "run a graph file, in one process or several (Ctrl-C stops it cleanly)", cmd_run, 10)
 
 }  // namespace tipflow::cli

@@ -1,0 +1,121 @@
+#pragma once
+
+// Test helpers: network namespaces that the tests create and always remove,
+// and processes run inside them.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace tipflow::transport::test {
+
+inline int sh(const std::string& cmd) {
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// A namespace with only `lo` up, removed in the destructor (also when a test fails).
+class Netns {
+ public:
+  explicit Netns(const std::string& tag) : name_("tfdds_" + std::to_string(getpid()) + "_" + tag) {
+    sh("ip netns del " + name_ + " 2>/dev/null");
+    if (sh("ip netns add " + name_) != 0) throw std::runtime_error("cannot create network namespace " + name_);
+    sh("ip -n " + name_ + " link set lo up");
+  }
+  ~Netns() { sh("ip netns del " + name_ + " 2>/dev/null"); }
+  Netns(const Netns&) = delete;
+  Netns& operator=(const Netns&) = delete;
+  const std::string& name() const { return name_; }
+  std::string exec(const std::string& cmd) const { return "ip netns exec " + name_ + " " + cmd; }
+
+ private:
+  std::string name_;
+};
+
+// Two namespaces joined by a veth pair: 198.18.0.1/24 and 198.18.0.2/24.
+inline void link_pair(const Netns& a, const Netns& b) {
+  const std::string va = "tfa" + std::to_string(getpid() % 100000), vb = "tfb" + std::to_string(getpid() % 100000);
+  if (sh("ip link add " + va + " netns " + a.name() + " type veth peer name " + vb + " netns " + b.name()) != 0)
+    throw std::runtime_error("cannot create the veth pair");
+  sh("ip -n " + a.name() + " addr add 198.18.0.1/24 dev " + va);
+  sh("ip -n " + b.name() + " addr add 198.18.0.2/24 dev " + vb);
+  sh("ip -n " + a.name() + " link set " + va + " up");
+  sh("ip -n " + b.name() + " link set " + vb + " up");
+}
+
+// A shell command run in the background, its output in a log file.
+class Background {
+ public:
+  Background(const std::string& cmd, const std::string& log) : log_(log) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      execl("/bin/sh", "sh", "-c", ("exec " + cmd + " >" + log + " 2>&1").c_str(), nullptr);
+      _exit(127);
+    }
+  }
+  ~Background() {
+    if (pid_ > 0 && !reaped_) {
+      kill(-pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  void signal(int sig) const { kill(pid_, sig); }
+  // Exit code, waiting at most `timeout_s` (then kills it and returns -1).
+  int wait(double timeout_s = 120) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      int st = 0;
+      if (waitpid(pid_, &st, WNOHANG) == pid_) {
+        reaped_ = true;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      }
+      if (std::chrono::steady_clock::now() > end) {
+        kill(-pid_, SIGKILL);
+        waitpid(pid_, nullptr, 0);
+        reaped_ = true;
+        return -1;
+      }
+      usleep(20000);
+    }
+  }
+  std::string log() const {
+    std::ifstream f(log_);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+
+ private:
+  std::string log_;
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+};
+
+inline std::vector<std::string> lines(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(f, l);) out.push_back(l);
+  return out;
+}
+
+// Waits (polling, bounded) until `pred` holds; false on timeout.
+template <class F>
+bool eventually(F pred, double timeout_s = 60) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    usleep(20000);
+  }
+  return pred();
+}
+
+}  // namespace tipflow::transport::test

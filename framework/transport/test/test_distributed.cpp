@@ -1,0 +1,130 @@
+// One graph over several processes and "machines" (network namespaces), run
+// through the `tipflow` command as a user would.
+#include <dirent.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "netns.hpp"
+
+namespace tt = tipflow::transport::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kBin = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow";
+const std::string kPlugins = " --plugin-path " + std::string(TIPFLOW_BINARY_DIR) + "/tests/plugins/good";
+const std::string kGraphs = std::string(TIPFLOW_SOURCE_DIR) + "/graphs/";
+
+std::string tmp(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("tipflow_dds_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+// stamp, seq and score of each recorded message: what crosses the edges
+// (the recorder's fourth column, "same object", is true only in-process).
+std::vector<std::string> recorded(const std::string& path) {
+  std::vector<std::string> out;
+  for (const auto& l : tt::lines(path)) out.push_back(l.substr(0, l.rfind(' ')));
+  return out;
+}
+
+std::vector<std::string> reference_run(const tt::Netns& ns, const std::string& graph, const std::string& out) {
+  const std::string cmd = ns.exec(kBin + " run " + kGraphs + graph + kPlugins + " --deterministic --arg out=" + out +
+                                  " --set source.process=src --set relay.process=src --set recorder.process=src "
+                                  "--set source.process=src 2>/dev/null");
+  REQUIRE(tt::sh(cmd) == 0);
+  return recorded(out);
+}
+
+pid_t child_running(pid_t parent, const std::string& process) {
+  DIR* d = opendir("/proc");
+  pid_t found = -1;
+  while (dirent* e = readdir(d)) {
+    const pid_t pid = std::atoi(e->d_name);
+    if (pid <= 0) continue;
+    std::ifstream st("/proc/" + std::string(e->d_name) + "/stat");
+    std::string comm, state;
+    pid_t pid_read = 0, ppid = 0;
+    st >> pid_read >> comm >> state >> ppid;
+    if (ppid != parent) continue;
+    std::ifstream cl("/proc/" + std::string(e->d_name) + "/cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(cl)), {});
+    if (cmdline.find(std::string("--process") + '\0' + process + '\0') != std::string::npos) found = pid;
+  }
+  closedir(d);
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("split into three processes, a lock-step run records what the one-process run records") {
+  tt::Netns ns("chain");
+  const auto ref = reference_run(ns, "dds_chain.yaml", tmp("chain_ref.txt"));
+  REQUIRE(ref.size() == 50);
+  const std::string out = tmp("chain_split.txt");
+  tt::Background run(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins + " --deterministic --arg out=" + out),
+                     tmp("chain_split.log"));
+  const int code = run.wait(120);
+  INFO(run.log());
+  REQUIRE(code == 0);
+  CHECK(recorded(out) == ref);
+  CHECK(run.log().find("every peer has matched") != std::string::npos);
+}
+
+TEST_CASE("two machines (network namespaces) discover each other by initial peers and run the chain") {
+  tt::Netns alpha("alpha"), beta("beta");
+  tt::link_pair(alpha, beta);
+  const auto ref = reference_run(alpha, "dds_two_hosts.yaml", tmp("hosts_ref.txt"));
+  REQUIRE(ref.size() == 50);
+  const std::string out = tmp("hosts_split.txt");
+  const std::string args = kPlugins + " --deterministic --arg out=" + out;
+  // beta first: startup order must not matter.
+  tt::Background b(beta.exec(kBin + " run " + kGraphs + "dds_two_hosts.yaml --host beta" + args), tmp("hosts_b.log"));
+  tt::Background a(alpha.exec(kBin + " run " + kGraphs + "dds_two_hosts.yaml --host alpha" + args), tmp("hosts_a.log"));
+  const int ca = a.wait(120), cb = b.wait(120);
+  INFO(a.log() << "\n---\n" << b.log());
+  REQUIRE(ca == 0);
+  REQUIRE(cb == 0);
+  CHECK(recorded(out) == ref);
+}
+
+TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {
+  tt::Netns ns("restart");
+  const std::string out = tmp("restart.txt");
+  fs::remove(out);
+  tt::Background run(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
+                             " --no-status --arg count=100000 --arg rate=100 --arg out=" + out),
+                     tmp("restart.log"));
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
+  pid_t mid = -1;
+  REQUIRE(tt::eventually([&] { return (mid = child_running(run.pid(), "mid")) > 0; }, 5));
+  kill(mid, SIGKILL);
+  REQUIRE(tt::eventually([&] { return run.log().find("restarting it (1 of 3)") != std::string::npos; }, 10));
+  const std::size_t after_kill = tt::lines(out).size();
+  // The restarted relay matches again and messages flow on.
+  CHECK(tt::eventually([&] { return tt::lines(out).size() >= after_kill + 30; }));
+  run.signal(SIGTERM);
+  const int code = run.wait(30);
+  INFO(run.log());
+  CHECK(code == 0);
+  CHECK(run.log().find("process mid             exit code 0, 1 restarts") != std::string::npos);
+}
+
+TEST_CASE("processes that disagree on an edge's message type refuse each other, naming both sides") {
+  tt::Netns ns("mismatch");
+  tt::Background a(ns.exec(kBin + " run " + kGraphs + "dds_mismatch_a.yaml" + kPlugins + " --process a"), tmp("mm_a.log"));
+  tt::Background b(ns.exec(kBin + " run " + kGraphs + "dds_mismatch_b.yaml" + kPlugins + " --process b"), tmp("mm_b.log"));
+  const int ca = a.wait(60), cb = b.wait(60);
+  INFO(a.log() << "\n---\n" << b.log());
+  CHECK(ca == 3);
+  CHECK(cb == 3);
+  for (const std::string log : {a.log(), b.log()}) {
+    CHECK(log.find("refused peer on topic tipflow/dds_mismatch/source/out") != std::string::npos);
+    CHECK(log.find("process 'a'") != std::string::npos);
+    CHECK(log.find("process 'b'") != std::string::npos);
+  }
+  CHECK(a.log().find("tipflow::msg::TipDetection@v1") != std::string::npos);
+  CHECK(a.log().find("tipflow::msg::HandPose@v1") != std::string::npos);
+}
