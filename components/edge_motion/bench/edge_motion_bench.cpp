@@ -62,6 +62,12 @@ int main() {
   em::Result result;
   const double plain = median_ms(runs, [&] { result = motion.process(prev, cur); });
   const double gated = median_ms(runs, [&] { result = motion.process(prev, cur, &gate); });
+  em::Params coarse_params = params;
+  coarse_params.coarse_search_radius = 6;
+  coarse_params.search_radius = 3;
+  const em::EdgeMotion coarse(coarse_params);
+  em::Result coarse_result;
+  const double two_level = median_ms(runs, [&] { coarse_result = coarse.process(prev, cur); });
 
   std::printf("frame 640x480, one core, median thread CPU time of %d runs\n", runs);
   std::printf("canny edges detected %d, matched %zu (max_edges %d), affine inliers %d\n", result.edges_detected,
@@ -69,5 +75,6 @@ int main() {
   std::printf("opencv Canny alone      %7.3f ms\n", canny);
   std::printf("edge motion, no gate    %7.3f ms  (%.2fx Canny)\n", plain, plain / canny);
   std::printf("edge motion, with gate  %7.3f ms  (%.2fx Canny)\n", gated, gated / canny);
+  std::printf("coarse-to-fine (+-12 px), no gate %7.3f ms  (%.2fx Canny)\n", two_level, two_level / canny);
   return 0;
 }

@@ -4,37 +4,56 @@
 #include <cmath>
 
 #include <opencv2/core/hal/intrin.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace tipflow::edge_motion {
 
+namespace {
+
+// Margin an SSD surface of this patch and search radius needs: the window, +1 for the
+// refinement's gradients; the SIMD rows read 8 px from the window's left side.
+int surface_border(int r, int radius) { return std::max(r + radius + 1, radius - r + 8); }
+
+}  // namespace
+
+MatchImage prepare_match_image(const cv::Mat& blurred, const Params& params) {
+  MatchImage m{blurred, {}};
+  if (params.coarse_search_radius > 0) cv::pyrDown(blurred, m.half);
+  return m;
+}
+
 BlockMatcher::BlockMatcher(const Params& params)
     : r_(params.patch_radius),
-      R_(params.search_radius),
-      side_(2 * params.search_radius + 1),
-      // +1 for the refinement's gradients; the SIMD rows read 8 px from the window's left side.
-      border_(std::max(r_ + R_ + 1, R_ - r_ + 8)),
+      border_(surface_border(r_, params.search_radius)),
       noise_var_(static_cast<float>(params.match_noise_sigma * params.match_noise_sigma)),
       floor_var_(static_cast<float>(params.cov_floor_sigma * params.cov_floor_sigma)),
-      ssd_(static_cast<size_t>(side_ * side_)) {}
+      coarse_(params.coarse_search_radius),
+      fine_(params.search_radius) {
+  if (coarse_.radius > 0)
+    border_ = std::max(border_ + 2 * coarse_.radius, 2 * (surface_border(r_, coarse_.radius) + 1));
+}
 
-// SSD(e) = sum over the patch of (cur(p + k) - prev(p + e + k))^2, for all e in [-R, R]^2.
+namespace {
+
+// SSD(e) = sum over the patch of (cur(p + k) - prev(p + e + k))^2 over the surface's offsets.
 // Hand-written because cv::matchTemplate allocates per call and computes far more than a
 // (2R+1)^2 window. Patches up to 8 px wide take one 128-bit register per row: the differences are
 // squared and pair-summed by v_dotprod (pmaddwd), the eighth lane masked off for a 7-px patch.
-void BlockMatcher::fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y) {
-  const int w = 2 * r_ + 1;
+void fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdSurface& s) {
+  const int w = 2 * r + 1;
+  // Top-left pixel of the prev window for the first offset, centre - (radius, radius).
+  const int qx = x + s.centre.x - s.radius - r, qy = y + s.centre.y - s.radius - r;
 #if CV_SIMD128
   if (w <= 8) {
     cv::v_int16x8 rows[8];
     alignas(16) short mask_lanes[8];
     for (int j = 0; j < 8; ++j) mask_lanes[j] = j < w ? -1 : 0;
     const cv::v_int16x8 mask = cv::v_load_aligned(mask_lanes);
-    for (int i = 0; i < w; ++i)
-      rows[i] = cv::v_reinterpret_as_s16(cv::v_load_expand(cur.ptr<uchar>(y - r_ + i) + (x - r_)));
-    for (int ey = -R_; ey <= R_; ++ey) {
-      int* out = ssd_.data() + (ey + R_) * side_;
-      const uchar* q0 = prev.ptr<uchar>(y - r_ + ey) + (x - r_ - R_);
-      for (int k = 0; k < side_; ++k) {
+    for (int i = 0; i < w; ++i) rows[i] = cv::v_reinterpret_as_s16(cv::v_load_expand(cur.ptr<uchar>(y - r + i) + (x - r)));
+    for (int row = 0; row < s.side; ++row) {
+      int* out = s.values.data() + row * s.side;
+      const uchar* q0 = prev.ptr<uchar>(qy + row) + qx;
+      for (int k = 0; k < s.side; ++k) {
         cv::v_int32x4 acc = cv::v_setzero_s32();
         const uchar* q = q0 + k;
         for (int i = 0; i < w; ++i, q += prev.step) {
@@ -47,14 +66,14 @@ void BlockMatcher::fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int 
     return;
   }
 #endif
-  std::fill(ssd_.begin(), ssd_.end(), 0);
-  for (int ey = -R_; ey <= R_; ++ey) {
-    int* acc = ssd_.data() + (ey + R_) * side_;
-    for (int i = -r_; i <= r_; ++i) {
-      const uchar* c = cur.ptr<uchar>(y + i) + (x - r_);
-      const uchar* q = prev.ptr<uchar>(y + i + ey) + (x - r_ - R_);
+  std::fill(s.values.begin(), s.values.end(), 0);
+  for (int row = 0; row < s.side; ++row) {
+    int* acc = s.values.data() + row * s.side;
+    for (int i = 0; i < w; ++i) {
+      const uchar* c = cur.ptr<uchar>(y - r + i) + (x - r);
+      const uchar* q = prev.ptr<uchar>(qy + row + i) + qx;
       for (int j = 0; j < w; ++j)
-        for (int k = 0; k < side_; ++k) {
+        for (int k = 0; k < s.side; ++k) {
           const int diff = c[j] - q[j + k];
           acc[k] += diff * diff;
         }
@@ -62,11 +81,20 @@ void BlockMatcher::fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int 
   }
 }
 
+// Offset of the surface's smallest SSD; the first one in raster order on ties.
+cv::Point best_offset(const SsdSurface& s) {
+  const auto i = static_cast<int>(std::min_element(s.values.begin(), s.values.end()) - s.values.begin());
+  return s.centre + cv::Point(i % s.side - s.radius, i / s.side - s.radius);
+}
+
+}  // namespace
+
 // One Lucas-Kanade step from the best integer offset, with the gradient averaged over both
 // patches: a parabola through the SSD samples is biased toward the integer grid by up to 0.2 px
 // on our test textures. The Tikhonov term keeps the step along a straight edge, where the
 // gradients carry no information, near zero.
-BlockMatcher::Refined BlockMatcher::refine(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int bx, int by) const {
+BlockMatcher::Refined BlockMatcher::refine(const cv::Mat& prev, const cv::Mat& cur, int x, int y, cv::Point best) const {
+  const int bx = best.x, by = best.y;
   double gxx = 0.0, gxy = 0.0, gyy = 0.0, bxr = 0.0, byr = 0.0;
   for (int i = -r_; i <= r_; ++i) {
     const uchar* c = cur.ptr<uchar>(y + i) + x;
@@ -111,10 +139,10 @@ cv::Matx22f BlockMatcher::second_moments(cv::Point2f best, int ssd_min, double l
   const float inv_scale = 1.0f / (2.0f * s2);
   const float cutoff = 20.0f / inv_scale;  // exp(-20) adds nothing measurable
   float sum = 0.0f, sxx = 0.0f, sxy = 0.0f, syy = 0.0f;
-  for (int ey = -R_; ey <= R_; ++ey) {
-    const int* row = ssd_.data() + (ey + R_) * side_;
-    for (int ex = -R_; ex <= R_; ++ex) {
-      const float excess = static_cast<float>(row[ex + R_] - ssd_min);
+  const SsdSurface& s = fine_;
+  for (int ey = s.centre.y - s.radius; ey <= s.centre.y + s.radius; ++ey) {
+    for (int ex = s.centre.x - s.radius; ex <= s.centre.x + s.radius; ++ex) {
+      const float excess = static_cast<float>(s.at(ex, ey) - ssd_min);
       if (excess > cutoff) continue;
       const float l = std::exp(-excess * inv_scale);
       const float ux = ex - best.x, uy = ey - best.y;
@@ -127,14 +155,19 @@ cv::Matx22f BlockMatcher::second_moments(cv::Point2f best, int ssd_min, double l
   return {sxx / sum + floor_var_, sxy / sum, sxy / sum, syy / sum + floor_var_};
 }
 
-BlockMatch BlockMatcher::match(const cv::Mat& prev, const cv::Mat& cur, int x, int y) {
-  fill_ssd(prev, cur, x, y);
-  const auto best_it = std::min_element(ssd_.begin(), ssd_.end());
-  const int best_index = static_cast<int>(best_it - ssd_.begin());
-  const int bx = best_index % side_ - R_, by = best_index / side_ - R_;
-  const Refined e = refine(prev, cur, x, y, bx, by);
+BlockMatch BlockMatcher::match(const MatchImage& prev, const MatchImage& cur, int x, int y) {
+  // The half-resolution pixel (x/2, y/2) sits at (x, y) or one px up-left of it; the fine search
+  // around twice the coarse offset absorbs that.
+  fine_.centre = {0, 0};
+  if (coarse_.radius > 0) {
+    fill_ssd(prev.half, cur.half, x / 2, y / 2, r_, coarse_);
+    fine_.centre = 2 * best_offset(coarse_);
+  }
+  fill_ssd(prev.full, cur.full, x, y, r_, fine_);
+  const cv::Point best = best_offset(fine_);
+  const Refined e = refine(prev.full, cur.full, x, y, best);
   // e is where the cur patch sits in prev, so the motion prev -> cur is -e.
-  return {-e.offset, second_moments(e.offset, *best_it, e.lambda_max)};
+  return {-e.offset, second_moments(e.offset, fine_.at(best.x, best.y), e.lambda_max)};
 }
 
 }  // namespace tipflow::edge_motion

@@ -24,6 +24,7 @@ void check_params(const Params& p) {
   require(p.max_edges >= 1, "Params.max_edges must be >= 1");
   require(p.patch_radius >= 1, "Params.patch_radius must be >= 1");
   require(p.search_radius >= 1, "Params.search_radius must be >= 1");
+  require(p.coarse_search_radius >= 0, "Params.coarse_search_radius must be >= 0");
   require(p.match_noise_sigma > 0.0, "Params.match_noise_sigma must be > 0");
   require(p.cov_floor_sigma > 0.0, "Params.cov_floor_sigma must be > 0");
   require(p.affine_iterations >= 1, "Params.affine_iterations must be >= 1");
@@ -56,11 +57,13 @@ Result EdgeMotion::process(const cv::Mat& prev_gray, const cv::Mat& cur_gray, co
   std::optional<KinematicGate> kinematic;
   if (gate) kinematic.emplace(*gate, params_);
 
-  const cv::Mat prev = smoothed(prev_gray, params_.blur_sigma), cur = smoothed(cur_gray, params_.blur_sigma);
+  const cv::Mat cur_smooth = smoothed(cur_gray, params_.blur_sigma);
+  const MatchImage prev = prepare_match_image(smoothed(prev_gray, params_.blur_sigma), params_);
+  const MatchImage cur = prepare_match_image(cur_smooth, params_);
   BlockMatcher matcher(params_);
   std::vector<EdgePoint> points;
   Result result;
-  result.edges_detected = detect_edges(cur, params_, matcher.border(), points);
+  result.edges_detected = detect_edges(cur_smooth, params_, matcher.border(), points);
 
   result.edges.reserve(points.size());
   for (const EdgePoint& e : points) {

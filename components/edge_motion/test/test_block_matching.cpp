@@ -34,7 +34,7 @@ TEST_CASE("block matching recovers an integer translation exactly") {
   const cv::Mat prev = em::testing::textured_frame({320, 240}, 11);
   const cv::Point2f t(3, -2);
   em::Params params;
-  params.patch_radius = GENERATE(1, 3, 5);  // 5 takes the scalar path, the others the SIMD one
+  params.patch_radius = GENERATE(2, 3, 5);  // 5 takes the scalar path, the others the SIMD one
   CAPTURE(params.patch_radius);
   const em::Result r = em::EdgeMotion(params).process(prev, shifted(prev, t));
   REQUIRE(r.edges.size() > 500);
@@ -76,4 +76,22 @@ TEST_CASE("the covariance of a straight edge is long along the edge and thin acr
     REQUIRE(var_along > 4.0);
     REQUIRE(std::abs(across.dot(cv::Point2d(e.d)) - 2.0) < 0.3);
   }
+}
+
+TEST_CASE("the coarse search follows motion beyond the full-resolution search radius") {
+  const cv::Mat prev = em::testing::textured_frame({320, 240}, 13);
+  const cv::Point2f t(10.4f, -6.6f);
+  const cv::Mat cur = shifted(prev, t);
+  em::Params params;
+  params.search_radius = 6;
+  REQUIRE(motion_errors(em::EdgeMotion(params).process(prev, cur), t, 0.3).fraction_within < 0.1);
+
+  params.coarse_search_radius = 6;  // range +-12 px
+  params.search_radius = 3;
+  const em::Result r = em::EdgeMotion(params).process(prev, cur);
+  REQUIRE(r.edges.size() > 500);
+  const Errors e = motion_errors(r, t, 0.3);
+  CAPTURE(e.median, e.fraction_within);
+  REQUIRE(e.median < 0.15);
+  REQUIRE(e.fraction_within > 0.9);
 }

@@ -25,7 +25,8 @@ struct Params {
   bool canny_l2_gradient = true;  // L2 (true) or L1 gradient magnitude
   int max_edges = 1000;           // evenly subsample (raster order) when Canny finds more
   int patch_radius = 3;           // block matching patch is (2r+1)^2 px
-  int search_radius = 7;          // displacements searched in [-R, R]^2 px
+  int search_radius = 7;          // full-resolution offsets searched in [-R, R]^2 px (around the coarse match)
+  int coarse_search_radius = 0;   // if > 0, half-resolution offsets [-Rc, Rc]^2 searched first: range +-2 Rc px
   double match_noise_sigma = 3.0; // per-pixel grey-level noise floor of the matching likelihood
   double cov_floor_sigma = 0.25;  // isotropic floor added to every covariance (px), keeps exact matches finite
   int affine_iterations = 12;     // most IRLS iterations of the affine fit: half Huber, then half Tukey; each stage stops on convergence
