@@ -28,6 +28,7 @@ TIPFLOW_MESSAGE(JointState, 1)
 TIPFLOW_MESSAGE(JointCommand, 1)
 TIPFLOW_MESSAGE(TipEstimate, 1)
 TIPFLOW_MESSAGE(ImageTarget, 1)
+TIPFLOW_MESSAGE(GroundTruth, 1)
 #undef TIPFLOW_MESSAGE
 
 template <class T>
