@@ -14,26 +14,6 @@ namespace {
 // refinement's gradients; the SIMD rows read 8 px from the window's left side.
 int surface_border(int r, int radius) { return std::max(r + radius + 1, radius - r + 8); }
 
-}  // namespace
-
-MatchImage prepare_match_image(const cv::Mat& blurred, const Params& params) {
-  MatchImage m{blurred, {}};
-  if (params.coarse_search_radius > 0) cv::pyrDown(blurred, m.half);
-  return m;
-}
-
-BlockMatcher::BlockMatcher(const Params& params)
-    : r_(params.patch_radius),
-      border_(surface_border(r_, params.search_radius)),
-      noise_var_(static_cast<float>(params.match_noise_sigma * params.match_noise_sigma)),
-      floor_var_(static_cast<float>(params.cov_floor_sigma * params.cov_floor_sigma)),
-      coarse_(params.coarse_search_radius),
-      fine_(params.search_radius) {
-  if (coarse_.radius > 0)
-    border_ = std::max(border_ + 2 * coarse_.radius, 2 * (surface_border(r_, coarse_.radius) + 1));
-}
-
-namespace {
 
 // SSD(e) = sum over the patch of (cur(p + k) - prev(p + e + k))^2 over the surface's offsets.
 // Hand-written because cv::matchTemplate allocates per call and computes far more than a
@@ -88,6 +68,23 @@ cv::Point best_offset(const SsdSurface& s) {
 }
 
 }  // namespace
+
+MatchImage prepare_match_image(const cv::Mat& blurred, const Params& params) {
+  MatchImage m{blurred, {}};
+  if (params.coarse_search_radius > 0) cv::pyrDown(blurred, m.half);
+  return m;
+}
+
+BlockMatcher::BlockMatcher(const Params& params)
+    : r_(params.patch_radius),
+      border_(surface_border(r_, params.search_radius)),
+      noise_var_(static_cast<float>(params.match_noise_sigma * params.match_noise_sigma)),
+      floor_var_(static_cast<float>(params.cov_floor_sigma * params.cov_floor_sigma)),
+      coarse_(params.coarse_search_radius),
+      fine_(params.search_radius) {
+  if (coarse_.radius > 0)
+    border_ = std::max(border_ + 2 * coarse_.radius, 2 * (surface_border(r_, coarse_.radius) + 1));
+}
 
 // One Lucas-Kanade step from the best integer offset, with the gradient averaged over both
 // patches: a parabola through the SSD samples is biased toward the integer grid by up to 0.2 px
