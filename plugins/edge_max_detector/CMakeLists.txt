@@ -3,6 +3,11 @@ add_library(tipflow_edge_max STATIC src/edge_max.cpp)
 target_include_directories(tipflow_edge_max PUBLIC include)
 target_link_libraries(tipflow_edge_max PUBLIC tipflow_tip_voter)
 
+# The component, with the same ports as tip_voter.
+tipflow_add_component(NAME tipflow_component_edge_max_detector
+  SOURCES src/edge_max_component.cpp
+  LIBS tipflow_edge_max tipflow_detector_ports)
+
 tipflow_add_test(NAME tipflow_edge_max_tests
   SOURCES test/test_edge_max.cpp
   LIBS tipflow_edge_max)

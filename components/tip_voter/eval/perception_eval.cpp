@@ -1,0 +1,107 @@
+#include "perception_eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "tipflow/camera/hand_sweep.hpp"
+#include "tipflow/camera/sim_renderer.hpp"
+#include "tipflow/camera/tools.hpp"
+#include "tipflow/sequence_io/sequence_io.hpp"
+
+namespace tipflow::perception_eval {
+
+namespace sio = tipflow::sequence_io;
+namespace cam = tipflow::camera;
+
+namespace {
+
+cam::HandSweep sweep_for(std::uint64_t seed, double duration_s) {
+  std::mt19937_64 rng(seed * 7919 + 17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  cam::HandSweep s;
+  s.centre = Eigen::Vector3d(0.02 + 0.06 * u(rng), 0.03 + 0.06 * u(rng), 0.45 + 0.2 * u(rng));
+  s.tilt_amplitude = 0.35 + 0.2 * u(rng);
+  s.roll_amplitude = 0.3 + 0.5 * u(rng);
+  s.period = duration_s;
+  return s;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return -1.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec& spec) {
+  if (spec.frames < 2 || spec.duration_s <= 0) throw std::invalid_argument("perception_eval: need >= 2 frames and a duration");
+  cam::RenderConfig rc;
+  rc.width = spec.width;
+  rc.height = spec.height;
+  rc.K(0, 0) = rc.K(1, 1) = 525.0 * spec.width / 640.0;
+  rc.K(0, 2) = (spec.width - 1) / 2.0;
+  rc.K(1, 2) = (spec.height - 1) / 2.0;
+  rc.tool = spec.tool;
+  rc.background = cam::parse_background_mode(spec.background);
+  rc.seed = spec.seed;
+  cam::SimRenderer renderer(rc);
+  const cam::HandSweep sweep = sweep_for(spec.seed, spec.duration_s);
+  const double phase = 3.0 * static_cast<double>(spec.seed % 5);
+  sio::CameraInfo camera{spec.width, spec.height, rc.K};
+  sio::SequenceWriter writer(dir, camera);
+  for (int i = 0; i < spec.frames; ++i) {
+    const double t = spec.duration_s * i / spec.frames;
+    cam::RenderInput in;
+    in.T_cam_hand = cam::hand_sweep_pose(t + phase, sweep);
+    in.t = t + phase;
+    const cam::RenderOutput out = renderer.render(in);
+    sio::Frame f;
+    f.t = t;
+    f.T_cam_hand = in.T_cam_hand.matrix();
+    if (out.tip_visible) {
+      f.truth_tip_px = out.tip_px;
+      f.truth_tip_radius_px = out.tip_radius_px;
+    }
+    writer.add(f, out.bgr);
+  }
+  const cam::ToolModel& tool = cam::tool(spec.tool);
+  sio::Truth truth;
+  truth.tip_hand = tool.tip_hand;
+  truth.tip_radius = tool.tip_radius;
+  writer.finish(truth);
+}
+
+Score score_detections(const std::filesystem::path& sequence_dir, const std::filesystem::path& detections_csv) {
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  ro.check_images = false;
+  const sio::Sequence seq = sio::read_sequence(sequence_dir, ro);
+  const auto dets = sio::read_detections(detections_csv, seq.frames.size());
+  std::vector<const sio::FrameDetections*> by_frame(seq.frames.size(), nullptr);
+  for (const auto& d : dets) by_frame[d.frame] = &d;
+  Score s;
+  std::vector<double> ratios;
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    const auto& f = seq.frames[i];
+    if (!f.truth_tip_px) continue;
+    ++s.visible;
+    if (!by_frame[i]) continue;
+    const double r = f.truth_tip_radius_px.value_or(0.0);
+    const double limit = std::max(10.0, 1.5 * r);
+    const auto& c = by_frame[i]->candidates;
+    auto hit = [&](const sio::DetectionRow& row) { return std::hypot(row.u - f.truth_tip_px->x(), row.v - f.truth_tip_px->y()) <= limit; };
+    if (hit(c.front())) {
+      ++s.first_hits;
+      if (c.front().scale_px && r > 0) ratios.push_back(*c.front().scale_px / r);
+    }
+    if (std::any_of(c.begin(), c.begin() + std::min<std::size_t>(5, c.size()), hit)) ++s.top5_hits;
+  }
+  s.median_scale_ratio = median(ratios);
+  return s;
+}
+
+}  // namespace tipflow::perception_eval
