@@ -35,6 +35,9 @@ class SequenceWriterComponent : public Component {
     s.input<msg::Image>("image", "camera frames (8-bit grey or BGR)").sync("frame");
     s.input<msg::HandPose>("hand_pose", "T_cam_hand of each frame").sync("frame");
     s.input<msg::JointState>("joints", "latest joint angles, written as the frame's joints").optional().latched();
+    s.input<msg::GroundTruth>("truth", "the simulator's truth; one with the frame's stamp gives its truth_tip_px")
+        .optional()
+        .latched();
     s.param("out", "", "sequence directory to write (created; an old sequence.yaml in it is removed)");
     s.param("K", std::vector<double>{}, "camera intrinsics, 9 numbers row-major; empty: each image's own K");
     s.param("truth_tip_hand", std::vector<double>{}, "truth tip in {H} [m], 3 numbers; empty: no truth");
@@ -62,7 +65,9 @@ class SequenceWriterComponent : public Component {
     const auto pose = ctx.input<msg::HandPose>("hand_pose");
     const cv::Mat pixels = image_view(*image);
     if (!writer_) open(*image);
-    writer_->add(frame(*image, *pose, ctx.input<msg::JointState>("joints").get()), pixels);
+    const auto truth = ctx.input<msg::GroundTruth>("truth");
+    if (truth) last_truth_ = truth;
+    writer_->add(frame(*image, *pose, ctx.input<msg::JointState>("joints").get(), truth.get()), pixels);
     if (max_frames_ && writer_->size() >= max_frames_) {
       finish(ctx);
       ctx.request_stop("wrote " + std::to_string(max_frames_) + " frames to " + out_);
@@ -81,12 +86,18 @@ class SequenceWriterComponent : public Component {
     camera_ = camera;
   }
 
-  Frame frame(const msg::Image& image, const msg::HandPose& pose, const msg::JointState* joints) const {
+  Frame frame(const msg::Image& image, const msg::HandPose& pose, const msg::JointState* joints,
+              const msg::GroundTruth* truth) const {
     Frame f;
     f.t = to_seconds(image.stamp().nanosec());
     f.T_cam_hand = pose_matrix(pose);
     if (joints) f.joints = joints->position();
-    if (truth_.tip_hand) add_truth_pixels(f);
+    if (truth_.tip_hand) {
+      add_truth_pixels(f);
+    } else if (truth && truth->stamp().nanosec() == image.stamp().nanosec() && truth->tip_visible()) {
+      f.truth_tip_px = Eigen::Vector2d(truth->tip_px()[0], truth->tip_px()[1]);
+      if (truth->tip_radius_px() >= 0) f.truth_tip_radius_px = truth->tip_radius_px();
+    }
     return f;
   }
 
@@ -101,11 +112,20 @@ class SequenceWriterComponent : public Component {
     if (truth_.tip_radius) f.truth_tip_radius_px = camera_.K(0, 0) * *truth_.tip_radius / p.z();
   }
 
+  // The parameters' truth, else the latest truth message's.
+  Truth sequence_truth() const {
+    if (truth_.tip_hand || !last_truth_) return truth_;
+    Truth t;
+    t.tip_hand = Eigen::Vector3d(last_truth_->tip_hand()[0], last_truth_->tip_hand()[1], last_truth_->tip_hand()[2]);
+    if (last_truth_->tip_radius() >= 0) t.tip_radius = last_truth_->tip_radius();
+    return t;
+  }
+
   void finish(Context& ctx) {
     if (finished_) return;
     finished_ = true;
     if (!writer_) return ctx.warn("no frame arrived: nothing written to " + out_);
-    writer_->finish(truth_);
+    writer_->finish(sequence_truth());
     ctx.info("wrote " + std::to_string(writer_->size()) + " frames to " + out_);
     writer_.reset();
   }
@@ -116,6 +136,7 @@ class SequenceWriterComponent : public Component {
   std::size_t max_frames_ = 0;
   CameraInfo camera_;
   std::unique_ptr<SequenceWriter> writer_;
+  std::shared_ptr<const msg::GroundTruth> last_truth_;
   bool finished_ = false;
 };
 

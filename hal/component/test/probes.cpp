@@ -56,6 +56,7 @@ class FrameSource : public Component {
     s.doc("Publishes `count` grey frames and, with the same stamps, the turning hand's poses.");
     s.output<msg::Image>("image", "frames, K = the simulated camera's");
     s.output<msg::HandPose>("hand_pose", "poses");
+    s.output<msg::GroundTruth>("truth", "tip (0.01, -0.02, 0.2) m, radius 0.015 m; not visible in every 4th frame");
     s.param("rate_hz", 15.0, "tick rate").range(0.1, 10000.0);
     s.param("count", 10, "frames").at_least(1);
     s.timer("rate_hz");
@@ -68,11 +69,27 @@ class FrameSource : public Component {
     img->stamp(make_time(ctx.now_ns()));
     img->seq(i_);
     ctx.publish<msg::Image>("image", std::move(img));
-    ctx.publish("hand_pose", pose_message(turning_pose(i_, count_), ctx.now_ns(), i_));
+    const Eigen::Isometry3d T = turning_pose(i_, count_);
+    ctx.publish("hand_pose", pose_message(T, ctx.now_ns(), i_));
+    ctx.publish("truth", truth(T, ctx.now_ns()));
     if (++i_ >= count_) ctx.end_of_stream();
   }
 
  private:
+  msg::GroundTruth truth(const Eigen::Isometry3d& T, std::int64_t now) const {
+    const Eigen::Vector3d tip(0.01, -0.02, 0.2), p = T * tip;
+    const Eigen::Vector3d uv = kSimK * (p / p.z());
+    msg::GroundTruth g;
+    g.stamp(make_time(now));
+    g.seq(i_);
+    for (int k = 0; k < 3; ++k) g.tip_hand()[k] = tip[k];
+    g.tip_radius(0.015);
+    g.tip_px()[0] = uv.x();
+    g.tip_px()[1] = uv.y();
+    g.tip_radius_px(525 * 0.015 / p.z());
+    g.tip_visible(i_ % 4 != 3);
+    return g;
+  }
   int count_ = 0, i_ = 0;
 };
 

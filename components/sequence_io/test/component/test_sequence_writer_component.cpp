@@ -65,6 +65,26 @@ TEST_CASE("sequence_writer: truth parameters give the truth block and per-frame 
   CHECK_FALSE(sequence_io::read_sequence(dir / "seq").frames[0].truth_tip_px);
 }
 
+TEST_CASE("sequence_writer: a connected truth stream gives each frame's truth pixel and the sequence truth") {
+  const auto dir = temp_dir("writer_truth_stream");
+  std::string g = writer_graph(dir, 8, "");
+  g.replace(g.find("connections: ["), 14, "connections: [frames.truth -> writer.truth, ");
+  REQUIRE(run(g).exit_code == 0);
+  sequence_io::ReadOptions with_truth;
+  with_truth.load_truth = true;
+  const auto seq = sequence_io::read_sequence(dir / "seq", with_truth);
+  REQUIRE(seq.truth.tip_hand);
+  CHECK(seq.truth.tip_hand->isApprox(Eigen::Vector3d(0.01, -0.02, 0.2)));
+  CHECK(*seq.truth.tip_radius == 0.015);
+  for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+    const auto& f = seq.frames[i];
+    CHECK(static_cast<bool>(f.truth_tip_px) == (i % 4 != 3));  // the probe hides every 4th tip
+    if (!f.truth_tip_px) continue;
+    const Eigen::Vector3d p = (f.T_cam_hand * Eigen::Vector4d(0.01, -0.02, 0.2, 1)).head<3>();
+    CHECK((*f.truth_tip_px - (seq.camera.K * p / p.z()).head<2>()).norm() < 1e-9);
+  }
+}
+
 TEST_CASE("sequence_writer: max_frames finishes the sequence and stops the graph; joints come from the HAL") {
   const auto dir = temp_dir("writer_max");
   std::string g = writer_graph(dir, 30, "max_frames: 6");
