@@ -1,0 +1,180 @@
+// estimator: the MAP tool-tip estimate of paper §3.2 (eq 1-2) from tip
+// detections paired with the hand pose of the same frame.
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/robot_body.hpp"
+#include "tipflow/framework/component.hpp"
+#include "tipflow/sequence_io/estimate.hpp"
+
+namespace tipflow::estimator {
+namespace {
+
+Observation observation(const msg::TipDetection& d, const msg::HandPose& p) {
+  Observation o;
+  Eigen::Matrix4d T;
+  for (int e = 0; e < 16; ++e) T(e / 4, e % 4) = p.T_cam_hand()[e];
+  o.T_cam_hand.matrix() = T;
+  for (const auto& c : d.candidates()) o.candidates.push_back(Candidate{c.u(), c.v(), c.scale(), c.score()});
+  return o;
+}
+
+std::string joined(const std::vector<std::string>& texts) {
+  std::string s;
+  for (const auto& t : texts) s += (s.empty() ? "" : "; ") + t;
+  return s;
+}
+
+msg::TipEstimate message(const Estimate& e, std::int64_t stamp) {
+  msg::TipEstimate m;
+  m.stamp(make_time(stamp));
+  for (int i = 0; i < 3; ++i) m.tip_hand()[i] = e.tip_hand[i];
+  for (int k = 0; k < 9; ++k) m.covariance()[k] = e.covariance(k / 3, k % 3);
+  m.detections_used(e.detections_used);
+  m.detections_total(e.detections_total);
+  m.reprojection_rms_px(e.reprojection_rms_px);
+  m.valid(true);
+  m.note(joined(e.warnings));
+  return m;
+}
+
+}  // namespace
+
+class EstimatorComponent : public Component {
+ public:
+  static void declare(Spec& s) {
+    s.doc("MAP estimate of the tool tip in the hand frame (paper §3.2, eq 1-2) from detections and hand poses.");
+    s.input<msg::TipDetection>("detection", "2D tip candidates of a frame, best first").sync("frame");
+    s.input<msg::HandPose>("hand_pose", "T_cam_hand of the same frame").sync("frame");
+    s.output<msg::TipEstimate>("estimate", "tip in {H}; valid = false with the reason in note if none");
+    s.param("mode", "batch", "batch: estimate once after `samples` frames; online: re-estimate every publish_every")
+        .one_of({"batch", "online"});
+    s.param("samples", 200, "batch: frames collected before the estimate (paper: about 200)").at_least(1);
+    s.param("publish_every", 10, "online: frames between re-estimates").at_least(1);
+    s.param("sigma_t", 3.0, "sigma_t of N_t, detection noise [px] (eq 1)").range(1e-3, 1e4);
+    s.param("sigma_f", -1.0, "sigma_f of N_f, false detections [px] (eq 1); < 0: max(width, height) / 2");
+    s.param("m", 0.3, "mixing parameter m, probability of a false detection (eq 1)").range(1e-6, 1.0 - 1e-6);
+    s.param("max_distance", 1.0, "prior support: tip at most this far from the hand [m] (eq 2)").range(1e-3, 100.0);
+    s.param("max_candidates", 5, "candidates used per frame").at_least(1);
+    s.param("min_detections", 5, "frames with detections needed for an estimate").at_least(2);
+    s.param("robot_yaml", "", "robot file whose hand-frame body volumes join the prior (eq 2); empty: none");
+    s.param("K", std::vector<double>{525, 0, 319.5, 0, 525, 239.5, 0, 0, 1}, "camera intrinsics, row-major [px]");
+    s.param("width", 640, "image width [px]").at_least(1);
+    s.param("height", 480, "image height [px]").at_least(1);
+    s.param("out", "", "also write each estimate as an estimate YAML here (spec format); empty: no file");
+  }
+
+  void configure(const Params& p, Context& ctx) override {
+    const Camera camera = read_camera(p);
+    const Config config = read_config(p, ctx);
+    validate(camera, config);
+    online_ = p.get<std::string>("mode") == "online";
+    samples_ = p.get<std::size_t>("samples");
+    min_detections_ = static_cast<std::size_t>(config.min_detections);
+    every_ = p.get<std::size_t>("publish_every");
+    out_ = p.get<std::string>("out");
+    camera_ = camera;
+    config_ = config;
+    if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
+  }
+
+  void process(Context& ctx) override {
+    if (done_) return;
+    Observation o = observation(*ctx.input<msg::TipDetection>("detection"), *ctx.input<msg::HandPose>("hand_pose"));
+    last_stamp_ = ctx.input<msg::TipDetection>("detection")->stamp().nanosec();
+    if (online_) return add_online(std::move(o), ctx);
+    batch_.push_back(std::move(o));
+    if (batch_.size() < samples_) return;
+    done_ = true;
+    estimate_batch(ctx, true);
+  }
+
+  // A batch cut short keeps what it has: estimate from it if it can.
+  void stop(Context& ctx) override {
+    if (online_ && tracker_->size() >= min_detections_ && tracker_->size() % every_ != 0) {
+      if (const auto e = tracker_->refit()) finish(*e, ctx, false);
+    } else if (!online_ && !done_ && batch_.size() >= min_detections_) {
+      estimate_batch(ctx, false);
+    }
+  }
+
+ private:
+  static Camera read_camera(const Params& p) {
+    const auto k = p.get<std::vector<double>>("K");
+    if (k.size() != 9) throw std::runtime_error("parameter 'K' needs 9 numbers, has " + std::to_string(k.size()));
+    Camera c;
+    for (int e = 0; e < 9; ++e) c.K(e / 3, e % 3) = k[e];
+    c.width = p.get<int>("width");
+    c.height = p.get<int>("height");
+    return c;
+  }
+
+  static Config read_config(const Params& p, Context& ctx) {
+    Config c;
+    c.sigma_t_px = p.get<double>("sigma_t");
+    c.sigma_f_px = p.get<double>("sigma_f");
+    c.false_detection_prob = p.get<double>("m");
+    c.max_distance_from_hand = p.get<double>("max_distance");
+    c.max_candidates_per_frame = p.get<int>("max_candidates");
+    c.min_detections = p.get<int>("min_detections");
+    if (const auto robot = p.get<std::string>("robot_yaml"); !robot.empty()) {
+      const RobotBody body = read_robot_body(robot);
+      c.body = body.hand;
+      if (!body.skipped.empty())
+        ctx.info("body volumes not in the hand frame are left out of the prior: " + joined(body.skipped));
+    }
+    return c;
+  }
+
+  void add_online(Observation o, Context& ctx) {
+    const std::size_t before = tracker_->size();
+    tracker_->add(std::move(o));
+    if ((before + 1) % every_ != 0) return;
+    if (const auto e = tracker_->current(); e && tracker_->last_error().empty()) finish(*e, ctx, true);
+    else ctx.info("no estimate yet from " + std::to_string(tracker_->size()) + " frames: " + tracker_->last_error());
+  }
+
+  void estimate_batch(Context& ctx, bool publish) {
+    try {
+      finish(estimate_tip(camera_, batch_, config_), ctx, publish);
+    } catch (const EstimatorError& e) {
+      ctx.warn(std::string("no estimate from ") + std::to_string(batch_.size()) + " frames: " + e.what());
+      if (!publish) return;
+      msg::TipEstimate m;
+      m.stamp(make_time(last_stamp_));
+      m.valid(false);
+      m.note(e.what());
+      ctx.publish("estimate", std::move(m));
+    }
+  }
+
+  void finish(const Estimate& e, Context& ctx, bool publish) {
+    for (const auto& w : e.warnings) ctx.warn(w);
+    if (publish) ctx.publish("estimate", message(e, last_stamp_));
+    if (out_.empty()) return;
+    sequence_io::EstimateFile f;
+    f.tip_hand = e.tip_hand;
+    f.covariance = e.covariance;
+    f.detections_used = e.detections_used;
+    f.detections_total = e.detections_total;
+    f.reprojection_rms_px = e.reprojection_rms_px;
+    f.notes = e.warnings;
+    sequence_io::write_estimate(out_, f);
+  }
+
+  Camera camera_;
+  Config config_;
+  bool online_ = false, done_ = false;
+  std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
+  std::string out_;
+  std::vector<Observation> batch_;
+  std::unique_ptr<OnlineEstimator> tracker_;
+  std::int64_t last_stamp_ = 0;
+};
+
+}  // namespace tipflow::estimator
+
+TIPFLOW_COMPONENT(tipflow::estimator::EstimatorComponent, "estimator")
