@@ -44,3 +44,10 @@ tipflow_add_test(NAME tipflow_sequence_io_component_tests
   LIBS tipflow_sequence_io tipflow_component_test_support opencv_imgcodecs)
 add_dependencies(tipflow_sequence_io_component_tests
   tipflow_component_sequence_writer tipflow_component_sea_hal tipflow_component_test_probes)
+
+# The components through the command line: `tipflow run` of a real graph
+# (simulated camera -> sequence_writer) and `tipflow plugins` of each type.
+tipflow_add_test(NAME tipflow_sequence_io_run_tests
+  SOURCES test/component/test_run_cli.cpp
+  LIBS tipflow_sequence_io opencv_imgcodecs)
+add_dependencies(tipflow_sequence_io_run_tests tipflow)
