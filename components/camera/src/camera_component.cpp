@@ -14,6 +14,7 @@
 
 #include "tipflow/camera/hand_sweep.hpp"
 #include "tipflow/camera/sim_renderer.hpp"
+#include "tipflow/camera/tools.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/image.hpp"
 #include "tipflow/sequence_io/sequence.hpp"
@@ -91,6 +92,7 @@ class CameraComponent : public Component {
         .latched();
     s.output<msg::Image>("image", "frames with K; seq = frame index");
     s.output<msg::HandPose>("pose", "sim and sequence: T_cam_hand of the frame, same stamp as the image");
+    s.output<msg::GroundTruth>("truth", "sim: the exact tip of the frame, for evaluation only (never for detection)");
     s.param("backend", "sim", "where frames come from").one_of({"sim", "sequence", "video", "device"});
     s.param("rate_hz", 15.0, "frames per second (one frame per tick)").range(0.01, 10000.0);
     s.param("path", "", "sequence: the sequence directory; video: the video file");
@@ -140,7 +142,7 @@ class CameraComponent : public Component {
     c.width = p.get<int>("width");
     c.height = p.get<int>("height");
     c.K = K_;
-    c.tool = p.get<std::string>("tool");
+    c.tool = tool_name_ = p.get<std::string>("tool");
     c.background = parse_background_mode(p.get<std::string>("background"));
     c.noise_sigma = p.get<double>("noise");
     c.seed = p.get<std::uint64_t>("seed");
@@ -189,7 +191,22 @@ class CameraComponent : public Component {
     const RenderOutput out = renderer_->render(in);
     ctx.publish<msg::Image>("image", image_message(out.bgr, K_, stamp, index_));
     ctx.publish("pose", pose_message(pose_error_->apply(T), stamp, index_));
+    if (ctx.connected("truth")) publish_truth(ctx, out, stamp);
     ++index_;
+  }
+
+  // What the simulator knows exactly: the tool's tip, as drawn in this frame.
+  void publish_truth(Context& ctx, const RenderOutput& out, std::int64_t stamp) {
+    const ToolModel& t = tool(tool_name_);
+    msg::GroundTruth g;
+    g.stamp(make_time(stamp));
+    g.seq(index_);
+    g.tip_hand({t.tip_hand.x(), t.tip_hand.y(), t.tip_hand.z()});
+    g.tip_radius(t.tip_radius);
+    g.tip_px({out.tip_px.x(), out.tip_px.y()});
+    g.tip_radius_px(out.tip_radius_px);
+    g.tip_visible(out.tip_visible);
+    ctx.publish("truth", std::move(g));
   }
 
   void sequence_frame(Context& ctx) {
@@ -222,6 +239,7 @@ class CameraComponent : public Component {
   }
 
   std::string backend_;
+  std::string tool_name_;  // sim: the tool drawn, whose truth the simulator knows
   std::uint64_t max_frames_ = 0, index_ = 0;
   Eigen::Matrix3d K_ = Eigen::Matrix3d::Identity();
   bool k_given_ = false;

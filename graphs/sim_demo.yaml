@@ -1,0 +1,61 @@
+tipflow: 1
+name: sim_demo
+description: >
+  The paper's experiment on the simulated Domo (Kemp & Edsinger 2006, §6): a
+  tool is placed in the hand; the arm explores it for about 15 s (200 frames)
+  while the multi-scale detector watches it move; the batch estimator puts its
+  tip in the hand frame; the controller then servoes the tip to an image
+  target, still for a while and then moving on a circle. It prints the
+  estimate and its errors against the simulator's truth, writes plots, and
+  exits.
+args:
+  tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or marker"}
+  report: {default: out/sim_demo, doc: directory for the report and plots}
+  seed: {default: 1, doc: seed of the sensor noise}
+settings:
+  on_error: stop
+components:
+  hal:
+    type: sea_hal
+    doc: the simulated Domo arm, 1 kHz SEA control
+  camera:
+    type: camera
+    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}"}
+  edges:
+    type: edge_motion
+  tip:
+    type: tip_voter
+    doc: swap with --set tip.type=edge_max_detector
+  estimator:
+    type: estimator
+    params: {mode: batch, samples: 200, robot_yaml: hal/robots/domo.yaml}
+  controller:
+    type: controller
+  behaviour:
+    type: tool_use_behaviour
+    params:
+      label: "${tool}"
+      report_dir: "${report}"
+      target_u: 319.5
+      target_v: 239.5
+      target_theta: -1.5708   # tool upright in the image, as at home: Jacobian-transpose control is local (§5)
+      target_hold: 5.0
+      target_circle_px: 40.0
+      target_period: 8.0
+      servo_duration: 12.0
+connections:
+  - hal.state -> behaviour.joint_state
+  - hal.state -> controller.joint_state
+  - behaviour.command -> hal.command
+  - controller.command -> behaviour.servo_command
+  - behaviour.target -> controller.target
+  - hal.hand_pose -> camera.hand_pose
+  - camera.image -> edges.image
+  - camera.pose -> edges.hand_pose
+  - edges.edges -> tip.edges
+  - camera.pose -> tip.pose
+  - tip.detection -> estimator.detection
+  - camera.pose -> estimator.hand_pose
+  - estimator.estimate -> controller.estimate
+  - estimator.estimate -> behaviour.estimate
+  - camera.truth -> behaviour.truth
