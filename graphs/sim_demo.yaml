@@ -12,6 +12,8 @@ args:
   tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or marker"}
   report: {default: out/sim_demo, doc: directory for the report and plots}
   seed: {default: 1, doc: seed of the sensor noise}
+  calib_deg: {default: 0.0, doc: "kinematic calibration error of the reported hand pose: constant bias (deg); the truth stays exact"}
+  jitter_deg: {default: 0.0, doc: per-frame jitter of the reported hand pose (deg)}
 settings:
   on_error: stop
 components:
@@ -20,7 +22,8 @@ components:
     doc: the simulated Domo arm, 1 kHz SEA control
   camera:
     type: camera
-    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}"}
+    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}",
+             pose_bias_deg: "${calib_deg}", pose_jitter_deg: "${jitter_deg}"}
   edges:
     type: edge_motion
   tip:

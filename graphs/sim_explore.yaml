@@ -9,6 +9,8 @@ args:
   tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or spatula"}
   out: {default: out/explore, doc: directory the sequence is written to}
   seed: {default: 1, doc: seed of the sensor noise}
+  calib_deg: {default: 0.0, doc: "kinematic calibration error of the reported hand pose: constant bias (deg); the truth stays exact"}
+  jitter_deg: {default: 0.0, doc: per-frame jitter of the reported hand pose (deg)}
   frames: {default: 200, doc: frames to record}
 settings:
   on_error: stop
@@ -23,7 +25,8 @@ components:
   camera:
     type: camera
     doc: the head camera, rendering the tool where the arm holds it
-    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}"}
+    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}",
+             pose_bias_deg: "${calib_deg}", pose_jitter_deg: "${jitter_deg}"}
   writer:
     type: sequence_writer
     params: {out: "${out}", max_frames: "${frames}"}

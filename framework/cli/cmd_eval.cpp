@@ -236,7 +236,7 @@ class Evaluation {
     fs::remove(out);
     if (run_self({"estimate", seq_dir.string(), "--detections", csv.string(), "--out", out.string()}, log) != 0 ||
         !fs::exists(out)) {
-      r.failure[key] = "no estimate (see " + log.string() + ")";
+      r.failure[key] = "no estimate: too few consistent detections";
       return;
     }
     const Eigen::Vector3d tip = sio::read_estimate(out).tip_hand;
@@ -364,13 +364,17 @@ int cmd_eval(const Args& args) {
       "work", po::value<std::string>()->default_value("out/eval"), "working directory for sequences and logs")(
       "figures", po::value<std::string>()->default_value("docs/results"), "directory for the PNG figures")(
       "doc", po::value<std::string>()->default_value("docs/results.md"), "the results table (Markdown)")(
+      "calib-deg", po::value<double>()->default_value(0.5),
+      "kinematic calibration bias of the reported hand pose (deg), as a real robot has (Figure 8's left bar)")(
+      "jitter-deg", po::value<double>()->default_value(0.2), "per-frame jitter of the reported hand pose (deg)")(
       "arg", po::value<std::vector<std::string>>()->composing(), "extra graph argument NAME=VALUE for the sim graphs");
   po::variables_map vm;
   if (!parse(args, desc, {}, vm,
              "tipflow eval [--tools bottle,cup,brush,screwdriver] [--figures docs/results] [--doc docs/results.md]\n"
              "Run from the repository root: it uses graphs/sim_explore.yaml and graphs/sim_demo.yaml."))
     return 0;
-  std::vector<std::string> graph_args;
+  std::vector<std::string> graph_args = {"--arg", "calib_deg=" + std::to_string(vm["calib-deg"].as<double>()), "--arg",
+                                        "jitter_deg=" + std::to_string(vm["jitter-deg"].as<double>())};
   if (vm.count("arg"))
     for (const auto& a : vm["arg"].as<std::vector<std::string>>()) graph_args.insert(graph_args.end(), {"--arg", a});
   for (const char* g : {"graphs/sim_explore.yaml", "graphs/sim_demo.yaml"})
