@@ -201,25 +201,25 @@ TEST_CASE("undeclared graph argument in a parameter") {
         {4, {"unknown argument '${tool}'"}});
 }
 
-TEST_CASE("--arg naming an argument the graph lacks") {
+TEST_CASE("a --arg naming an argument the graph lacks") {
   LoadOptions o;
   o.args = {"tol=cup"};
   check("args: {tool: bottle}\n" + kGood, {0, {"--arg tol=cup", "no argument 'tol'", "did you mean 'tool'"}}, o);
 }
 
-TEST_CASE("--set naming an unknown component") {
+TEST_CASE("a --set naming an unknown component") {
   LoadOptions o;
   o.sets = {"tip.type=edge_max_detector"};
   check(kGood, {0, {"--set tip.type=edge_max_detector", "no component 'tip'"}}, o);
 }
 
-TEST_CASE("--set giving a parameter a bad value") {
+TEST_CASE("a --set giving a parameter a bad value") {
   LoadOptions o;
   o.sets = {"src.count=abc"};
   check(kGood, {0, {"--set src.count=abc", "parameter 'count'", "expects int"}}, o);
 }
 
-TEST_CASE("--set without KEY=VALUE") {
+TEST_CASE("a --set without KEY=VALUE") {
   LoadOptions o;
   o.sets = {"src.count"};
   check(kGood, {0, {"--set src.count", "COMPONENT.KEY=VALUE"}}, o);
@@ -259,7 +259,7 @@ connections: [src.out -> rec.in]
   CHECK(g.find("rec")->params.get<int>("stop_after") == 2);
 }
 
-TEST_CASE("--set can swap a component's type") {
+TEST_CASE("a --set can swap a component type") {
   LoadOptions o;
   o.sets = {"mid.type=thrower"};
   auto g = resolve_text(R"(components:
