@@ -26,9 +26,12 @@ components:
              pose_bias_deg: "${calib_deg}", pose_jitter_deg: "${jitter_deg}"}
   edges:
     type: edge_motion
+    doc: with the hand pose connected, the kinematic gate (robust mode) weighs edges by rigid hand motion
+    params: {gate: true}
   tip:
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
+    params: {top_k: 5}
   estimator:
     type: estimator
     params: {mode: batch, samples: 200, robot_yaml: hal/robots/domo.yaml}
