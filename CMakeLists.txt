@@ -30,6 +30,11 @@ find_package(fastrtps REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
 
+# shared/ lies beside the repository (on developers' machines and in CI); its
+# sample sequence is test data that the project did not make.
+set(TIPFLOW_SAMPLE_SEQUENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/samples/brush-320x240" CACHE PATH
+    "The shared sample sequence (shared/samples/brush-320x240) read by tests")
+
 include(CTest)
 include(Catch)
 include(framework/cmake/tipflow.cmake)

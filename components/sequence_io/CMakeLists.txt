@@ -29,7 +29,7 @@ target_link_libraries(tipflow_sequence_io_bench_read PRIVATE tipflow_sequence_io
 set_target_properties(tipflow_sequence_io_bench_read PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
-set(TIPFLOW_SAMPLE_SEQUENCE_DIR "/work/shared/samples/brush-320x240" CACHE PATH
+set(TIPFLOW_SAMPLE_SEQUENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/samples/brush-320x240" CACHE PATH
     "The shared sample sequence read by the sequence_io tests")
 target_compile_definitions(tipflow_sequence_io_tests PRIVATE
   TIPFLOW_SAMPLE_DIR="${TIPFLOW_SAMPLE_SEQUENCE_DIR}")

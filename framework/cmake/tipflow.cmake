@@ -2,7 +2,8 @@
 
 # tipflow_add_test(NAME <name> SOURCES <files...> LIBS <targets...>)
 # A Catch2 v2 test executable linked with the shared test main and
-# registered with CTest, one CTest entry per test case.
+# registered with CTest, one CTest entry per test case. Tests see the paths
+# of the source tree, the build tree and the shared sample sequence.
 function(tipflow_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -10,7 +11,8 @@ function(tipflow_add_test)
   set_target_properties(${T_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   target_compile_definitions(${T_NAME} PRIVATE
     TIPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    TIPFLOW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    TIPFLOW_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    TIPFLOW_SAMPLE_DIR="${TIPFLOW_SAMPLE_SEQUENCE_DIR}")
   catch_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:" PROPERTIES TIMEOUT 600)
 endfunction()
 

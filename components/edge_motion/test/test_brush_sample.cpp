@@ -14,7 +14,7 @@ namespace em = tipflow::edge_motion;
 namespace {
 
 // The shared sample; its truth is read here, in the test, and never by the library.
-const std::string kSample = "/work/shared/samples/brush-320x240";
+const std::string kSample = TIPFLOW_SAMPLE_DIR;
 
 struct Frame {
   cv::Mat gray;
