@@ -21,3 +21,8 @@ add_executable(tipflow_edge_motion_bench bench/edge_motion_bench.cpp)
 target_link_libraries(tipflow_edge_motion_bench PRIVATE tipflow_edge_motion)
 target_include_directories(tipflow_edge_motion_bench PRIVATE test)
 set_target_properties(tipflow_edge_motion_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+# The edge_motion component: frames (and hand poses, for the gate) in, EdgeSet out.
+tipflow_add_component(NAME tipflow_component_edge_motion
+  SOURCES src/component/edge_motion_component.cpp
+  LIBS tipflow_edge_motion opencv_imgproc)

@@ -122,6 +122,8 @@ struct DetectOptions {
   std::string detector;  // component type
   bool robust = true;
   int top_k = 5;
+  int passes = 3;
+  double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
   std::vector<std::string> sets;
   bool progress = false;
 };
@@ -132,9 +134,15 @@ std::string quoted(const std::string& s) {
   return q + "\"";
 }
 
+// Re-detection passes search radii up to a tenth of the image width (a cup at
+// 0.45 m: 55 px of 640). Pass 1 keeps the paper's planes: its candidates only
+// have to place the tip for the estimator.
+constexpr double kRMaxFraction = 0.1;
+
 // The graph of one pass. Paper: no pose anywhere, one candidate. Robust: the
 // pose feeds the gate and the detector; pass 2 adds the fixed estimate.
-std::string detect_graph(const DetectOptions& o, const std::string& sink, const std::optional<Eigen::Vector3d>& tip) {
+std::string detect_graph(const DetectOptions& o, int width, const std::string& sink,
+                         const std::optional<Eigen::Vector3d>& tip) {
   std::ostringstream g;
   g << "name: detect\ncomponents:\n";
   if (tip)
@@ -143,7 +151,10 @@ std::string detect_graph(const DetectOptions& o, const std::string& sink, const 
   g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string()) << "}}\n";
   g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false") << "}}\n";
   g << "  tip: {type: " << o.detector << ", params: {top_k: " << (o.robust ? o.top_k : 1);
+  if (o.robust) g << ", prior_radius: " << o.prior_radius << ", prior_sigma: " << o.prior_sigma;
   if (o.robust && o.detector == "tip_voter") g << ", refine: true";
+  if (tip && o.detector == "tip_voter")
+    g << ", r_max: " << kRMaxFraction * width << ", scale_exponent: " << o.scale_exponent;
   g << "}}\n";
   g << "  sink: {type: detect_collector, params: {sink: " << quoted(sink) << "}}\n";
   g << "connections:\n  - camera.image -> edges.image\n  - edges.edges -> tip.edges\n  - tip.detection -> sink.detection\n";
@@ -154,10 +165,10 @@ std::string detect_graph(const DetectOptions& o, const std::string& sink, const 
 }
 
 // Runs one pass; throws std::runtime_error when the graph is invalid or fails.
-Sink run_pass(const DetectOptions& o, const po::variables_map& vm, std::size_t frames, const std::string& label,
+Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq, const std::string& label,
               const std::optional<Eigen::Vector3d>& tip) {
   Sink sink;
-  sink.frames = frames;
+  sink.frames = seq.frames.size();
   sink.progress = o.progress;
   sink.label = label;
   sink.keep_edges = !o.debug_dir.empty();
@@ -176,7 +187,7 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, std::size_t f
   Registry& registry = load_registry(vm);
   LoadOptions lo;
   lo.sets = o.sets;
-  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, id, tip), "detect-graph", lo), registry);
+  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, seq.camera.width, id, tip), "detect-graph", lo), registry);
   RunOptions ro;
   ro.deterministic = true;
   Executor ex(graph, registry, ro);
@@ -207,7 +218,8 @@ std::vector<sio::FrameDetections> to_rows(const Sink& s, bool has_scale) {
 
 // Pass 1's candidates -> the estimator (paper §3.2), which prefers the most
 // distal well-supported optimum; nullopt (with the reason) if it cannot.
-std::optional<Eigen::Vector3d> first_estimate(const sio::Sequence& seq, const Sink& pass1) {
+std::optional<Eigen::Vector3d> estimate(const sio::Sequence& seq, const Sink& pass1,
+                                        const std::optional<Eigen::Vector3d>& previous) {
   std::vector<est::Observation> obs;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
     est::Observation o;
@@ -217,10 +229,12 @@ std::optional<Eigen::Vector3d> first_estimate(const sio::Sequence& seq, const Si
     obs.push_back(std::move(o));
   }
   try {
-    const est::Estimate e = est::estimate_tip({seq.camera.K, seq.camera.width, seq.camera.height}, obs);
+    std::vector<Eigen::Vector3d> starts;
+    if (previous) starts.push_back(*previous);
+    const est::Estimate e = est::estimate_tip({seq.camera.K, seq.camera.width, seq.camera.height}, obs, {}, starts);
     return e.tip_hand;
   } catch (const est::EstimatorError& e) {
-    std::cerr << "tipflow detect: note: no first estimate (" << e.what() << "); writing pass 1's candidates\n";
+    std::cerr << "tipflow detect: note: no estimate (" << e.what() << "); keeping the last pass's candidates\n";
     return std::nullopt;
   }
 }
@@ -267,6 +281,14 @@ void add_detect_options(po::options_description& desc) {
       "best first, sub-pixel maxima, and a second pass near the tip predicted by a first 3D estimate")(
       "out", po::value<std::string>()->required(), "detections CSV to write (frame,u,v,scale_px,score)")(
       "top-k", po::value<int>()->default_value(5), "robust: candidates per frame")(
+      "passes", po::value<int>()->default_value(3),
+      "robust: detection passes; pass n > 1 re-detects near the tip estimated from pass n-1 (1 = no re-detection)")(
+      "prior-radius", po::value<double>()->default_value(40.0),
+      "robust: re-detection keeps candidates within this distance of the predicted tip [px]")(
+      "prior-sigma", po::value<double>()->default_value(10.0),
+      "robust: re-detection weights candidates by a Gaussian of this sigma around the predicted tip [px]; 0 = none")(
+      "scale-exponent", po::value<double>()->default_value(0.85),
+      "robust, multiscale: re-detection weights plane s by (r_s/r_1)^x against the pull toward r_min")(
       "debug-dir", po::value<std::string>(),
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
@@ -288,6 +310,12 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.robust = mode == "robust";
   o.top_k = vm["top-k"].as<int>();
   if (o.top_k < 1) throw std::invalid_argument("--top-k must be at least 1");
+  o.passes = vm["passes"].as<int>();
+  o.prior_radius = vm["prior-radius"].as<double>();
+  o.prior_sigma = vm["prior-sigma"].as<double>();
+  o.scale_exponent = vm["scale-exponent"].as<double>();
+  if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
+  if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
   if (vm.count("set")) o.sets = vm["set"].as<std::vector<std::string>>();
   const std::string p = vm["progress"].as<std::string>();
   if (p != "auto" && p != "on" && p != "off") throw std::invalid_argument("--progress is auto, on or off");
@@ -300,12 +328,18 @@ int detect(const po::variables_map& vm) {
   if (!fs::is_directory(o.sequence))
     throw std::invalid_argument("sequence directory '" + o.sequence.string() + "' does not exist");
   const sio::Sequence seq = sio::read_sequence(o.sequence);
-  Sink result = run_pass(o, vm, seq.frames.size(), o.robust ? "pass 1" : "detect", std::nullopt);
-  if (o.robust) {
-    if (const auto tip = first_estimate(seq, result)) {
-      std::cerr << "tipflow detect: first estimate tip_hand = [" << tip->transpose() << "] m; re-detecting near it\n";
-      result = merge(run_pass(o, vm, seq.frames.size(), "pass 2", tip), result, o.top_k, 10.0);
-    }
+  const Sink pass1 = run_pass(o, vm, seq, o.robust ? "pass 1" : "detect", std::nullopt);
+  Sink result = pass1;
+  std::optional<Eigen::Vector3d> tip;
+  // Each further pass re-detects near the tip that the previous pass's candidates
+  // estimate; pass 1's unprompted candidates stay behind them for the estimator.
+  for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
+    const auto next = estimate(seq, result, tip);
+    if (!next) break;
+    tip = next;
+    std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
+              << " re-detects near it\n";
+    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip), pass1, o.top_k, 10.0);
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");
   sio::write_detections(o.out, rows);

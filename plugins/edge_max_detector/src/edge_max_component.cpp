@@ -34,7 +34,9 @@ class EdgeMaxComponent : public Component {
     const auto edges = detector_ports::voting_edges(*set);
     const auto prior = detector_ports::prior_from(*set, ctx.input<msg::HandPose>("pose").get(),
                                                   ctx.input<msg::TipEstimate>("estimate").get(), prior_);
-    ctx.publish("detection", detector_ports::detection_message(*set, detector_->detect(edges, prior ? &*prior : nullptr)));
+    std::vector<Candidate> cands = detector_->detect(edges, prior ? &*prior : nullptr);
+    detector_ports::prefer_distal(cands, *set, ctx.input<msg::HandPose>("pose").get(), prior_.distal_exponent);
+    ctx.publish("detection", detector_ports::detection_message(*set, cands));
   }
 
  private:

@@ -3,6 +3,7 @@
 // What the two tip detectors (tip_voter, edge_max_detector) share so that
 // swapping one for the other is one line of a graph: the same ports, the same
 // re-detection parameters, and the same message conversions.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -30,14 +31,38 @@ inline void declare_prior_params(Spec& s) {
   s.param("prior_radius", 40.0, "re-detection: only candidates this close to the predicted tip [px]; 0 = no disc")
       .at_least(0.0);
   s.param("prior_sigma", 0.0, "re-detection: Gaussian weight around the predicted tip [px]; 0 = none").at_least(0.0);
+  s.param("distal_exponent", 0.0,
+          "tipflow: with a pose, scores times (distance from the projected palm / the largest)^x, re-ranked: "
+          "the tip is the most distal moving part; 0 = off")
+      .range(0.0, 8.0);
 }
 
 struct PriorSettings {
   double radius = 40.0;
   double sigma = 0.0;
+  double distal_exponent = 0.0;
 
-  static PriorSettings from(const Params& p) { return {p.get<double>("prior_radius"), p.get<double>("prior_sigma")}; }
+  static PriorSettings from(const Params& p) {
+    return {p.get<double>("prior_radius"), p.get<double>("prior_sigma"), p.get<double>("distal_exponent")};
+  }
 };
+
+// The paper's assumption (§3): the tip is the hand-held part farthest from the
+// hand. Candidates are re-scored by their image distance from the projected
+// palm x_p (eq 12), relative to the farthest candidate, and re-sorted.
+inline void prefer_distal(std::vector<tip_voter::Candidate>& cands, const msg::EdgeSet& set, const msg::HandPose* pose,
+                          double exponent) {
+  if (!pose || exponent <= 0 || cands.size() < 2) return;
+  const double z = pose->T_cam_hand()[11];
+  if (!(z > 1e-3)) return;
+  const double u0 = set.K()[0] * pose->T_cam_hand()[3] / z + set.K()[2];
+  const double v0 = set.K()[4] * pose->T_cam_hand()[7] / z + set.K()[5];
+  double far = 0.0;
+  for (const auto& c : cands) far = std::max(far, std::hypot(c.u - u0, c.v - v0));
+  if (far <= 0) return;
+  for (auto& c : cands) c.score *= std::pow(std::hypot(c.u - u0, c.v - v0) / far, exponent);
+  std::stable_sort(cands.begin(), cands.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+}
 
 inline std::vector<tip_voter::VotingEdge> voting_edges(const msg::EdgeSet& set) {
   std::vector<tip_voter::VotingEdge> out;

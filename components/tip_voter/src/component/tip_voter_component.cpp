@@ -1,5 +1,6 @@
 // tip_voter: the multi-scale tip detector of paper §4 (eq 3-9) behind the
 // detector ports that edge_max_detector shares.
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -51,6 +52,10 @@ class TipVoterComponent : public Component {
     s.param("nms_radius", d.nms_radius, "candidates closer than this to a better one are dropped [px]").at_least(0.0);
     s.param("min_score", d.min_score, "candidates must score above this").at_least(0.0);
     s.param("refine", false, "sub-pixel, sub-scale quadratic refinement of each maximum (tipflow; false = paper)");
+    s.param("scale_exponent", 0.0,
+            "tipflow: plane s's response times (r_s/r_1)^exponent, against the pull of small bright fragments "
+            "toward r_min; 0 = paper")
+        .range(-2.0, 2.0);
     s.param("calibration", "", "n_theta/n_s file (eq 9); empty: the repository default, recomputed if made for other radii");
     s.param("planes_per_plane", true, "planes output: normalise each plane by its own maximum");
     detector_ports::declare_prior_params(s);
@@ -70,6 +75,7 @@ class TipVoterComponent : public Component {
     params_.refine = p.get<bool>("refine");
     validate(params_);
     calibration_ = load(p.get<std::string>("calibration"), ctx);
+    apply_scale_exponent(p.get<double>("scale_exponent"));
     prior_ = detector_ports::PriorSettings::from(p);
     per_plane_ = p.get<bool>("planes_per_plane");
   }
@@ -82,7 +88,8 @@ class TipVoterComponent : public Component {
     const auto edges = detector_ports::voting_edges(*set);
     const auto prior = detector_ports::prior_from(*set, ctx.input<msg::HandPose>("pose").get(),
                                                   ctx.input<msg::TipEstimate>("estimate").get(), prior_);
-    const auto& cands = voter_->detect(edges, size, prior ? &*prior : nullptr);
+    std::vector<Candidate> cands = voter_->detect(edges, size, prior ? &*prior : nullptr);
+    detector_ports::prefer_distal(cands, *set, ctx.input<msg::HandPose>("pose").get(), prior_.distal_exponent);
     ctx.publish("detection", detector_ports::detection_message(*set, cands));
     if (ctx.connected("planes")) publish_planes(ctx, *set);
   }
@@ -95,6 +102,14 @@ class TipVoterComponent : public Component {
     if (same_voting_geometry(cal.params, params_)) return cal;
     ctx.info("the default calibration was made for other radii or blur; calibrating for these (section 4.1)");
     return calibrate(params_);
+  }
+
+  // Folds the exponent into n_s (eq 9), so that voting stays one multiply per vote.
+  void apply_scale_exponent(double exponent) {
+    if (exponent == 0.0) return;
+    const std::vector<double> r = scale_radii(params_);
+    for (std::size_t s = 0; s < calibration_.n_s.size() && s < r.size(); ++s)
+      calibration_.n_s[s] *= std::pow(r[s] / r.front(), exponent);
   }
 
   void publish_planes(Context& ctx, const msg::EdgeSet& set) {
