@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 add_compile_options(-Wall -Wextra)
+# GCC 12 reports a false "dangling pointer" inside yaml-cpp's Node::operator[]
+# (a known yaml-cpp 0.7 / GCC 12 interaction), in every file that indexes a node.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  add_compile_options(-Wno-dangling-pointer)
+endif()
 
 # Build-tree layout mirrors the install layout, so the runtime finds its
 # component libraries relative to its own executable with no environment.

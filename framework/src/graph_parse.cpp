@@ -418,7 +418,13 @@ GraphDecl parse_graph(const std::string& text, const std::string& file_label, co
 
 GraphDecl load_graph(const std::filesystem::path& file, const LoadOptions& opts) {
   std::ifstream in(file);
-  if (!in) throw GraphError({{{file.string(), 0, 0}, "cannot open the graph file", "check the path"}});
+  if (!in) {
+    Diagnostic d;
+    d.where.file = file.string();
+    d.message = "cannot open the graph file";
+    d.hint = "check the path";
+    throw GraphError({d});
+  }
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_graph(ss.str(), file.string(), opts);
