@@ -24,7 +24,7 @@ connections:
   - relay.out -> recorder.in: {depth: 16}
 processes:
   src: {restart: never}
-  mid: {restart: always, max_restarts: 3}
+  mid: {restart: on_failure, max_restarts: 3}
   sink: {restart: never}
 transport:
   peer_timeout: 60

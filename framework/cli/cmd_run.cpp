@@ -44,10 +44,11 @@ class SignalWatcher {
       }
     });
   }
+  // The signals stay blocked: a late SIGTERM must not kill a process that is
+  // finishing cleanly (acknowledgments, summary).
   ~SignalWatcher() {
     done_.store(true);
     thread_.join();
-    pthread_sigmask(SIG_UNBLOCK, &set_, nullptr);
   }
   bool fired() const { return fired_.load(); }
 
@@ -164,6 +165,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
       if (signals.fired()) return 0;
       if (why.empty()) return 4;
       std::cerr << "tipflow run [" << opts.process << "]: refused to run: " << why << "\n";
+      bridge->linger_after_refusal(5.0);
       return 3;
     }
     std::cerr << "tipflow run [" << opts.process << "]: every peer has matched; running\n";
@@ -193,6 +195,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   tr::set_lockstep_bridge(nullptr);
   if (const std::string why = bridge->refusal(); !why.empty()) {
     std::cerr << "tipflow run [" << opts.process << "]: " << why << "\n";
+    bridge->linger_after_refusal(5.0);
     r.exit_code = 3;
   }
   if (r.exit_code == 0 && !signalled) bridge->finish();
@@ -202,7 +205,18 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
 
 }  // namespace
 
+// SIGINT/SIGTERM are blocked before any thread starts (DDS starts its own),
+// so that every thread inherits the mask and only the SignalWatcher takes them.
+static void block_stop_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
 static int cmd_run(const Args& args) {
+  block_stop_signals();
   po::options_description desc("tipflow run options");
   add_graph_options(desc);
   desc.add_options()("deterministic",

@@ -108,6 +108,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   mutable std::mutex m;
   std::condition_variable cv;
   std::string refusal;
+  std::string refused_process;
   std::map<std::string, std::uint32_t> states;  // process -> control::STATE_*
 
   struct DataListener : public DataReaderListener {
@@ -140,6 +141,13 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     sub = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     create_control();
     for (const auto& e : graph.decl.connections) add_edge(e);
+    std::vector<Seen> early;
+    {
+      std::lock_guard lk(m);
+      created = true;
+      early.swap(pending);
+    }
+    for (const auto& x : early) check_remote(x.topic, x.type, x.ud, x.is_writer);
     announce(control::STATE_RUNNING);
   }
 
@@ -152,7 +160,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     if (auto it = topics.find(name); it != topics.end()) return it->second;
     if (!participant->find_type(type_name).get()) {
       TypeSupport ts(ops->make());
-      if (participant->register_type(ts, type_name) != ReturnCode_t::RETCODE_OK)
+      if (!ok(participant->register_type(ts, type_name)))
         throw TransportError("cannot register DDS type " + type_name);
     }
     Topic* t = participant->create_topic(name, type_name, TOPIC_QOS_DEFAULT);
@@ -266,7 +274,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   void read_states(DataReader& r) {
     control::ProcessState s;
     SampleInfo info;
-    while (r.take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK)
+    while (ok(r.take_next_sample(&s, &info)))
       if (info.valid_data) {
         std::lock_guard lk(m);
         states[s.process().to_string()] = s.state();
@@ -283,8 +291,24 @@ struct DdsBridge::Impl : public DomainParticipantListener {
 
   // --- discovery: type, version and framework checks -------------------
 
+  // Discovery may report endpoints while create() is still adding ours:
+  // those are checked once it is done.
+  struct Seen {
+    std::string topic, type, ud;
+    bool is_writer;
+  };
+  bool created = false;
+  std::vector<Seen> pending;
+
   void check_remote(const std::string& topic_name, const std::string& remote_type, const std::string& remote_ud,
                     bool remote_is_writer) {
+    {
+      std::lock_guard lk(m);
+      if (!created) {
+        pending.push_back({topic_name, remote_type, remote_ud, remote_is_writer});
+        return;
+      }
+    }
     std::string mine;
     bool i_write = false;
     if (auto w = writers.find(topic_name); w != writers.end()) mine = w->second.type_name, i_write = true;
@@ -296,7 +320,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
                             (remote_is_writer ? "writes " : "reads ") + remote_type +
                             " (message type, its version or the framework version differ; the two never match)";
     std::lock_guard lk(m);
-    if (refusal.empty()) refusal = msg;
+    if (refusal.empty()) refusal = msg, refused_process = field(remote_ud, "process");
     cv.notify_all();
   }
 
@@ -411,6 +435,18 @@ void DdsBridge::stop() {
   stop_.store(true);
   { std::lock_guard lk(impl_->m); }
   impl_->cv.notify_all();
+}
+
+void DdsBridge::linger_after_refusal(double max_s) {
+  impl_->announce(control::STATE_REFUSED);
+  std::unique_lock lk(impl_->m);
+  impl_->cv.wait_for(lk, std::chrono::duration<double>(max_s), [&] {
+    auto it = impl_->states.find(impl_->refused_process);
+    return stop_.load() || (it != impl_->states.end() && it->second == control::STATE_REFUSED);
+  });
+  lk.unlock();
+  // Ours must reach the peer before this participant goes away.
+  impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1.0));
 }
 
 std::string DdsBridge::refusal() const {

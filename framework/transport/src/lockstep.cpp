@@ -3,6 +3,8 @@
 #include <atomic>
 #include <stdexcept>
 
+#include "message_list.hpp"
+
 namespace tipflow::transport {
 namespace {
 
@@ -54,14 +56,9 @@ std::string port_type(const ResolvedGraph& g, const Endpoint& e) {
 }  // namespace
 
 void register_receivers(Registry& r) {
-  add_receiver<msg::Image>(r);
-  add_receiver<msg::EdgeSet>(r);
-  add_receiver<msg::TipDetection>(r);
-  add_receiver<msg::HandPose>(r);
-  add_receiver<msg::JointState>(r);
-  add_receiver<msg::JointCommand>(r);
-  add_receiver<msg::TipEstimate>(r);
-  add_receiver<msg::ImageTarget>(r);
+#define TIPFLOW_DDS_RECEIVER(Type) add_receiver<msg::Type>(r);
+  TIPFLOW_DDS_MESSAGES(TIPFLOW_DDS_RECEIVER)
+#undef TIPFLOW_DDS_RECEIVER
 }
 
 GraphDecl lockstep_graph(const ResolvedGraph& g, const std::string& process) {

@@ -5,8 +5,10 @@
 
 #include <cstring>
 #include <mutex>
+#include <type_traits>
 #include <vector>
 
+#include "message_list.hpp"
 #include "tipflow_msgsPubSubTypes.h"
 
 namespace tipflow::transport {
@@ -69,8 +71,8 @@ bool copy_image(const msg::Image& s, msg::Image& d) {
 bool write_image(DataWriter& w, const AnyMessage& m) {
   const auto& src = *static_cast<const msg::Image*>(m.ptr.get());
   void* sample = nullptr;
-  if (w.loan_sample(sample) != ReturnCode_t::RETCODE_OK) return w.write(const_cast<msg::Image*>(&src)) == ReturnCode_t::RETCODE_OK;
-  if (!copy_image(src, *static_cast<msg::Image*>(sample)) || w.write(sample) != ReturnCode_t::RETCODE_OK) {
+  if (!ok(w.loan_sample(sample))) return w.write(const_cast<msg::Image*>(&src));
+  if (!copy_image(src, *static_cast<msg::Image*>(sample)) || !w.write(sample)) {
     w.discard_loan(sample);
     return false;
   }
@@ -80,7 +82,7 @@ bool write_image(DataWriter& w, const AnyMessage& m) {
 AnyMessage take_image(DataReader& r) {
   LoanableSequence<msg::Image> data;
   SampleInfoSeq infos;
-  while (r.take(data, infos, 1) == ReturnCode_t::RETCODE_OK) {
+  while (ok(r.take(data, infos, 1))) {
     std::shared_ptr<msg::Image> out;
     if (infos[0].valid_data) {
       out = image_pool()->get();
@@ -96,14 +98,14 @@ AnyMessage take_image(DataReader& r) {
 
 template <class T>
 bool write_value(DataWriter& w, const AnyMessage& m) {
-  return w.write(const_cast<void*>(m.ptr.get())) == ReturnCode_t::RETCODE_OK;
+  return w.write(const_cast<void*>(m.ptr.get()));  // DataWriter::write(void*) returns bool
 }
 
 template <class T>
 AnyMessage take_value(DataReader& r) {
   auto out = std::make_shared<T>();
   SampleInfo info;
-  while (r.take_next_sample(out.get(), &info) == ReturnCode_t::RETCODE_OK)
+  while (ok(r.take_next_sample(out.get(), &info)))
     if (info.valid_data) return make_any<T>(std::move(out));
   return {};
 }
@@ -119,13 +121,10 @@ const std::vector<TypeOps>& table() {
     std::vector<TypeOps> v;
     v.push_back({MessageTraits<msg::Image>::name, MessageTraits<msg::Image>::version, true,
                  []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image});
-    v.push_back(value_ops<msg::EdgeSet, msg::EdgeSetPubSubType>(false));
-    v.push_back(value_ops<msg::TipDetection, msg::TipDetectionPubSubType>(false));
-    v.push_back(value_ops<msg::HandPose, msg::HandPosePubSubType>(false));
-    v.push_back(value_ops<msg::JointState, msg::JointStatePubSubType>(false));
-    v.push_back(value_ops<msg::JointCommand, msg::JointCommandPubSubType>(false));
-    v.push_back(value_ops<msg::TipEstimate, msg::TipEstimatePubSubType>(false));
-    v.push_back(value_ops<msg::ImageTarget, msg::ImageTargetPubSubType>(false));
+#define TIPFLOW_DDS_VALUE_OPS(Type) \
+  if constexpr (!std::is_same_v<msg::Type, msg::Image>) v.push_back(value_ops<msg::Type, msg::Type##PubSubType>(false));
+    TIPFLOW_DDS_MESSAGES(TIPFLOW_DDS_VALUE_OPS)
+#undef TIPFLOW_DDS_VALUE_OPS
     return v;
   }();
   return t;

@@ -25,4 +25,9 @@ struct TypeOps {
 
 const TypeOps* find_type(std::string_view name);
 
+// Fast DDS's ReturnCode_t compares ambiguously with its enum under C++20.
+inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& r) {
+  return r == eprosima::fastrtps::types::ReturnCode_t{eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK};
+}
+
 }  // namespace tipflow::transport

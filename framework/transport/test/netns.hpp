@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -21,10 +23,28 @@ inline int sh(const std::string& cmd) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
+// Namespaces left by a test run that was killed (its pid is gone): a
+// destructor that never ran cannot have removed them.
+inline void remove_stale_namespaces() {
+  FILE* p = popen("ip netns list 2>/dev/null", "r");
+  if (!p) return;
+  std::vector<std::string> stale;
+  char line[256];
+  while (std::fgets(line, sizeof line, p)) {
+    const std::string name = std::string(line).substr(0, std::string(line).find_first_of(" \n"));
+    if (name.rfind("tfdds_", 0) != 0) continue;
+    const pid_t owner = std::atoi(name.c_str() + 6);
+    if (owner > 0 && owner != getpid() && kill(owner, 0) != 0 && errno == ESRCH) stale.push_back(name);
+  }
+  pclose(p);
+  for (const auto& n : stale) sh("ip netns del " + n + " 2>/dev/null");
+}
+
 // A namespace with only `lo` up, removed in the destructor (also when a test fails).
 class Netns {
  public:
   explicit Netns(const std::string& tag) : name_("tfdds_" + std::to_string(getpid()) + "_" + tag) {
+    remove_stale_namespaces();
     sh("ip netns del " + name_ + " 2>/dev/null");
     if (sh("ip netns add " + name_) != 0) throw std::runtime_error("cannot create network namespace " + name_);
     sh("ip -n " + name_ + " link set lo up");

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <iterator>
 
 #include "tipflow/transport/config.hpp"
 #include "tipflow/transport/dds_bridge.hpp"
@@ -42,7 +44,7 @@ TEST_CASE("transport errors name the file and line") {
   }
 }
 
-TEST_CASE("initial peers discovery needs its peers; the env overrides the domain") {
+TEST_CASE("initial peers discovery needs its peers, and the env overrides the domain") {
   unsetenv("TIPFLOW_DDS_DOMAIN");
   CHECK_THROWS_AS(parse_transport(graph_with("discovery: initial_peers\n")), GraphError);
   setenv("TIPFLOW_DDS_DOMAIN", "42", 1);
@@ -57,4 +59,27 @@ TEST_CASE("initial peers discovery needs its peers; the env overrides the domain
 TEST_CASE("wire type names carry the message version and the framework version") {
   CHECK(wire_type_name("tipflow/Image") == "tipflow::msg::Image@v1@tipflow-" + std::string(kFrameworkVersion));
   CHECK(wire_type_name("tipflow/Image", "0.0.9") != wire_type_name("tipflow/Image"));
+}
+
+TEST_CASE("every message type has DDS type support (its version is known to the bridge)") {
+  const std::string_view names[] = {MessageTraits<msg::Image>::name,       MessageTraits<msg::EdgeSet>::name,
+                                    MessageTraits<msg::TipDetection>::name, MessageTraits<msg::HandPose>::name,
+                                    MessageTraits<msg::JointState>::name,   MessageTraits<msg::JointCommand>::name,
+                                    MessageTraits<msg::TipEstimate>::name,  MessageTraits<msg::ImageTarget>::name,
+                                    MessageTraits<msg::GroundTruth>::name};
+  for (const auto name : names) {
+    INFO(name);
+    CHECK(wire_type_name(name).find("@v1@") != std::string::npos);
+  }
+  CHECK(wire_type_name("tipflow/NoSuchType").find("@v0@") != std::string::npos);
+}
+
+TEST_CASE("every key of the transport section is documented in docs/distributed.md") {
+  std::ifstream f(std::string(TIPFLOW_SOURCE_DIR) + "/docs/distributed.md");
+  const std::string doc((std::istreambuf_iterator<char>(f)), {});
+  REQUIRE_FALSE(doc.empty());
+  for (const auto& key : transport_keys()) {
+    INFO(key);
+    CHECK(doc.find("`" + key + "`") != std::string::npos);
+  }
 }

@@ -4,8 +4,10 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fstream>
 
 #include "netns.hpp"
+#include "tipflow/transport/dds_bridge.hpp"
 
 namespace tt = tipflow::transport::test;
 namespace fs = std::filesystem;
@@ -30,10 +32,13 @@ std::vector<std::string> recorded(const std::string& path) {
   return out;
 }
 
-std::vector<std::string> reference_run(const tt::Netns& ns, const std::string& graph, const std::string& out) {
+// The same graph with every component in process src: the one-process run.
+std::vector<std::string> reference_run(const tt::Netns& ns, const std::string& graph, const std::string& out,
+                                       const std::string& extra = "") {
   const std::string cmd = ns.exec(kBin + " run " + kGraphs + graph + kPlugins + " --deterministic --arg out=" + out +
-                                  " --set source.process=src --set relay.process=src --set recorder.process=src "
-                                  "--set source.process=src 2>/dev/null");
+                                  " --set relay.process=src --set recorder.process=src" + extra + " >" + out +
+                                  ".log 2>&1");
+  INFO(cmd);
   REQUIRE(tt::sh(cmd) == 0);
   return recorded(out);
 }
@@ -76,7 +81,7 @@ TEST_CASE("split into three processes, a lock-step run records what the one-proc
 TEST_CASE("two machines (network namespaces) discover each other by initial peers and run the chain") {
   tt::Netns alpha("alpha"), beta("beta");
   tt::link_pair(alpha, beta);
-  const auto ref = reference_run(alpha, "dds_two_hosts.yaml", tmp("hosts_ref.txt"));
+  const auto ref = reference_run(alpha, "dds_two_hosts.yaml", tmp("hosts_ref.txt"), " --host alpha");
   REQUIRE(ref.size() == 50);
   const std::string out = tmp("hosts_split.txt");
   const std::string args = kPlugins + " --deterministic --arg out=" + out;
@@ -120,7 +125,7 @@ TEST_CASE("processes that disagree on an edge's message type refuse each other, 
   INFO(a.log() << "\n---\n" << b.log());
   CHECK(ca == 3);
   CHECK(cb == 3);
-  for (const std::string log : {a.log(), b.log()}) {
+  for (const std::string& log : {a.log(), b.log()}) {
     CHECK(log.find("refused peer on topic tipflow/dds_mismatch/source/out") != std::string::npos);
     CHECK(log.find("process 'a'") != std::string::npos);
     CHECK(log.find("process 'b'") != std::string::npos);
@@ -128,3 +133,19 @@ TEST_CASE("processes that disagree on an edge's message type refuse each other, 
   CHECK(a.log().find("tipflow::msg::TipDetection@v1") != std::string::npos);
   CHECK(a.log().find("tipflow::msg::HandPose@v1") != std::string::npos);
 }
+
+#ifdef TIPFLOW_CYCLONE_SUB
+TEST_CASE("a Cyclone DDS subscriber receives tipflow's images intact") {
+  tt::Netns ns("cyclone");
+  const std::string type = tipflow::transport::wire_type_name("tipflow/Image");
+  tt::Background sub(ns.exec(std::string(TIPFLOW_CYCLONE_SUB) + " 0 tipflow/dds_cyclone/source/image '" + type + "' 8 60"),
+                     tmp("cyclone_sub.log"));
+  tt::Background cam(ns.exec(kBin + " run " + kGraphs + "dds_cyclone.yaml" + kPlugins + " --process cam"),
+                     tmp("cyclone_cam.log"));
+  const int cc = cam.wait(90), cs = sub.wait(90);
+  INFO(cam.log() << "\n---\n" << sub.log());
+  CHECK(cc == 0);
+  REQUIRE(cs == 0);
+  CHECK(sub.log().find("of 8 images, the last 7, 0 damaged") != std::string::npos);
+}
+#endif

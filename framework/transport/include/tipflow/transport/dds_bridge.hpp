@@ -58,6 +58,10 @@ class DdsBridge final : public EdgeBridge {
 
   // Why a peer was refused (type, version or framework mismatch); "" if none.
   std::string refusal() const;
+  // After a refusal: says so on the control topic and waits (at most
+  // `max_s`) until the refused process says so too, so that a side that
+  // exits first does not leave the other unaware of the mismatch.
+  void linger_after_refusal(double max_s);
   // True when every process that feeds this one has announced it finished.
   bool upstreams_finished() const;
   bool has_remote_inputs() const;

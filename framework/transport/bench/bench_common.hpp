@@ -1,0 +1,38 @@
+#pragma once
+
+// The two sides of the latency benchmark, each run in its own process.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tipflow::transport::bench {
+
+inline constexpr const char* kNsA = "tfdds_bench_alpha";
+inline constexpr const char* kNsB = "tfdds_bench_beta";
+inline constexpr std::size_t kWarmup = 20;  // samples dropped while discovery and caches settle
+
+struct Case {
+  std::string name;
+  bool image = false;   // 640x480x3 image, else the 64-byte TipDetection
+  bool netns = false;   // the two sides in two namespaces, over the veth pair
+  int samples = 0;
+  double rate_hz = 0;
+};
+
+std::vector<Case> cases(int image_samples, int small_samples, bool with_netns);
+
+// Sources return an exit code; sinks the one-way latencies they measured, in ns.
+int tipflow_source(const Case& c);
+std::vector<std::int64_t> tipflow_sink(const Case& c);
+int raw_source(const Case& c);
+std::vector<std::int64_t> raw_sink(const Case& c);
+
+// Namespaces kNsA (198.18.0.1/24) and kNsB (198.18.0.2/24) joined by a veth
+// pair; false when they cannot be made (not root).
+bool make_namespaces();
+void remove_namespaces();
+
+// CLOCK_MONOTONIC in ns: one clock for every process of the machine.
+std::int64_t mono_ns();
+
+}  // namespace tipflow::transport::bench

@@ -1,0 +1,113 @@
+// One-way latency between two processes: a 640x480x3 image and a 64-byte
+// message (a TipDetection with one candidate: 56 B of CDR plus the 4 B
+// encapsulation), through tipflow (source component -> executor -> DDS
+// bridge -> executor -> sink component) and through raw Fast DDS in its best
+// configuration (data-sharing with loans for the plain image, zero-copy
+// take), on one host and across two network namespaces joined by a veth
+// pair. Each side runs in a forked process; the send time travels in the
+// message's stamp (CLOCK_MONOTONIC is one clock for every process, and for
+// every network namespace, of a machine). Needs root for the namespaces.
+//
+// usage: tipflow_dds_bench_latency [image_samples=300] [small_samples=2000]
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bench_common.hpp"
+
+namespace tb = tipflow::transport::bench;
+
+namespace {
+
+// Runs `side` in a child process, in network namespace `ns` if given.
+pid_t spawn(const std::string& ns, const std::function<int()>& side) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  if (!ns.empty()) {
+    const int fd = open(("/var/run/netns/" + ns).c_str(), O_RDONLY);
+    if (fd < 0 || setns(fd, CLONE_NEWNET) != 0) {
+      std::perror("setns");
+      _exit(2);
+    }
+  }
+  _exit(side());
+}
+
+// The sink writes its latencies (ns) into a pipe; the parent reads them.
+std::vector<std::int64_t> run_pair(const tb::Case& c, bool raw, bool have_ns) {
+  const std::string ns_a = have_ns ? tb::kNsA : "", ns_b = have_ns && c.netns ? tb::kNsB : ns_a;
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  const pid_t sink = spawn(ns_b, [&] {
+    close(fds[0]);
+    const auto lat = raw ? tb::raw_sink(c) : tb::tipflow_sink(c);
+    const auto* p = reinterpret_cast<const char*>(lat.data());
+    std::size_t left = lat.size() * sizeof(std::int64_t);
+    while (left > 0) {
+      const ssize_t n = write(fds[1], p, left);
+      if (n <= 0) return 1;
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    return 0;
+  });
+  const pid_t source = spawn(ns_a, [&] {
+    close(fds[0]);
+    close(fds[1]);
+    return raw ? tb::raw_source(c) : tb::tipflow_source(c);
+  });
+  close(fds[1]);
+  std::vector<std::int64_t> lat;
+  std::int64_t v;
+  while (read(fds[0], &v, sizeof v) == static_cast<ssize_t>(sizeof v)) lat.push_back(v);
+  close(fds[0]);
+  waitpid(source, nullptr, 0);
+  waitpid(sink, nullptr, 0);
+  return lat;
+}
+
+struct Stats {
+  double median_us = 0, p99_us = 0;
+  std::size_t n = 0;
+};
+
+Stats stats(std::vector<std::int64_t> v, std::size_t warmup) {
+  Stats s;
+  if (v.size() <= warmup) return s;
+  v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(warmup));
+  std::sort(v.begin(), v.end());
+  s.n = v.size();
+  s.median_us = v[v.size() / 2] * 1e-3;
+  s.p99_us = v[std::min(v.size() - 1, v.size() * 99 / 100)] * 1e-3;
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int image_n = argc > 1 ? std::atoi(argv[1]) : 300;
+  const int small_n = argc > 2 ? std::atoi(argv[2]) : 2000;
+  const bool have_ns = tb::make_namespaces();
+  std::printf("%-34s %8s %12s %12s %10s\n", "case", "samples", "median [us]", "p99 [us]", "vs raw");
+  for (const tb::Case& c : tb::cases(image_n, small_n, have_ns)) {
+    const Stats raw = stats(run_pair(c, true, have_ns), tb::kWarmup);
+    const Stats tf = stats(run_pair(c, false, have_ns), tb::kWarmup);
+    std::printf("%-34s %8zu %12.1f %12.1f %10s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.median_us,
+                raw.p99_us, "");
+    char ratio[32];
+    std::snprintf(ratio, sizeof ratio, "%.2fx", raw.median_us > 0 ? tf.median_us / raw.median_us : 0.0);
+    std::printf("%-34s %8zu %12.1f %12.1f %10s\n", ("tipflow, " + c.name).c_str(), tf.n, tf.median_us, tf.p99_us, ratio);
+    std::fflush(stdout);
+  }
+  if (have_ns) tb::remove_namespaces();
+  return 0;
+}
