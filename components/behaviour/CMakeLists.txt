@@ -11,3 +11,9 @@ tipflow_add_component(NAME tipflow_component_tool_use_behaviour
 tipflow_add_test(NAME tipflow_behaviour_tests
   SOURCES test/test_exploration.cpp test/test_tool_use.cpp test/test_plot.cpp
   LIBS tipflow_behaviour tipflow_hal)
+
+# The simulation graphs with the real components (every plugin must be built).
+tipflow_add_test(NAME tipflow_graph_tests
+  SOURCES test/test_graphs.cpp
+  LIBS tipflow_framework tipflow_sequence_io yaml-cpp)
+add_dependencies(tipflow_graph_tests tipflow_plugins_all)

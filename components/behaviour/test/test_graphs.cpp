@@ -1,0 +1,74 @@
+// The repository's simulation graphs, run deterministically through the
+// executor with the real components: the exploration writes a valid sequence
+// for every simulated tool, and the demo goes through all its phases.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "tipflow/framework/executor.hpp"
+#include "tipflow/framework/graph.hpp"
+#include "tipflow/sequence_io/sequence.hpp"
+
+namespace fs = std::filesystem;
+using namespace tipflow;
+
+namespace {
+
+const Registry& components() {
+  static Registry r = [] {
+    Registry reg;
+    reg.load_plugins({fs::path(TIPFLOW_BINARY_DIR) / "lib/tipflow"});
+    return reg;
+  }();
+  return r;
+}
+
+RunResult run(const std::string& graph, LoadOptions opts) {
+  auto g = resolve_graph(load_graph(fs::path(TIPFLOW_SOURCE_DIR) / "graphs" / graph, opts), components());
+  RunOptions ro;
+  ro.deterministic = true;
+  return Executor(g, components(), ro).run();
+}
+
+}  // namespace
+
+TEST_CASE("sim_explore writes a valid sequence with truth for every tool") {
+  for (const char* tool : {"bottle", "cup", "brush", "screwdriver", "marker"}) {
+    INFO("tool " << tool);
+    const fs::path out = fs::temp_directory_path() / "tipflow_sim_explore" / tool;
+    fs::remove_all(out);
+    LoadOptions o;
+    o.args = {std::string("tool=") + tool, "out=" + out.string(), "frames=25"};
+    const RunResult r = run("sim_explore.yaml", o);
+    REQUIRE(r.exit_code == 0);
+    const auto seq = sequence_io::read_sequence(out, {.load_truth = true});
+    CHECK(seq.frames.size() == 25);
+    REQUIRE(seq.truth.tip_hand.has_value());
+    CHECK(seq.truth.tip_hand->norm() > 0.05);  // the tool's tip, away from the palm
+    int labelled = 0;
+    for (const auto& f : seq.frames) labelled += f.truth_tip_px.has_value();
+    CHECK(labelled >= 20);
+  }
+}
+
+TEST_CASE("sim_demo runs through all its phases and reports") {
+  const fs::path report = fs::temp_directory_path() / "tipflow_sim_demo_test";
+  fs::remove_all(report);
+  LoadOptions o;
+  o.args = {"tool=bottle", "report=" + report.string()};
+  o.sets = {"behaviour.servo_duration=6", "behaviour.target_hold=5", "behaviour.target_circle_px=0"};
+  const RunResult r = run("sim_demo.yaml", o);
+  INFO(r.reason);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.reason.find("experiment complete") != std::string::npos);
+  const YAML::Node y = YAML::LoadFile((report / "report_bottle.yaml").string());
+  // The estimate lands near the bottle's mouth and the servo brings the
+  // predicted tip close to the target.
+  CHECK(y["estimate_error_mm"].as<double>() < 30.0);
+  CHECK(y["servo_predicted_px"].as<double>() < 10.0);
+  CHECK(fs::exists(report / "fig11_bottle.png"));
+  CHECK(fs::exists(report / "servo_error_bottle.png"));
+}
