@@ -3,7 +3,7 @@ file(GLOB TIPFLOW_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd
 add_executable(tipflow main.cpp options.cpp ${TIPFLOW_CLI_COMMANDS})
 target_link_libraries(tipflow PRIVATE tipflow_framework Boost::program_options)
 # The offline commands call the framework-free libraries directly.
-foreach(lib tipflow_sequence_io tipflow_estimator tipflow_tip_voter tipflow_edge_motion tipflow_edge_max tipflow_hal)
+foreach(lib tipflow_sequence_io tipflow_estimator tipflow_tip_voter tipflow_edge_motion tipflow_edge_max tipflow_hal tipflow_behaviour)
   if(TARGET ${lib})
     target_link_libraries(tipflow PRIVATE ${lib})
   endif()
