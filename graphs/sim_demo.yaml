@@ -34,7 +34,7 @@ components:
     params: {top_k: 5}
   estimator:
     type: estimator
-    params: {mode: batch, samples: 200, robot_yaml: hal/robots/domo.yaml}
+    params: {mode: batch, samples: 200}
   controller:
     type: controller
   behaviour:
