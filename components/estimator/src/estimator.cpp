@@ -99,7 +99,7 @@ void fill_inliers(const CostModel& model, const std::vector<Observation>& observ
         const int obs = model.observation_index(f);
         e.chosen_candidate[obs] = k;
         e.inlier_frames.push_back(obs);
-        double u, v;
+        double u = 0.0, v = 0.0;
         model.project(f, e.tip_hand, u, v);
         sq += (model.candidate(f, k) - Eigen::Vector2d(u, v)).squaredNorm();
         const double scale = observations[obs].candidates[k].scale;
