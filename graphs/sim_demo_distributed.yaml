@@ -1,0 +1,82 @@
+tipflow: 1
+name: sim_demo_distributed
+description: >
+  graphs/sim_demo.yaml split into three processes that meet over DDS (images
+  by data-sharing on one host): camera and detection; estimation, control and
+  behaviour; the SEA HAL. The paper's experiment on the simulated Domo (Kemp & Edsinger 2006, §6): a
+  tool is placed in the hand; the arm explores it for about 15 s (200 frames)
+  while the multi-scale detector watches it move; the batch estimator puts its
+  tip in the hand frame; the controller then servoes the tip to an image
+  target, still for a while and then moving on a circle. It prints the
+  estimate and its errors against the simulator's truth, writes plots, and
+  exits.
+args:
+  tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or marker"}
+  report: {default: out/sim_demo, doc: directory for the report and plots}
+  seed: {default: 1, doc: seed of the sensor noise}
+  calib_deg: {default: 0.0, doc: "kinematic calibration error of the reported hand pose: constant bias (deg); the truth stays exact"}
+  jitter_deg: {default: 0.0, doc: per-frame jitter of the reported hand pose (deg)}
+settings:
+  on_error: stop
+components:
+  hal:
+    process: hal
+    type: sea_hal
+    doc: the simulated Domo arm, 1 kHz SEA control
+  camera:
+    process: perception
+    type: camera
+    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}",
+             pose_bias_deg: "${calib_deg}", pose_jitter_deg: "${jitter_deg}"}
+  edges:
+    process: perception
+    type: edge_motion
+    doc: with the hand pose connected, the kinematic gate (robust mode) weighs edges by rigid hand motion
+    params: {gate: true}
+  tip:
+    process: perception
+    type: tip_voter
+    doc: swap with --set tip.type=edge_max_detector
+    params: {top_k: 5}
+  estimator:
+    process: control
+    type: estimator
+    params: {mode: batch, samples: 200}
+  controller:
+    process: control
+    type: controller
+  behaviour:
+    process: control
+    type: tool_use_behaviour
+    params:
+      label: "${tool}"
+      report_dir: "${report}"
+      target_u: 319.5
+      target_v: 239.5
+      target_theta: -1.5708   # tool upright in the image, as at home: Jacobian-transpose control is local (§5)
+      target_hold: 5.0
+      target_circle_px: 40.0
+      target_period: 8.0
+      servo_duration: 12.0
+connections:
+  - hal.state -> behaviour.joint_state
+  - hal.state -> controller.joint_state
+  - behaviour.command -> hal.command
+  - controller.command -> behaviour.servo_command
+  - behaviour.target -> controller.target
+  - hal.hand_pose -> camera.hand_pose
+  - camera.image -> edges.image
+  - camera.pose -> edges.hand_pose
+  - edges.edges -> tip.edges
+  - camera.pose -> tip.pose
+  - tip.detection -> estimator.detection
+  - camera.pose -> estimator.hand_pose
+  - estimator.estimate -> controller.estimate
+  - estimator.estimate -> behaviour.estimate
+  - camera.truth -> behaviour.truth
+processes:
+  perception: {restart: on_failure, max_restarts: 2}
+  control: {restart: on_failure, max_restarts: 2}
+  hal: {restart: never}
+transport:
+  peer_timeout: 60
