@@ -11,6 +11,7 @@
 
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/graph.hpp"
+#include "tipflow/testing/graph_run.hpp"
 
 namespace tipflow::component_test {
 
@@ -29,34 +30,15 @@ inline ResolvedGraph resolve(const std::string& yaml) {
 }
 
 inline RunResult run(const std::string& yaml, double duration_s = 0.0) {
-  const ResolvedGraph g = resolve(yaml);
-  RunOptions o;
-  o.deterministic = true;
-  o.duration_s = duration_s;
-  Executor ex(g, registry(), o);
-  return ex.run();
+  return testing::run_deterministic(registry(), yaml, {}, duration_s);
 }
 
 // A fresh, empty directory under the system's temporary directory.
 inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "tipflow_component_tests" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  return testing::fresh_temp_dir("tipflow_component_tests", name);
 }
 
-// Every line of a probe's log as numbers.
-inline std::vector<std::vector<double>> read_rows(const std::filesystem::path& file) {
-  std::vector<std::vector<double>> rows;
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ss(line);
-    std::vector<double> row;
-    for (double v; ss >> v;) row.push_back(v);
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
+using testing::read_rows;
 
 inline const ComponentStats* stats(const RunResult& r, const std::string& name) {
   for (const auto& s : r.stats)

@@ -10,6 +10,7 @@
 
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/graph.hpp"
+#include "tipflow/testing/graph_run.hpp"
 
 namespace tipflow::perception_test {
 
@@ -25,31 +26,14 @@ inline const Registry& registry() {
 }
 
 inline RunResult run(const std::string& yaml, const LoadOptions& lo = {}) {
-  const ResolvedGraph g = resolve_graph(parse_graph(yaml, "test.yaml", lo), registry());
-  RunOptions o;
-  o.deterministic = true;
-  Executor ex(g, registry(), o);
-  return ex.run();
+  return testing::run_deterministic(registry(), yaml, lo);
 }
 
 inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "tipflow_perception_tests" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+  return testing::fresh_temp_dir("tipflow_perception_tests", name);
 }
 
-inline std::vector<std::vector<double>> read_rows(const std::filesystem::path& file) {
-  std::vector<std::vector<double>> rows;
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream ss(line);
-    std::vector<double> row;
-    for (double v; ss >> v;) row.push_back(v);
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
+using testing::read_rows;
 
 struct CliResult {
   int exit_code = 0;
