@@ -29,7 +29,7 @@ add_dependencies(tipflow_framework tipflow_msgs_generated)
 target_include_directories(tipflow_framework PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${TIPFLOW_MSG_GEN}>)
-target_link_libraries(tipflow_framework PUBLIC fastcdr yaml-cpp opencv_core Threads::Threads PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(tipflow_framework PUBLIC fastcdr yaml-cpp opencv_core Eigen3::Eigen Threads::Threads PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(tipflow_framework PRIVATE
   TIPFLOW_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/tipflow")
 # Generated code is not ours to warn about.

@@ -16,25 +16,19 @@
 #include "tipflow/camera/sim_renderer.hpp"
 #include "tipflow/camera/tools.hpp"
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/framework/image.hpp"
 #include "tipflow/sequence_io/sequence.hpp"
 
 namespace tipflow::camera {
 namespace {
 
-Eigen::Isometry3d pose_of(const msg::HandPose& p) {
-  Eigen::Matrix4d M;
-  for (int e = 0; e < 16; ++e) M(e / 4, e % 4) = p.T_cam_hand()[e];
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.matrix() = M;
-  return T;
-}
 
 msg::HandPose pose_message(const Eigen::Isometry3d& T, std::int64_t stamp, std::uint64_t seq) {
   msg::HandPose m;
   m.stamp(make_time(stamp));
   m.seq(seq);
-  for (int e = 0; e < 16; ++e) m.T_cam_hand()[e] = T.matrix()(e / 4, e % 4);
+  set_hand_pose(m, T);
   return m;
 }
 
@@ -181,7 +175,7 @@ class CameraComponent : public Component {
     if (ctx.connected("hand_pose")) {
       const auto hp = ctx.input<msg::HandPose>("hand_pose");
       if (!hp) return;  // no pose yet: nothing to render
-      T = pose_of(*hp);
+      T = hand_pose(*hp);
     } else {
       T = hand_sweep_pose(to_seconds(stamp));
     }

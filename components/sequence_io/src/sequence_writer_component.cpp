@@ -8,17 +8,12 @@
 #include <Eigen/Geometry>
 
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/framework/image.hpp"
 #include "tipflow/sequence_io/sequence_writer.hpp"
 
 namespace tipflow::sequence_io {
 namespace {
-
-Eigen::Matrix4d pose_matrix(const msg::HandPose& p) {
-  Eigen::Matrix4d T;
-  for (int e = 0; e < 16; ++e) T(e / 4, e % 4) = p.T_cam_hand()[e];
-  return T;
-}
 
 Eigen::Matrix3d row_major_K(const double* k) {
   Eigen::Matrix3d K;
@@ -90,7 +85,7 @@ class SequenceWriterComponent : public Component {
               const msg::GroundTruth* truth) const {
     Frame f;
     f.t = to_seconds(image.stamp().nanosec());
-    f.T_cam_hand = pose_matrix(pose);
+    f.T_cam_hand = hand_pose(pose).matrix();
     if (joints) f.joints = joints->position();
     if (truth_.tip_hand) {
       add_truth_pixels(f);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/hal/error.hpp"
 #include "tipflow/hal/robot_model.hpp"
 #include "tipflow/hal/sim_sea_arm.hpp"
@@ -15,13 +16,6 @@ namespace tipflow::hal {
 namespace {
 
 std::string robots_file(const char* name) { return std::string(TIPFLOW_HAL_ROBOTS_DIR) + "/" + name; }
-
-// The rows of an Eigen transform into a message's row-major 4x4 array.
-void fill_pose(msg::HandPose& m, const Eigen::Isometry3d& T) {
-  const Eigen::Matrix4d M = T.matrix();
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) m.T_cam_hand()[4 * r + c] = M(r, c);
-}
 
 std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
 
@@ -139,7 +133,7 @@ class SeaHalComponent : public Component {
     msg::HandPose hp;
     hp.stamp(stamp);
     hp.seq(published_++);
-    fill_pose(hp, model_->T_cam_hand(s.position));
+    set_hand_pose(hp, model_->T_cam_hand(s.position));
     ctx.publish("hand_pose", std::move(hp));
   }
 

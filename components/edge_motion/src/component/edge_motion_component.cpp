@@ -9,16 +9,11 @@
 
 #include "tipflow/edge_motion/edge_motion.hpp"
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/framework/image.hpp"
 
 namespace tipflow::edge_motion {
 namespace {
-
-Eigen::Isometry3d pose_of(const msg::HandPose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int e = 0; e < 16; ++e) T.matrix()(e / 4, e % 4) = p.T_cam_hand()[e];
-  return T;
-}
 
 }  // namespace
 
@@ -101,8 +96,8 @@ class EdgeMotionComponent : public Component {
     Gate g;
     const bool use_gate = gate_ && pose && prev_pose_;
     if (use_gate) {
-      g.T_cam_hand_prev = pose_of(*prev_pose_);
-      g.T_cam_hand_cur = pose_of(*pose);
+      g.T_cam_hand_prev = hand_pose(*prev_pose_);
+      g.T_cam_hand_cur = hand_pose(*pose);
       for (int e = 0; e < 9; ++e) g.K(e / 3, e % 3) = out.K()[e];
     }
     const Result r = motion_->process(prev_gray_, gray, use_gate ? &g : nullptr);

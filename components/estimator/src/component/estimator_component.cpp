@@ -8,6 +8,7 @@
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/sequence_io/estimate.hpp"
 
 namespace tipflow::estimator {
@@ -15,9 +16,7 @@ namespace {
 
 Observation observation(const msg::TipDetection& d, const msg::HandPose& p) {
   Observation o;
-  Eigen::Matrix4d T;
-  for (int e = 0; e < 16; ++e) T(e / 4, e % 4) = p.T_cam_hand()[e];
-  o.T_cam_hand.matrix() = T;
+  o.T_cam_hand = hand_pose(p);
   for (const auto& c : d.candidates()) o.candidates.push_back(Candidate{c.u(), c.v(), c.scale(), c.score()});
   return o;
 }

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "tipflow/framework/component.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/tip_voter/types.hpp"
 
 namespace tipflow::detector_ports {
@@ -76,9 +77,8 @@ inline std::vector<tip_voter::VotingEdge> voting_edges(const msg::EdgeSet& set) 
 inline std::optional<tip_voter::SpatialPrior> prior_from(const msg::EdgeSet& set, const msg::HandPose* pose,
                                                         const msg::TipEstimate* estimate, const PriorSettings& s) {
   if (!pose || !estimate || !estimate->valid() || (s.radius <= 0 && s.sigma <= 0)) return std::nullopt;
-  Eigen::Matrix4d T;
+  const Eigen::Matrix4d T = hand_pose(*pose).matrix();
   Eigen::Matrix3d K;
-  for (int e = 0; e < 16; ++e) T(e / 4, e % 4) = pose->T_cam_hand()[e];
   for (int e = 0; e < 9; ++e) K(e / 3, e % 3) = set.K()[e];
   const Eigen::Vector4d tip(estimate->tip_hand()[0], estimate->tip_hand()[1], estimate->tip_hand()[2], 1.0);
   const Eigen::Vector3d p = (T * tip).head<3>();
