@@ -107,10 +107,10 @@ cv::Mat1f TipVoter::inner(const cv::Mat1f& padded, int s) const {
 
 cv::Mat1f TipVoter::plane(int plane) const { return inner(blurred_.at(plane), plane); }
 
+// votes_ is all zero between frames (blur_plane empties what it read), so only the blurred
+// planes need clearing.
 void TipVoter::clear_planes() {
   for (int s = 0; s < plane_count(); ++s) {
-    const Region& d = dirty_[s];
-    if (!empty(d.x0, d.x1)) inner(votes_[s], s)(cv::Rect(d.x0, d.y0, d.x1 - d.x0 + 1, d.y1 - d.y0 + 1)) = 0.0f;
     const Region& a = active_[s];
     if (!empty(a.x0, a.x1)) inner(blurred_[s], s)(cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1)) = 0.0f;
     dirty_[s] = Region{};
@@ -155,12 +155,21 @@ void TipVoter::vote_plane(int s) {
   const float rows = static_cast<float>(plane_sizes_[s].height);
   float* origin = votes_[s].ptr<float>(1) + 1;
   const std::size_t stride = votes_[s].step1();
+  // band_of_ is free once prepare_edges has sorted the edges: it lists the (bx, by) of the bins
+  // this plane's votes land in, each once, for the sparse blur.
+  std::vector<int>& touched = band_of_;
+  touched.clear();
   int x0 = plane_sizes_[s].width, y0 = plane_sizes_[s].height, x1 = -1, y1 = -1;
   auto add = [&](float fx, float fy, float w) {
     // fx, fy already carry the +0.5 of round(): truncation of a non-negative value is floor.
     if (fx < 0.0f || fy < 0.0f || fx >= cols || fy >= rows) return;
     const int bx = static_cast<int>(fx), by = static_cast<int>(fy);
-    origin[by * stride + bx] += w;
+    float& bin = origin[by * stride + bx];
+    if (bin == 0.0f) {
+      touched.push_back(bx);
+      touched.push_back(by);
+    }
+    bin += w;
     x0 = std::min(x0, bx);
     x1 = std::max(x1, bx);
     y0 = std::min(y0, by);
@@ -181,20 +190,51 @@ void TipVoter::blur_plane(int s) {
   const Region& d = dirty_[s];
   if (empty(d.x0, d.x1)) return;
   const int half = static_cast<int>(kernel_.size() / 2);
-  Region a{std::max(0, d.x0 - half), std::max(0, d.y0 - half), std::min(plane_sizes_[s].width - 1, d.x1 + half),
-           std::min(plane_sizes_[s].height - 1, d.y1 + half)};
+  const int cols = plane_sizes_[s].width, rows = plane_sizes_[s].height;
+  Region a{std::max(0, d.x0 - half), std::max(0, d.y0 - half), std::min(cols - 1, d.x1 + half),
+           std::min(rows - 1, d.y1 + half)};
   active_[s] = a;
   const cv::Rect roi(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1);
-  const cv::Mat1f src = inner(votes_[s], s)(roi);
+  const std::vector<int>& touched = band_of_;
+  const int taps = static_cast<int>(kernel_.size());
+  // Eq 8 is linear, so the blurred plane is the sum of one kernel footprint per voted bin. The
+  // votes of a frame sit on a few curves, so on the fine planes (up to 640x480 bins) most bins
+  // of the voted box are empty: adding taps^2 values per voted bin is then far cheaper than a
+  // separable pass over the whole box. Equal up to float rounding.
+  if (static_cast<double>(touched.size() / 2) * taps < 2.0 * roi.area()) {
+    float* votes = votes_[s].ptr<float>(1) + 1;
+    float* blurred = blurred_[s].ptr<float>(1) + 1;
+    const std::size_t vstride = votes_[s].step1(), bstride = blurred_[s].step1();
+    const float* k = kernel_.data() + half;
+    for (std::size_t t = 0; t < touched.size(); t += 2) {
+      const int bx = touched[t], by = touched[t + 1];
+      float& bin = votes[by * vstride + bx];
+      const float v = bin;
+      // Leaves votes_ empty for the next frame; a bin listed twice (a first vote that rounded
+      // to zero) adds nothing the second time.
+      bin = 0.0f;
+      // The footprint is cut at the plane's sides, like the zero border of the dense pass.
+      const int i0 = std::max(-half, -bx), i1 = std::min(half, cols - 1 - bx);
+      const int j0 = std::max(-half, -by), j1 = std::min(half, rows - 1 - by);
+      for (int j = j0; j <= j1; ++j) {
+        const float vj = v * k[j];
+        float* row = blurred + (by + j) * bstride + bx;
+        for (int i = i0; i <= i1; ++i) row[i] += vj * k[i];
+      }
+    }
+    return;
+  }
+  cv::Mat1f src = inner(votes_[s], s)(roi);
   cv::Mat1f dst = inner(blurred_[s], s)(roi);
   if (half == 0) {
     src.copyTo(dst);
-    return;
+  } else {
+    // Eq 8: separable truncated FIR Gaussian. Bins outside the ROI are zero, so the
+    // zero border is exact.
+    const cv::Mat1f k(1, taps, const_cast<float*>(kernel_.data()));
+    cv::sepFilter2D(src, dst, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
   }
-  // Eq 8: separable truncated FIR Gaussian. Bins outside the ROI are zero, so the
-  // zero border is exact.
-  const cv::Mat1f k(1, static_cast<int>(kernel_.size()), const_cast<float*>(kernel_.data()));
-  cv::sepFilter2D(src, dst, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+  inner(votes_[s], s)(cv::Rect(d.x0, d.y0, d.x1 - d.x0 + 1, d.y1 - d.y0 + 1)) = 0.0f;
 }
 
 void TipVoter::accumulate(std::span<const VotingEdge> edges) {
