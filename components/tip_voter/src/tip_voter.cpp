@@ -1,8 +1,10 @@
 #include <tipflow/tip_voter/tip_voter.hpp>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -107,17 +109,6 @@ cv::Mat1f TipVoter::inner(const cv::Mat1f& padded, int s) const {
 
 cv::Mat1f TipVoter::plane(int plane) const { return inner(blurred_.at(plane), plane); }
 
-// votes_ is all zero between frames (blur_plane empties what it read), so only the blurred
-// planes need clearing.
-void TipVoter::clear_planes() {
-  for (int s = 0; s < plane_count(); ++s) {
-    const Region& a = active_[s];
-    if (!empty(a.x0, a.x1)) inner(blurred_[s], s)(cv::Rect(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1)) = 0.0f;
-    dirty_[s] = Region{};
-    active_[s] = Region{};
-  }
-}
-
 void TipVoter::prepare_edges(std::span<const VotingEdge> edges) {
   constexpr int kBandShift = 4;
   const int bands = (image_size_.height >> kBandShift) + 1;
@@ -147,29 +138,24 @@ void TipVoter::prepare_edges(std::span<const VotingEdge> edges) {
   for (std::size_t i = 0; i < staged_.size(); ++i) edges_[band_start_[band_of_[i]]++] = staged_[i];
 }
 
+// Lists this plane's votes in band_of_, free once prepare_edges has sorted the edges, as
+// (bx, by, weight bits) triples, and their bounding box in dirty_; blur_plane adds them up.
 void TipVoter::vote_plane(int s) {
   const float inv_l = 1.0f / static_cast<float>(bin_lengths_[s]);
   const float reach = static_cast<float>(radii_[s]) * inv_l;
   const float n_s = static_cast<float>(n_s_[s]);
   const float cols = static_cast<float>(plane_sizes_[s].width);
   const float rows = static_cast<float>(plane_sizes_[s].height);
-  float* origin = votes_[s].ptr<float>(1) + 1;
-  const std::size_t stride = votes_[s].step1();
-  // band_of_ is free once prepare_edges has sorted the edges: it lists the (bx, by) of the bins
-  // this plane's votes land in, each once, for the sparse blur.
-  std::vector<int>& touched = band_of_;
-  touched.clear();
+  std::vector<int>& votes = band_of_;
+  votes.clear();
   int x0 = plane_sizes_[s].width, y0 = plane_sizes_[s].height, x1 = -1, y1 = -1;
   auto add = [&](float fx, float fy, float w) {
     // fx, fy already carry the +0.5 of round(): truncation of a non-negative value is floor.
     if (fx < 0.0f || fy < 0.0f || fx >= cols || fy >= rows) return;
     const int bx = static_cast<int>(fx), by = static_cast<int>(fy);
-    float& bin = origin[by * stride + bx];
-    if (bin == 0.0f) {
-      touched.push_back(bx);
-      touched.push_back(by);
-    }
-    bin += w;
+    votes.push_back(bx);
+    votes.push_back(by);
+    votes.push_back(std::bit_cast<int>(w));
     x0 = std::min(x0, bx);
     x1 = std::max(x1, bx);
     y0 = std::min(y0, by);
@@ -186,51 +172,73 @@ void TipVoter::vote_plane(int s) {
   dirty_[s] = Region{x0, y0, x1, y1};
 }
 
+// Clears the plane's previous frame and writes G * m_s (eq 8).
 void TipVoter::blur_plane(int s) {
+  const Region old = active_[s];
   const Region& d = dirty_[s];
-  if (empty(d.x0, d.x1)) return;
   const int half = static_cast<int>(kernel_.size() / 2);
   const int cols = plane_sizes_[s].width, rows = plane_sizes_[s].height;
-  Region a{std::max(0, d.x0 - half), std::max(0, d.y0 - half), std::min(cols - 1, d.x1 + half),
-           std::min(rows - 1, d.y1 + half)};
+  const Region a = empty(d.x0, d.x1) ? Region{}
+                                     : Region{std::max(0, d.x0 - half), std::max(0, d.y0 - half),
+                                              std::min(cols - 1, d.x1 + half), std::min(rows - 1, d.y1 + half)};
   active_[s] = a;
+  float* blurred = blurred_[s].ptr<float>(1) + 1;
+  const std::size_t stride = blurred_[s].step1();
+  // Rows of the previous frame's box below `cleared` are zero (or hold this frame's votes).
+  int cleared = old.y0;
+  auto clear_rows_to = [&](int y) {
+    for (const int end = std::min(y, old.y1); cleared <= end; ++cleared)
+      std::fill_n(blurred + cleared * stride + old.x0, old.x1 - old.x0 + 1, 0.0f);
+  };
+  if (empty(a.x0, a.x1)) {
+    clear_rows_to(old.y1);
+    return;
+  }
   const cv::Rect roi(a.x0, a.y0, a.x1 - a.x0 + 1, a.y1 - a.y0 + 1);
-  const std::vector<int>& touched = band_of_;
+  const std::vector<int>& votes = band_of_;
+  const std::size_t n_votes = votes.size() / 3;
   const int taps = static_cast<int>(kernel_.size());
-  // Eq 8 is linear, so the blurred plane is the sum of one kernel footprint per voted bin. The
-  // votes of a frame sit on a few curves, so on the fine planes (up to 640x480 bins) most bins
-  // of the voted box are empty: adding taps^2 values per voted bin is then far cheaper than a
-  // separable pass over the whole box. Equal up to float rounding.
-  if (static_cast<double>(touched.size() / 2) * taps < 2.0 * roi.area()) {
-    float* votes = votes_[s].ptr<float>(1) + 1;
-    float* blurred = blurred_[s].ptr<float>(1) + 1;
-    const std::size_t vstride = votes_[s].step1(), bstride = blurred_[s].step1();
+  // Eq 8 is linear, so the blurred plane is the sum of one kernel footprint per vote. A frame's
+  // votes lie on a few curves, so on the fine planes (up to 640x480 bins) most bins of the voted
+  // box stay empty: adding taps^2 values per vote is then far cheaper than a separable pass over
+  // the whole box, and never touches m_s. Equal up to float rounding.
+  if (static_cast<double>(n_votes) * taps < 2.0 * roi.area()) {
     const float* k = kernel_.data() + half;
-    for (std::size_t t = 0; t < touched.size(); t += 2) {
-      const int bx = touched[t], by = touched[t + 1];
-      float& bin = votes[by * vstride + bx];
-      const float v = bin;
-      // Leaves votes_ empty for the next frame; a bin listed twice (a first vote that rounded
-      // to zero) adds nothing the second time.
-      bin = 0.0f;
+    for (std::size_t t = 0; t < votes.size(); t += 3) {
+      const int bx = votes[t], by = votes[t + 1];
+      const float w = std::bit_cast<float>(votes[t + 2]);
       // The footprint is cut at the plane's sides, like the zero border of the dense pass.
       const int i0 = std::max(-half, -bx), i1 = std::min(half, cols - 1 - bx);
       const int j0 = std::max(-half, -by), j1 = std::min(half, rows - 1 - by);
+      // The votes come roughly top to bottom (prepare_edges sorts the edges by band), so the
+      // previous frame is cleared just ahead of them: a plane of up to 640x480 bins outgrows
+      // the cache, and clearing it all first would evict its top before the votes arrive.
+      clear_rows_to(by + j1);
       for (int j = j0; j <= j1; ++j) {
-        const float vj = v * k[j];
-        float* row = blurred + (by + j) * bstride + bx;
-        for (int i = i0; i <= i1; ++i) row[i] += vj * k[i];
+        const float wj = w * k[j];
+        float* row = blurred + (by + j) * stride + bx;
+        int i = i0;
+#if CV_SIMD128
+        const cv::v_float32x4 wv = cv::v_setall_f32(wj);
+        for (; i + 3 <= i1; i += 4) cv::v_store(row + i, cv::v_load(row + i) + wv * cv::v_load(k + i));
+#endif
+        for (; i <= i1; ++i) row[i] += wj * k[i];
       }
     }
+    clear_rows_to(old.y1);
     return;
   }
-  cv::Mat1f src = inner(votes_[s], s)(roi);
+  clear_rows_to(old.y1);
+  // Dense: eq 7's m_s, then the separable truncated FIR Gaussian of eq 8. Bins outside the ROI
+  // are zero, so the zero border is exact. m_s is emptied again for the next frame.
+  float* m = votes_[s].ptr<float>(1) + 1;
+  const std::size_t m_stride = votes_[s].step1();
+  for (std::size_t t = 0; t < votes.size(); t += 3) m[votes[t + 1] * m_stride + votes[t]] += std::bit_cast<float>(votes[t + 2]);
+  const cv::Mat1f src = inner(votes_[s], s)(roi);
   cv::Mat1f dst = inner(blurred_[s], s)(roi);
   if (half == 0) {
     src.copyTo(dst);
   } else {
-    // Eq 8: separable truncated FIR Gaussian. Bins outside the ROI are zero, so the
-    // zero border is exact.
     const cv::Mat1f k(1, taps, const_cast<float*>(kernel_.data()));
     cv::sepFilter2D(src, dst, CV_32F, k, k, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
   }
@@ -239,7 +247,6 @@ void TipVoter::blur_plane(int s) {
 
 void TipVoter::accumulate(std::span<const VotingEdge> edges) {
   prepare_edges(edges);
-  clear_planes();
   for (int s = 0; s < plane_count(); ++s) {
     vote_plane(s);
     blur_plane(s);
