@@ -6,6 +6,13 @@
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
+// x86-64 builds target the SSE2 baseline; the AVX2 kernels below are compiled for AVX2 alone
+// and chosen at run time, so the binary still runs on older CPUs.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define TIPFLOW_EDGE_MOTION_AVX2 1
+#include <immintrin.h>
+#endif
+
 namespace tipflow::edge_motion {
 
 namespace {
@@ -14,6 +21,70 @@ namespace {
 // refinement's gradients; the SIMD rows read 8 px from the window's left side.
 int surface_border(int r, int radius) { return std::max(r + radius + 1, radius - r + 8); }
 
+#if TIPFLOW_EDGE_MOTION_AVX2
+bool cpu_has_avx2_fma() {
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return ok;
+}
+
+constexpr int kAvx2MaxWidth = 15;  // patch side 2r + 1
+constexpr int kAvx2Lanes = 16;     // offsets of one surface row per register
+
+// The AVX2 kernel loads 16 prev pixels per patch column: the last lies r - radius + 15 px right
+// of the point, which the surface's border must cover.
+bool avx2_fits(int r, const SsdSurface& s) {
+  return cpu_has_avx2_fma() && 2 * r + 1 <= kAvx2MaxWidth && s.side <= kAvx2Lanes &&
+         r - s.radius + 15 <= surface_border(r, s.radius);
+}
+
+// The same SSD surface with the offsets of one surface row in the 16 lanes of a register instead
+// of the patch columns: each prev pixel of the window is widened once and serves every offset,
+// and patch columns j, j+1 are interleaved so that vpmaddwd squares and pair-sums them. A third
+// of the instructions of fill_ssd's SSE2 loop per offset.
+__attribute__((target("avx2"))) void fill_ssd_avx2(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r,
+                                                   SsdSurface& s) {
+  const int w = 2 * r + 1;
+  const int qx = x + s.centre.x - s.radius - r, qy = y + s.centre.y - s.radius - r;
+  // p[row][j]: prev(qy + row, qx + j + k) for k = 0..15; c[i][j]: cur patch pixel, broadcast.
+  __m256i p[kAvx2Lanes + kAvx2MaxWidth - 1][kAvx2MaxWidth];
+  __m256i c[kAvx2MaxWidth][kAvx2MaxWidth];
+  for (int row = 0; row < s.side + w - 1; ++row) {
+    const uchar* q = prev.ptr<uchar>(qy + row) + qx;
+    for (int j = 0; j < w; ++j) p[row][j] = _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q + j)));
+  }
+  for (int i = 0; i < w; ++i) {
+    const uchar* q = cur.ptr<uchar>(y - r + i) + (x - r);
+    for (int j = 0; j < w; ++j) c[i][j] = _mm256_set1_epi16(q[j]);
+  }
+  const __m256i zero = _mm256_setzero_si256();
+  alignas(32) int lanes[kAvx2Lanes];
+  for (int row = 0; row < s.side; ++row) {
+    // lo: offsets 0-3 and 8-11, hi: 4-7 and 12-15 (vpunpck works within 128-bit halves).
+    __m256i lo = zero, hi = zero;
+    for (int i = 0; i < w; ++i) {
+      const __m256i* pr = p[row + i];
+      const __m256i* cr = c[i];
+      int j = 0;
+      for (; j + 1 < w; j += 2) {
+        const __m256i d0 = _mm256_sub_epi16(pr[j], cr[j]);
+        const __m256i d1 = _mm256_sub_epi16(pr[j + 1], cr[j + 1]);
+        const __m256i a = _mm256_unpacklo_epi16(d0, d1), b = _mm256_unpackhi_epi16(d0, d1);
+        lo = _mm256_add_epi32(lo, _mm256_madd_epi16(a, a));
+        hi = _mm256_add_epi32(hi, _mm256_madd_epi16(b, b));
+      }
+      if (j < w) {
+        const __m256i d0 = _mm256_sub_epi16(pr[j], cr[j]);
+        const __m256i a = _mm256_unpacklo_epi16(d0, zero), b = _mm256_unpackhi_epi16(d0, zero);
+        lo = _mm256_add_epi32(lo, _mm256_madd_epi16(a, a));
+        hi = _mm256_add_epi32(hi, _mm256_madd_epi16(b, b));
+      }
+    }
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), _mm256_permute2x128_si256(lo, hi, 0x20));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes + 8), _mm256_permute2x128_si256(lo, hi, 0x31));
+    std::copy_n(lanes, s.side, s.values.data() + row * s.side);
+  }
+}
+#endif
 
 // SSD(e) = sum over the patch of (cur(p + k) - prev(p + e + k))^2 over the surface's offsets.
 // Hand-written because cv::matchTemplate allocates per call and computes far more than a
@@ -23,6 +94,12 @@ void fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdS
   const int w = 2 * r + 1;
   // Top-left pixel of the prev window for the first offset, centre - (radius, radius).
   const int qx = x + s.centre.x - s.radius - r, qy = y + s.centre.y - s.radius - r;
+#if TIPFLOW_EDGE_MOTION_AVX2
+  if (avx2_fits(r, s)) {
+    fill_ssd_avx2(prev, cur, x, y, r, s);
+    return;
+  }
+#endif
 #if CV_SIMD128
   if (w <= 8) {
     cv::v_int16x8 rows[8];
