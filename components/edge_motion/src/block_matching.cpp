@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
@@ -41,8 +42,9 @@ bool avx2_fits(int r, const SsdSurface& s) {
 // of the patch columns: each prev pixel of the window is widened once and serves every offset,
 // and patch columns j, j+1 are interleaved so that vpmaddwd squares and pair-sums them. A third
 // of the instructions of fill_ssd's SSE2 loop per offset.
-__attribute__((target("avx2"))) void fill_ssd_avx2(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r,
-                                                   SsdSurface& s) {
+// Returns the surface's smallest value.
+__attribute__((target("avx2"))) int fill_ssd_avx2(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r,
+                                                  SsdSurface& s) {
   const int w = 2 * r + 1;
   const int qx = x + s.centre.x - s.radius - r, qy = y + s.centre.y - s.radius - r;
   // p[row][j]: prev(qy + row, qx + j + k) for k = 0..15; c[i][j]: cur patch pixel, broadcast.
@@ -57,6 +59,9 @@ __attribute__((target("avx2"))) void fill_ssd_avx2(const cv::Mat& prev, const cv
     for (int j = 0; j < w; ++j) c[i][j] = _mm256_set1_epi16(q[j]);
   }
   const __m256i zero = _mm256_setzero_si256();
+  // Lanes 8.. of the upper register past the surface's side hold offsets outside it.
+  const __m256i outside = _mm256_cmpgt_epi32(_mm256_setr_epi32(8, 9, 10, 11, 12, 13, 14, 15), _mm256_set1_epi32(s.side - 1));
+  __m256i smallest = _mm256_set1_epi32(std::numeric_limits<int>::max());
   alignas(32) int lanes[kAvx2Lanes];
   for (int row = 0; row < s.side; ++row) {
     // lo: offsets 0-3 and 8-11, hi: 4-7 and 12-15 (vpunpck works within 128-bit halves).
@@ -79,10 +84,71 @@ __attribute__((target("avx2"))) void fill_ssd_avx2(const cv::Mat& prev, const cv
         hi = _mm256_add_epi32(hi, _mm256_madd_epi16(b, b));
       }
     }
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), _mm256_permute2x128_si256(lo, hi, 0x20));
-    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes + 8), _mm256_permute2x128_si256(lo, hi, 0x31));
+    const __m256i first = _mm256_permute2x128_si256(lo, hi, 0x20), second = _mm256_permute2x128_si256(lo, hi, 0x31);
+    smallest = _mm256_min_epi32(smallest, _mm256_min_epi32(first, _mm256_or_si256(second, _mm256_srli_epi32(outside, 1))));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes), first);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(lanes + 8), second);
     std::copy_n(lanes, s.side, s.values.data() + row * s.side);
   }
+  __m128i m = _mm_min_epi32(_mm256_castsi256_si128(smallest), _mm256_extracti128_si256(smallest, 1));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_min_epi32(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(m);
+}
+
+// exp(x) for x in [-87, 0] (Cephes' expf: Cody-Waite reduction by ln 2, degree-5 polynomial),
+// within 2 ulp of std::exp.
+__attribute__((target("avx2,fma"))) __m256 exp_avx2(__m256 x) {
+  x = _mm256_max_ps(x, _mm256_set1_ps(-87.0f));
+  const __m256 n = _mm256_floor_ps(_mm256_fmadd_ps(x, _mm256_set1_ps(1.44269504088896341f), _mm256_set1_ps(0.5f)));
+  x = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), x);
+  x = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), x);
+  __m256 y = _mm256_set1_ps(1.9875691500e-4f);
+  y = _mm256_fmadd_ps(y, x, _mm256_set1_ps(1.3981999507e-3f));
+  y = _mm256_fmadd_ps(y, x, _mm256_set1_ps(8.3334519073e-3f));
+  y = _mm256_fmadd_ps(y, x, _mm256_set1_ps(4.1665795894e-2f));
+  y = _mm256_fmadd_ps(y, x, _mm256_set1_ps(1.6666665459e-1f));
+  y = _mm256_fmadd_ps(y, x, _mm256_set1_ps(5.0000001201e-1f));
+  y = _mm256_fmadd_ps(y, _mm256_mul_ps(x, x), _mm256_add_ps(x, _mm256_set1_ps(1.0f)));
+  const __m256i e = _mm256_slli_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(127)), 23);
+  return _mm256_mul_ps(y, _mm256_castsi256_ps(e));
+}
+
+float horizontal_sum(__m256 v) __attribute__((target("avx2")));
+float horizontal_sum(__m256 v) {
+  __m128 h = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  h = _mm_add_ps(h, _mm_movehl_ps(h, h));
+  h = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
+  return _mm_cvtss_f32(h);
+}
+
+// BlockMatcher::second_moments over 8 cells of a surface row at once.
+__attribute__((target("avx2,fma"))) cv::Vec4f likelihood_moments_avx2(const SsdSurface& s, cv::Point2f best, int ssd_min,
+                                                                     float inv_scale, float cutoff) {
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256 neg_inv_scale = _mm256_set1_ps(-inv_scale), limit = _mm256_set1_ps(cutoff);
+  const __m256i min_v = _mm256_set1_epi32(ssd_min);
+  __m256 sum = _mm256_setzero_ps(), sxx = sum, sxy = sum, syy = sum;
+  for (int row = 0; row < s.side; ++row) {
+    const __m256 uy = _mm256_set1_ps(static_cast<float>(s.centre.y - s.radius + row) - best.y);
+    const int* values = s.values.data() + row * s.side;
+    for (int c = 0; c < s.side; c += 8) {
+      const __m256i column = _mm256_add_epi32(lane, _mm256_set1_epi32(c));
+      const __m256i inside = _mm256_cmpgt_epi32(_mm256_set1_epi32(s.side), column);
+      const __m256 excess = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_maskload_epi32(values + c, inside), min_v));
+      // exp(-20) adds nothing measurable; cells past it are skipped as in the scalar loop.
+      const __m256 keep = _mm256_and_ps(_mm256_castsi256_ps(inside), _mm256_cmp_ps(excess, limit, _CMP_LE_OQ));
+      const __m256 l = _mm256_and_ps(keep, exp_avx2(_mm256_mul_ps(excess, neg_inv_scale)));
+      const __m256 ux = _mm256_sub_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(column, _mm256_set1_epi32(s.centre.x - s.radius))),
+                                      _mm256_set1_ps(best.x));
+      const __m256 lx = _mm256_mul_ps(l, ux), ly = _mm256_mul_ps(l, uy);
+      sum = _mm256_add_ps(sum, l);
+      sxx = _mm256_fmadd_ps(lx, ux, sxx);
+      sxy = _mm256_fmadd_ps(lx, uy, sxy);
+      syy = _mm256_fmadd_ps(ly, uy, syy);
+    }
+  }
+  return {horizontal_sum(sum), horizontal_sum(sxx), horizontal_sum(sxy), horizontal_sum(syy)};
 }
 #endif
 
@@ -90,15 +156,13 @@ __attribute__((target("avx2"))) void fill_ssd_avx2(const cv::Mat& prev, const cv
 // Hand-written because cv::matchTemplate allocates per call and computes far more than a
 // (2R+1)^2 window. Patches up to 8 px wide take one 128-bit register per row: the differences are
 // squared and pair-summed by v_dotprod (pmaddwd), the eighth lane masked off for a 7-px patch.
-void fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdSurface& s) {
+// Returns the surface's smallest value.
+int fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdSurface& s) {
   const int w = 2 * r + 1;
   // Top-left pixel of the prev window for the first offset, centre - (radius, radius).
   const int qx = x + s.centre.x - s.radius - r, qy = y + s.centre.y - s.radius - r;
 #if TIPFLOW_EDGE_MOTION_AVX2
-  if (avx2_fits(r, s)) {
-    fill_ssd_avx2(prev, cur, x, y, r, s);
-    return;
-  }
+  if (avx2_fits(r, s)) return fill_ssd_avx2(prev, cur, x, y, r, s);
 #endif
 #if CV_SIMD128
   if (w <= 8) {
@@ -120,7 +184,7 @@ void fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdS
         out[k] = cv::v_reduce_sum(acc);
       }
     }
-    return;
+    return *std::min_element(s.values.begin(), s.values.end());
   }
 #endif
   std::fill(s.values.begin(), s.values.end(), 0);
@@ -136,11 +200,12 @@ void fill_ssd(const cv::Mat& prev, const cv::Mat& cur, int x, int y, int r, SsdS
         }
     }
   }
+  return *std::min_element(s.values.begin(), s.values.end());
 }
 
-// Offset of the surface's smallest SSD; the first one in raster order on ties.
-cv::Point best_offset(const SsdSurface& s) {
-  const auto i = static_cast<int>(std::min_element(s.values.begin(), s.values.end()) - s.values.begin());
+// Offset of the surface's smallest SSD, `smallest`; the first one in raster order on ties.
+cv::Point best_offset(const SsdSurface& s, int smallest) {
+  const auto i = static_cast<int>(std::find(s.values.begin(), s.values.end(), smallest) - s.values.begin());
   return s.centre + cv::Point(i % s.side - s.radius, i / s.side - s.radius);
 }
 
@@ -214,6 +279,12 @@ cv::Matx22f BlockMatcher::second_moments(cv::Point2f best, int ssd_min, double l
   const float cutoff = 20.0f / inv_scale;  // exp(-20) adds nothing measurable
   float sum = 0.0f, sxx = 0.0f, sxy = 0.0f, syy = 0.0f;
   const SsdSurface& s = fine_;
+#if TIPFLOW_EDGE_MOTION_AVX2
+  if (cpu_has_avx2_fma()) {
+    const cv::Vec4f m = likelihood_moments_avx2(s, best, ssd_min, inv_scale, cutoff);
+    return {m[1] / m[0] + floor_var_, m[2] / m[0], m[2] / m[0], m[3] / m[0] + floor_var_};
+  }
+#endif
   for (int ey = s.centre.y - s.radius; ey <= s.centre.y + s.radius; ++ey) {
     for (int ex = s.centre.x - s.radius; ex <= s.centre.x + s.radius; ++ex) {
       const float excess = static_cast<float>(s.at(ex, ey) - ssd_min);
@@ -234,11 +305,9 @@ BlockMatch BlockMatcher::match(const MatchImage& prev, const MatchImage& cur, in
   // around twice the coarse offset absorbs that.
   fine_.centre = {0, 0};
   if (coarse_.radius > 0) {
-    fill_ssd(prev.half, cur.half, x / 2, y / 2, r_, coarse_);
-    fine_.centre = 2 * best_offset(coarse_);
+    fine_.centre = 2 * best_offset(coarse_, fill_ssd(prev.half, cur.half, x / 2, y / 2, r_, coarse_));
   }
-  fill_ssd(prev.full, cur.full, x, y, r_, fine_);
-  const cv::Point best = best_offset(fine_);
+  const cv::Point best = best_offset(fine_, fill_ssd(prev.full, cur.full, x, y, r_, fine_));
   const Refined e = refine(prev.full, cur.full, x, y, best);
   // e is where the cur patch sits in prev, so the motion prev -> cur is -e.
   return {-e.offset, second_moments(e.offset, fine_.at(best.x, best.y), e.lambda_max)};
