@@ -1,8 +1,11 @@
 #include "edge_detection.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace tipflow::edge_motion {
@@ -29,21 +32,44 @@ int detect_edges(const cv::Mat& gray, const Params& params, int border, std::vec
   cv::Canny(dx, dy, edge_map, params.canny_low, params.canny_high, params.canny_l2_gradient);
 
   const int detected = cv::countNonZero(edge_map);
-  std::vector<cv::Point> inside;
-  inside.reserve(static_cast<size_t>(detected));
-  for (int y = border; y < gray.rows - border; ++y) {
-    const uchar* row = edge_map.ptr<uchar>(y);
-    for (int x = border; x < gray.cols - border; ++x)
-      if (row[x]) inside.emplace_back(x, y);
-  }
-
-  const size_t n = inside.size();
-  const size_t keep = std::min(n, static_cast<size_t>(params.max_edges));
   edges.clear();
+  const cv::Rect inner(border, border, gray.cols - 2 * border, gray.rows - 2 * border);
+  if (inner.width <= 0 || inner.height <= 0) return detected;
+  // Edges inside the border: all of them less the four strips along the sides.
+  const int strips = cv::countNonZero(edge_map.rowRange(0, border)) +
+                     cv::countNonZero(edge_map.rowRange(gray.rows - border, gray.rows)) +
+                     cv::countNonZero(edge_map(cv::Rect(0, border, border, inner.height))) +
+                     cv::countNonZero(edge_map(cv::Rect(gray.cols - border, border, border, inner.height)));
+  const size_t n = static_cast<size_t>(detected - strips);
+  const size_t keep = std::min(n, static_cast<size_t>(params.max_edges));
   edges.reserve(keep);
-  for (size_t k = 0; k < keep; ++k) {
-    const cv::Point& q = inside[k * n / keep];
-    edges.push_back({q.x, q.y, edge_theta(dx.at<short>(q), dy.at<short>(q))});
+  if (keep == 0) return detected;
+  // The k-th kept edge is the (k n / keep)-th inside one in raster order, found in one pass
+  // over the map 16 pixels at a time: a block's edge count alone says whether it holds the
+  // next wanted one (most blocks are empty or hold none).
+  size_t index = 0, k = 0, wanted = 0;
+  auto take = [&](int x, int y) {
+    edges.push_back({x, y, edge_theta(dx.at<short>(y, x), dy.at<short>(y, x))});
+    if (++k < keep) wanted = k * n / keep;
+  };
+  const int x_end = inner.x + inner.width;
+  for (int y = inner.y; y < inner.y + inner.height && k < keep; ++y) {
+    const uchar* row = edge_map.ptr<uchar>(y);
+    int x = inner.x;
+#if CV_SIMD128
+    for (; x + 16 <= x_end && k < keep; x += 16) {
+      auto bits = static_cast<unsigned>(cv::v_signmask(cv::v_load(row + x) != cv::v_setzero_u8()));
+      const auto count = static_cast<size_t>(std::popcount(bits));
+      if (index + count <= wanted) {
+        index += count;
+        continue;
+      }
+      for (; bits != 0 && k < keep; bits &= bits - 1)
+        if (index++ == wanted) take(x + std::countr_zero(bits), y);
+    }
+#endif
+    for (; x < x_end && k < keep; ++x)
+      if (row[x] && index++ == wanted) take(x, y);
   }
   return detected;
 }
