@@ -1,7 +1,9 @@
 #include "affine_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -46,25 +48,46 @@ double robust_weight(double m, bool huber_stage, const Params& params) {
   return u * u;
 }
 
+// The normal equations of one weighted least-squares step (below) are sum_i w_i C_i with C_i
+// fixed by the edge: N[3a+u][3k+v] = W_i(a,k) phi_u phi_v and b[3a+u] = (W_i p)_a phi_u, with
+// phi = (q - c, 1), p - c the edge's positions centred on `c` for conditioning. W_i and phi_u
+// phi_v are symmetric, so 18 entries of N and the 6 of b determine the system.
+constexpr int kTerms = 24;
+using Terms = std::array<double, kTerms>;
+
+Terms normal_terms(const MotionEdge& e, const cv::Matx22d& W, cv::Point2d c) {
+  const double phi[3] = {e.p.x - e.d.x - c.x, e.p.y - e.d.y - c.y, 1.0};
+  const double px = e.p.x - c.x, py = e.p.y - c.y;
+  const double Wp[2] = {W(0, 0) * px + W(0, 1) * py, W(1, 0) * px + W(1, 1) * py};
+  const double Wak[3] = {W(0, 0), W(0, 1), W(1, 1)};  // blocks (0,0), (0,1), (1,1)
+  Terms t{};
+  int n = 0;
+  for (double wak : Wak)
+    for (int u = 0; u < 3; ++u)
+      for (int v = u; v < 3; ++v) t[n++] = wak * (phi[u] * phi[v]);
+  for (int a = 0; a < 2; ++a)
+    for (int u = 0; u < 3; ++u) t[n++] = Wp[a] * phi[u];
+  return t;
+}
+
 // One weighted least-squares step: minimise sum_i w_i r_i^T W_i r_i over the 6 affine entries,
-// with r_i = p_i - M q_i, in coordinates centred on `c` for conditioning. False if degenerate.
-bool solve_step(const std::vector<MotionEdge>& edges, const std::vector<cv::Matx22d>& W,
-                const std::vector<double>& w, cv::Point2d c, cv::Matx23d& M) {
-  Eigen::Matrix<double, 6, 6> N = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
-  for (size_t i = 0; i < edges.size(); ++i) {
+// with r_i = p_i - M q_i, in coordinates centred on `c`. False if degenerate.
+bool solve_step(const std::vector<Terms>& terms, const std::vector<double>& w, cv::Point2d c, cv::Matx23d& M) {
+  Terms sum{};
+  for (size_t i = 0; i < terms.size(); ++i) {
     if (w[i] <= 0.0) continue;
-    const auto& e = edges[i];
-    const Eigen::Vector3d phi(e.p.x - e.d.x - c.x, e.p.y - e.d.y - c.y, 1.0);
-    const Eigen::Vector2d p(e.p.x - c.x, e.p.y - c.y);
-    const Eigen::Matrix3d outer = w[i] * phi * phi.transpose();
-    const Eigen::Matrix2d Wi{{W[i](0, 0), W[i](0, 1)}, {W[i](1, 0), W[i](1, 1)}};
-    const Eigen::Vector2d Wp = w[i] * (Wi * p);
-    for (int a = 0; a < 2; ++a) {
-      for (int k = 0; k < 2; ++k) N.block<3, 3>(3 * a, 3 * k) += Wi(a, k) * outer;
-      b.segment<3>(3 * a) += Wp[a] * phi;
-    }
+    for (int k = 0; k < kTerms; ++k) sum[k] += w[i] * terms[i][k];
   }
+  Eigen::Matrix<double, 6, 6> N;
+  Eigen::Matrix<double, 6, 1> b;
+  int n = 0;
+  for (const auto& [a, k] : {std::pair{0, 0}, std::pair{0, 1}, std::pair{1, 1}})
+    for (int u = 0; u < 3; ++u)
+      for (int v = u; v < 3; ++v) {
+        const double x = sum[n++];
+        N(3 * a + u, 3 * k + v) = N(3 * a + v, 3 * k + u) = N(3 * k + u, 3 * a + v) = N(3 * k + v, 3 * a + u) = x;
+      }
+  for (int i = 0; i < 6; ++i) b[i] = sum[n++];
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(N);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-9 * ldlt.vectorD().maxCoeff())) return false;
   const Eigen::Matrix<double, 6, 1> m = ldlt.solve(b);
@@ -93,6 +116,9 @@ AffineFit fit_affine(const std::vector<MotionEdge>& edges, const Params& params)
     c += cv::Point2d(e.p.x, e.p.y);
   }
   if (!edges.empty()) c *= 1.0 / static_cast<double>(edges.size());
+  std::vector<Terms> terms;
+  terms.reserve(edges.size());
+  for (size_t i = 0; i < edges.size(); ++i) terms.push_back(normal_terms(edges[i], W[i], c));
 
   // Each stage stops early once the model moves every point of a 1000 px image by < 1e-3 px.
   std::vector<double> w(edges.size());
@@ -102,7 +128,7 @@ AffineFit fit_affine(const std::vector<MotionEdge>& edges, const Params& params)
     for (size_t i = 0; i < edges.size(); ++i)
       w[i] = robust_weight(mahalanobis(residual(M, edges[i]), W[i]), huber_stage, params);
     const cv::Matx23d before = M;
-    if (!solve_step(edges, W, w, c, M)) break;
+    if (!solve_step(terms, w, c, M)) break;
     const cv::Matx23d change = M - before;
     const double moved = 1000.0 * (std::abs(change(0, 0)) + std::abs(change(0, 1)) + std::abs(change(1, 0)) + std::abs(change(1, 1))) +
                          std::abs(change(0, 2)) + std::abs(change(1, 2));
