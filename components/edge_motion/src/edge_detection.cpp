@@ -24,9 +24,10 @@ float edge_theta(short gx, short gy) {
 
 }  // namespace
 
-int detect_edges(const cv::Mat& gray, const Params& params, int border, std::vector<EdgePoint>& edges) {
+int detect_edges(const cv::Mat& gray, const Params& params, int border, EdgeBuffers& buffers,
+                 std::vector<EdgePoint>& edges) {
   // Canny from our own Sobel derivatives, so the gradient that gives theta is the one Canny used.
-  cv::Mat dx, dy, edge_map;
+  cv::Mat &dx = buffers.dx, &dy = buffers.dy, &edge_map = buffers.map;
   cv::Sobel(gray, dx, CV_16S, 1, 0, params.canny_aperture, 1, 0, cv::BORDER_REPLICATE);
   cv::Sobel(gray, dy, CV_16S, 0, 1, params.canny_aperture, 1, 0, cv::BORDER_REPLICATE);
   cv::Canny(dx, dy, edge_map, params.canny_low, params.canny_high, params.canny_l2_gradient);

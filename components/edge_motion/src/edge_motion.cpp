@@ -1,5 +1,7 @@
 #include "tipflow/edge_motion/edge_motion.hpp"
 
+#include <cstring>
+#include <mutex>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -41,29 +43,59 @@ void check_images(const cv::Mat& prev, const cv::Mat& cur) {
                                          " but cur_gray is " + std::to_string(cur.cols) + "x" + std::to_string(cur.rows));
 }
 
-cv::Mat smoothed(const cv::Mat& gray, double sigma) {
-  if (sigma <= 0.0) return gray;
-  cv::Mat out;
-  cv::GaussianBlur(gray, out, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
-  return out;
+bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const size_t row_bytes = static_cast<size_t>(a.cols) * a.elemSize();
+  for (int y = 0; y < a.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+  return true;
 }
 
 }  // namespace
 
-EdgeMotion::EdgeMotion(Params params) : params_(params) { check_params(params_); }
+struct EdgeMotion::Scratch {
+  std::mutex mutex;
+  // gray[latest] is a copy of the last cur_gray, smooth[latest] its blur; the other pair is the
+  // next call's output.
+  cv::Mat gray[2], smooth[2];
+  int latest = 0;
+  bool primed = false;
+  EdgeBuffers edge_buffers;
+  std::vector<EdgePoint> points;
+};
+
+EdgeMotion::EdgeMotion(Params params) : params_(params), scratch_(std::make_shared<Scratch>()) { check_params(params_); }
 
 Result EdgeMotion::process(const cv::Mat& prev_gray, const cv::Mat& cur_gray, const Gate* gate) const {
   check_images(prev_gray, cur_gray);
   std::optional<KinematicGate> kinematic;
   if (gate) kinematic.emplace(*gate, params_);
 
-  const cv::Mat cur_smooth = smoothed(cur_gray, params_.blur_sigma);
-  const MatchImage prev = prepare_match_image(smoothed(prev_gray, params_.blur_sigma), params_);
+  std::unique_lock lock(scratch_->mutex, std::try_to_lock);
+  Scratch unshared;
+  Scratch& scratch = lock.owns_lock() ? *scratch_ : unshared;
+
+  cv::Mat prev_smooth = prev_gray, cur_smooth = cur_gray;
+  if (params_.blur_sigma > 0.0) {
+    const double sigma = params_.blur_sigma;
+    const int next = 1 - scratch.latest;
+    // Each frame is blurred once: as cur_gray, then again as the next call's prev_gray.
+    if (scratch.primed && same_pixels(scratch.gray[scratch.latest], prev_gray))
+      prev_smooth = scratch.smooth[scratch.latest];
+    else
+      cv::GaussianBlur(prev_gray, prev_smooth = cv::Mat(), cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(cur_gray, scratch.smooth[next], cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    cur_gray.copyTo(scratch.gray[next]);
+    cur_smooth = scratch.smooth[next];
+    scratch.latest = next;
+    scratch.primed = true;
+  }
+  const MatchImage prev = prepare_match_image(prev_smooth, params_);
   const MatchImage cur = prepare_match_image(cur_smooth, params_);
   BlockMatcher matcher(params_);
-  std::vector<EdgePoint> points;
+  std::vector<EdgePoint>& points = scratch.points;
   Result result;
-  result.edges_detected = detect_edges(cur_smooth, params_, matcher.border(), points);
+  result.edges_detected = detect_edges(cur_smooth, params_, matcher.border(), scratch.edge_buffers, points);
 
   result.edges.reserve(points.size());
   for (const EdgePoint& e : points) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -66,12 +67,19 @@ class EdgeMotion {
 
   // prev_gray and cur_gray: CV_8UC1 of equal size. Edges are detected in cur_gray and matched back
   // into prev_gray. With gate, each weight is multiplied by the edge's kinematic gate factor.
+  // Called frame after frame (prev_gray = the last call's cur_gray), the previous frame's blur is
+  // reused: a copy of that frame is kept and compared, so the caller may reuse its buffers.
+  // Safe to call from several threads; a call that finds the buffers busy works without them.
   Result process(const cv::Mat& prev_gray, const cv::Mat& cur_gray, const Gate* gate = nullptr) const;
 
   const Params& params() const { return params_; }
 
  private:
+  struct Scratch;
+
   Params params_;
+  // Per-frame buffers kept across calls, and the last cur_gray with its blur. Copies share it.
+  std::shared_ptr<Scratch> scratch_;
 };
 
 }  // namespace tipflow::edge_motion
