@@ -36,16 +36,24 @@ struct Frame {
   Eigen::Isometry3d pose;
 };
 
-// Median over rounds of the mean per-frame time over the sequence.
-double per_frame_ms(const std::vector<Frame>& frames, int rounds, const std::function<void(std::size_t)>& step) {
-  std::vector<double> ms;
-  for (int r = 0; r < rounds; ++r) {
-    const double t0 = thread_cpu_ms();
-    for (std::size_t i = 1; i < frames.size(); ++i) step(i);
-    ms.push_back((thread_cpu_ms() - t0) / (frames.size() - 1));
+// Mean per-frame time over the sequence, for each step, in rounds that run every step in turn:
+// a load change on the shared machine then hits the steps alike instead of one of them. The
+// median over rounds of each.
+std::vector<double> per_frame_ms(const std::vector<Frame>& frames, int rounds,
+                                 const std::vector<std::function<void(std::size_t)>>& steps) {
+  std::vector<std::vector<double>> ms(steps.size());
+  for (int r = 0; r < rounds; ++r)
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      const double t0 = thread_cpu_ms();
+      for (std::size_t i = 1; i < frames.size(); ++i) steps[k](i);
+      ms[k].push_back((thread_cpu_ms() - t0) / (frames.size() - 1));
+    }
+  std::vector<double> median;
+  for (auto& m : ms) {
+    std::nth_element(m.begin(), m.begin() + rounds / 2, m.end());
+    median.push_back(m[rounds / 2]);
   }
-  std::nth_element(ms.begin(), ms.begin() + rounds / 2, ms.end());
-  return ms[rounds / 2];
+  return median;
 }
 
 std::vector<tv::VotingEdge> voting(const em::Result& r) {
@@ -90,15 +98,15 @@ int main() {
   const int rounds = 7;
   cv::Mat canny_out;
   std::size_t edge_count = 0;
-  const double canny = per_frame_ms(frames, rounds, [&](std::size_t i) {
+  auto canny_step = [&](std::size_t i) {
     cv::Canny(frames[i].gray, canny_out, ep.canny_low, ep.canny_high, ep.canny_aperture, ep.canny_l2_gradient);
-  });
-  const double paper_ms = per_frame_ms(frames, rounds, [&](std::size_t i) {
+  };
+  auto paper_step = [&](std::size_t i) {
     const em::Result r = motion.process(frames[i - 1].gray, frames[i].gray);
     edge_count += r.edges.size();
     paper_voter.detect(voting(r));
-  });
-  const double robust_ms = per_frame_ms(frames, rounds, [&](std::size_t i) {
+  };
+  auto robust_step = [&](std::size_t i) {
     const em::Gate gate{frames[i - 1].pose, frames[i].pose, rc.K};
     const em::Result r = motion.process(frames[i - 1].gray, frames[i].gray, &gate);
     const Eigen::Vector3d p = rc.K * (frames[i].pose * Eigen::Vector3d(0, 0, 0.21));
@@ -108,7 +116,9 @@ int main() {
     prior.radius = 40;
     prior.sigma = 10;
     robust_voter.detect(voting(r), &prior);
-  });
+  };
+  const std::vector<double> ms = per_frame_ms(frames, rounds, {canny_step, paper_step, robust_step});
+  const double canny = ms[0], paper_ms = ms[1], robust_ms = ms[2];
   std::printf("640x480, %zu frames, one core, thread CPU time per frame (median of %d rounds)\n", frames.size() - 1,
               rounds);
   std::printf("mean edges per frame           %8.0f\n", static_cast<double>(edge_count) / (rounds * (frames.size() - 1)));
