@@ -65,10 +65,34 @@ const std::vector<Candidate>& TipVoter::find_candidates(const SpatialPrior* prio
 }
 
 void TipVoter::apply_prior(int s, const SpatialPrior& prior) {
-  const Region& a = active_[s];
+  Region& a = active_[s];
   if (a.x1 < a.x0) return;
   const double l = bin_lengths_[s];
   const bool disc = prior.radius > 0.0, gauss = prior.sigma > 0.0, map = !prior.weight.empty();
+  if (disc) {
+    // The disc zeroes every bin more than its radius from the centre: those outside its bounding
+    // box (widened by a bin against rounding) are cleared outright, and the plane's active box
+    // shrinks to the rest, so the maxima search below scans the disc alone.
+    auto bound = [&](double pixel, int lo, int hi) {
+      return static_cast<int>(std::clamp(std::floor(pixel / l), lo - 1.0, hi + 1.0));
+    };
+    const Region d{std::max(a.x0, bound(prior.u - prior.radius, a.x0, a.x1) - 1),
+                   std::max(a.y0, bound(prior.v - prior.radius, a.y0, a.y1) - 1),
+                   std::min(a.x1, bound(prior.u + prior.radius, a.x0, a.x1) + 2),
+                   std::min(a.y1, bound(prior.v + prior.radius, a.y0, a.y1) + 2)};
+    const bool none = d.x1 < d.x0 || d.y1 < d.y0;
+    for (int by = a.y0; by <= a.y1; ++by) {
+      float* row = blurred_[s].ptr<float>(by + 1) + 1;
+      if (none || by < d.y0 || by > d.y1) {
+        std::fill(row + a.x0, row + a.x1 + 1, 0.0f);
+      } else {
+        std::fill(row + a.x0, row + d.x0, 0.0f);
+        std::fill(row + d.x1 + 1, row + a.x1 + 1, 0.0f);
+      }
+    }
+    a = none ? Region{} : d;
+    if (none) return;
+  }
   const double r2 = prior.radius * prior.radius, k = gauss ? -0.5 / (prior.sigma * prior.sigma) : 0.0;
   // The Gaussian factorises over x and y, so one exp per column and per row suffices.
   for (int bx = a.x0; bx <= a.x1; ++bx) {
