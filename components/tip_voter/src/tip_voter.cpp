@@ -204,9 +204,32 @@ void TipVoter::blur_plane(int s) {
   // the whole box, and never touches m_s. Equal up to float rounding.
   if (static_cast<double>(n_votes) * taps < 2.0 * roi.area()) {
     const float* k = kernel_.data() + half;
+#if CV_SIMD128
+    // The default 5-tap kernel: a footprint row is one 4-lane add and one scalar add, with the
+    // kernel's outer product k_j k_i precomputed.
+    cv::v_float32x4 outer4[5];
+    float outer1[5] = {};
+    if (taps == 5)
+      for (int j = 0; j < 5; ++j) {
+        outer4[j] = cv::v_setall_f32(k[j - 2]) * cv::v_load(k - 2);
+        outer1[j] = k[j - 2] * k[2];
+      }
+#endif
     for (std::size_t t = 0; t < votes.size(); t += 3) {
       const int bx = votes[t], by = votes[t + 1];
       const float w = std::bit_cast<float>(votes[t + 2]);
+#if CV_SIMD128
+      if (taps == 5 && bx >= 2 && by >= 2 && bx + 2 < cols && by + 2 < rows) {
+        clear_rows_to(by + 2);
+        const cv::v_float32x4 wv = cv::v_setall_f32(w);
+        float* row = blurred + (by - 2) * stride + (bx - 2);
+        for (int j = 0; j < 5; ++j, row += stride) {
+          cv::v_store(row, cv::v_load(row) + wv * outer4[j]);
+          row[4] += w * outer1[j];
+        }
+        continue;
+      }
+#endif
       // The footprint is cut at the plane's sides, like the zero border of the dense pass.
       const int i0 = std::max(-half, -bx), i1 = std::min(half, cols - 1 - bx);
       const int j0 = std::max(-half, -by), j1 = std::min(half, rows - 1 - by);
