@@ -60,6 +60,8 @@ int detect_edges(const cv::Mat& gray, const Params& params, int border, EdgeBuff
 #if CV_SIMD128
     for (; x + 16 <= x_end && k < keep; x += 16) {
       auto bits = static_cast<unsigned>(cv::v_signmask(cv::v_load(row + x) != cv::v_setzero_u8()));
+      // Without -mpopcnt, std::popcount is a library call: spare it for the empty blocks.
+      if (bits == 0) continue;
       const auto count = static_cast<size_t>(std::popcount(bits));
       if (index + count <= wanted) {
         index += count;
