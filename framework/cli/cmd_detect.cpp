@@ -2,8 +2,10 @@
 // components a live graph uses (camera backend sequence -> edge_motion ->
 // detector -> a collector defined here), run deterministically, written as
 // the spec's detections CSV. --mode paper is §3.1 + §4 exactly; --mode robust
-// adds the kinematic gate, K-best candidates, sub-pixel maxima and a second,
-// estimate-guided pass.
+// adds the kinematic gate, K-best candidates, sub-pixel maxima, estimate-guided
+// re-detection passes (started from the edge-max detector's estimate when that
+// is clearly the more distal tip) and, for the voter, the move from its disc
+// centre to the tool's end.
 #include <unistd.h>
 
 #include <cstdio>
@@ -13,6 +15,9 @@
 #include <mutex>
 #include <sstream>
 
+#include <Eigen/SVD>
+#include <array>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -123,10 +128,16 @@ struct DetectOptions {
   bool robust = true;
   int top_k = 5;
   int passes = 3;
-  double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
+  double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
+  bool fuse_edge_max = true;
   std::vector<std::string> sets;
   bool progress = false;
 };
+
+// The edges reach the collector for debug images and for the tool-end correction.
+bool keeps_edges(const DetectOptions& o) {
+  return !o.debug_dir.empty() || (o.robust && o.detector == "tip_voter" && o.end_correction > 0);
+}
 
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -160,7 +171,7 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
   g << "connections:\n  - camera.image -> edges.image\n  - edges.edges -> tip.edges\n  - tip.detection -> sink.detection\n";
   if (o.robust) g << "  - camera.pose -> edges.hand_pose\n  - camera.pose -> tip.pose\n";
   if (tip) g << "  - estimate.estimate -> tip.estimate\n";
-  if (!o.debug_dir.empty()) g << "  - edges.edges -> sink.edges\n";
+  if (keeps_edges(o)) g << "  - edges.edges -> sink.edges\n";
   return g.str();
 }
 
@@ -171,7 +182,7 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   sink.frames = seq.frames.size();
   sink.progress = o.progress;
   sink.label = label;
-  sink.keep_edges = !o.debug_dir.empty();
+  sink.keep_edges = keeps_edges(o);
   const std::string id = "detect-" + label;
   {
     std::lock_guard lk(g_sinks_m);
@@ -216,10 +227,12 @@ std::vector<sio::FrameDetections> to_rows(const Sink& s, bool has_scale) {
   return out;
 }
 
+est::Camera camera_of(const sio::Sequence& seq) { return {seq.camera.K, seq.camera.width, seq.camera.height}; }
+
 // Pass 1's candidates -> the estimator (paper §3.2), which prefers the most
 // distal well-supported optimum; nullopt (with the reason) if it cannot.
-std::optional<Eigen::Vector3d> estimate(const sio::Sequence& seq, const Sink& pass1,
-                                        const std::optional<Eigen::Vector3d>& previous) {
+std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass1,
+                                      const std::optional<Eigen::Vector3d>& previous) {
   std::vector<est::Observation> obs;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
     est::Observation o;
@@ -231,12 +244,193 @@ std::optional<Eigen::Vector3d> estimate(const sio::Sequence& seq, const Sink& pa
   try {
     std::vector<Eigen::Vector3d> starts;
     if (previous) starts.push_back(*previous);
-    const est::Estimate e = est::estimate_tip({seq.camera.K, seq.camera.width, seq.camera.height}, obs, {}, starts);
-    return e.tip_hand;
+    return est::estimate_tip(camera_of(seq), obs, {}, starts);
   } catch (const est::EstimatorError& e) {
     std::cerr << "tipflow detect: note: no estimate (" << e.what() << "); keeping the last pass's candidates\n";
     return std::nullopt;
   }
+}
+
+// The voter's strongest response to a broad tip is the centre of the largest
+// disc that fits the tool's end (§4: votes land r_s inside every edge), so its
+// 3D estimate c is a point about one tip radius R short of the end, along the
+// tool. A labelled tip, and the shared format's truth, is the centre of the end
+// itself. With the robot's knowledge of its hand the fix is rigid: move c out
+// along the tool's axis a by R, and move every frame's candidates by the image
+// displacement that this 3D shift projects to in that frame.
+//
+// The axis comes from the images. Near c's projection the moving edges run
+// mostly along the tool (its two sides are longer than its end), so each frame
+// gives the axis's image direction there: the dominant orientation of the
+// weighted edges within a few tip radii (a doubled-angle mean, with its
+// coherence as confidence). A direction a in {H} whose projection at c is
+// parallel to that line in every frame satisfies n_i^T J_i a = 0, J_i the 2x3
+// Jacobian of the projection at c and n_i the line's normal: the least-squares
+// a is the smallest right singular vector. Its sign points away from the bulk
+// of the tool, the side on which the window's edges lie.
+struct AxisFrame {
+  Eigen::Matrix<double, 2, 3> J;  // d pixel / d p_H at c
+  Eigen::Vector2d body;           // weighted edge centroid minus c's pixel
+  Eigen::Vector3d ray;            // unit viewing ray to c, in {H}
+};
+
+std::optional<Eigen::Vector3d> tool_axis(const sio::Sequence& seq, const est::Estimate& e, const Sink& s) {
+  const Eigen::Vector3d c = e.tip_hand;
+  const double fx = seq.camera.K(0, 0), fy = seq.camera.K(1, 1);
+  std::vector<Eigen::RowVector3d> rows;
+  std::vector<AxisFrame> frames;
+  for (const auto& [frame, cands] : s.candidates) {
+    const auto edges = s.edges.find(frame);
+    if (cands.empty() || edges == s.edges.end() || frame >= seq.frames.size()) continue;
+    Eigen::Isometry3d T;
+    T.matrix() = seq.frames[frame].T_cam_hand;
+    const Eigen::Vector3d p = T * c;
+    if (p.z() < 0.02) continue;
+    const Eigen::Vector2d px(fx * p.x() / p.z() + seq.camera.K(0, 2), fy * p.y() / p.z() + seq.camera.K(1, 2));
+    const double r_px = e.tip_radius * fx / p.z();
+    const double window = std::max(8.0, 3.0 * r_px);
+    double c2 = 0, s2 = 0, total = 0;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (const auto& m : edges->second) {
+      const Eigen::Vector2d d(m.x - px.x(), m.y - px.y());
+      if (m.weight <= 0 || d.norm() > window) continue;
+      c2 += m.weight * std::cos(2.0 * m.theta);
+      s2 += m.weight * std::sin(2.0 * m.theta);
+      centroid += m.weight * d;
+      total += m.weight;
+    }
+    if (total <= 0) continue;
+    const double coherence = std::hypot(c2, s2) / total;
+    if (coherence < 0.2) continue;  // an end seen head-on: no direction here
+    const double phi = 0.5 * std::atan2(s2, c2);
+    const Eigen::Vector2d normal(-std::sin(phi), std::cos(phi));
+    Eigen::Matrix<double, 2, 3> P;
+    P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
+    const Eigen::Matrix<double, 2, 3> J = P * T.linear();
+    const Eigen::RowVector3d row = normal.transpose() * J;
+    rows.push_back(row / std::max(row.norm(), 1e-12));
+    frames.push_back({J, centroid / total, -(T.linear().transpose() * p).normalized()});
+  }
+  // Some frames' windows are dominated by the end, a rim or the fist: a RANSAC
+  // over pairs of frames (two lines fix a direction) finds the direction most
+  // frames agree with, within kAxisTolerance, and the inliers refine it.
+  constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line (11.5 deg)
+  const auto n = static_cast<int>(rows.size());
+  if (n < 5) return std::nullopt;
+  const auto residual = [&](int i, const Eigen::Vector3d& a) {
+    const Eigen::Vector2d img = frames[static_cast<std::size_t>(i)].J * a;
+    return std::abs(rows[static_cast<std::size_t>(i)].dot(a)) / std::max(img.norm(), 1e-12) *
+           (frames[static_cast<std::size_t>(i)].J.norm() / std::sqrt(2.0));
+  };
+  // Truncated quadratic (MSAC) cost of a direction over all frames.
+  // The images fix the axis's components across the line of sight well, but
+  // its component along the mean viewing ray m only through the spread of the
+  // views (about 15 degrees in a 15 s exploration), which is within the noise
+  // of one frame's direction. An exploration shows the tool across the line of
+  // sight, so a weak prior holds that component near zero.
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& f : frames) m += f.ray;
+  m.normalize();
+  constexpr double depth_weight = 0.05;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
+  const auto cost = [&](const Eigen::Vector3d& a) {
+    double f = depth_weight * n * std::pow(a.dot(m), 2);
+    for (int k = 0; k < n; ++k) f += std::min(std::pow(residual(k, a), 2), kAxisTolerance * kAxisTolerance);
+    return f;
+  };
+  std::mt19937 rng(20060515u);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  double best = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 400; ++it) {
+    const int i = pick(rng), j = pick(rng);
+    if (i == j) continue;
+    const Eigen::Vector3d h = rows[static_cast<std::size_t>(i)].transpose().cross(rows[static_cast<std::size_t>(j)].transpose());
+    if (h.norm() < 1e-6) continue;
+    if (const double f = cost(h.normalized()); f < best) best = f, a = h.normalized();
+  }
+  if (!std::isfinite(best)) return std::nullopt;
+  // The linear least squares of n^T J a = 0 would favour the mean viewing ray
+  // (J a ~ 0 makes every row small), so the refinement works on the angles
+  // themselves: a pattern search on the sphere around the RANSAC direction.
+  {
+    Eigen::Vector3d e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+    for (double step = 0.2; step > 1e-4; step *= 0.5) {
+      bool moved = true;
+      while (moved) {
+        moved = false;
+        for (const Eigen::Vector3d& d : std::array<Eigen::Vector3d, 4>{e1, -e1, e2, -e2}) {
+          const Eigen::Vector3d t = (a + step * d).normalized();
+          if (const double f = cost(t); f < best) {
+            best = f, a = t, moved = true;
+            e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+          }
+        }
+      }
+    }
+  }
+  std::vector<int> inliers;
+  for (int k = 0; k < n; ++k)
+    if (residual(k, a) < kAxisTolerance) inliers.push_back(k);
+  if (static_cast<int>(inliers.size()) < std::max(5, n / 4)) return std::nullopt;
+  double side = 0;
+  for (const int k : inliers) {
+    const auto& f = frames[static_cast<std::size_t>(k)];
+    side -= (f.J * a).normalized().dot(f.body.normalized());
+  }
+  // The tool points away from the hand: the sign comes from the hand frame's
+  // origin unless the axis passes almost across it, then from the image side.
+  if (std::abs(a.dot(c.normalized())) > 0.2) {
+    if (a.dot(c) < 0) a = -a;
+  } else if (side < 0) {
+    a = -a;
+  }
+  return a.normalized();
+}
+
+// Returns false when the estimate has no radius or a shifted point would be
+// behind the camera; the candidates are then left alone, as they are (with a
+// note, returning true) when the axis is not determined.
+bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, Sink& s) {
+  const Eigen::Vector3d c = e.tip_hand;
+  if (!(e.tip_radius > 0) || factor <= 0) return false;
+  // A straight tool held in the fist points away from the hand: its axis lies
+  // within ~35 degrees of the ray from the hand frame's origin through c (0 for
+  // one held along it). An image axis more than 45 degrees from that ray
+  // points across the tool (a broad rim's edges outvoted its sides, as on a
+  // wide cup): then no correction is made, rather than a guessed one.
+  if (c.norm() < 1e-6) return false;
+  const auto axis = tool_axis(seq, e, s);
+  if (!axis) {
+    std::cerr << "tipflow detect: note: the images do not fix the tool's axis; no tool-end correction\n";
+    return true;
+  }
+  if (axis->dot(c.normalized()) < std::cos(45.0 * M_PI / 180.0)) {
+    std::cerr << "tipflow detect: note: the tool axis from the images [" << axis->transpose()
+              << "] points across the tool; no tool-end correction\n";
+    return true;
+  }
+  const Eigen::Vector3d end = c + factor * e.tip_radius * *axis;
+  const est::Camera cam = camera_of(seq);
+  std::map<std::uint64_t, Eigen::Vector2d> shift;
+  for (const auto& [frame, cands] : s.candidates) {
+    if (cands.empty() || frame >= seq.frames.size()) continue;
+    Eigen::Isometry3d T;
+    T.matrix() = seq.frames[frame].T_cam_hand;
+    try {
+      shift[frame] = est::predict(cam, T, end) - est::predict(cam, T, c);
+    } catch (const est::EstimatorError&) {
+      return false;
+    }
+  }
+  for (auto& [frame, cands] : s.candidates)
+    if (const auto it = shift.find(frame); it != shift.end())
+      for (auto& k : cands) {
+        k.u += it->second.x();
+        k.v += it->second.y();
+      }
+  std::cerr << "tipflow detect: tool end: disc centre [" << c.transpose() << "] m + " << factor * e.tip_radius
+            << " m along the tool axis [" << axis->transpose() << "] -> [" << end.transpose() << "] m\n";
+  return true;
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -252,6 +446,28 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
     }
   }
   return pass2;
+}
+
+// A sharp tip is a poor disc: on a screwdriver the voter's five best answers
+// lie on the textured handle in most frames of pass 1, while the edge with the
+// most significant motion (the 2005 detector) is the blade's end. Both first
+// estimates are made, and the paper's assumption that the tip is the most
+// distal moving part chooses: edge-max's is taken only when it lies clearly
+// farther from the hand (kDistalMargin); the re-detection passes stay the
+// voter's. (Weaving edge-max's candidates into the voter's list instead pulled
+// broad tips' first estimates onto their rims, measured.)
+constexpr double kDistalMargin = 0.03;  // [m], about two broad tips' radii
+
+std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
+                                               const sio::Sequence& seq, std::optional<est::Estimate> voter) {
+  DetectOptions alt = o;
+  alt.detector = "edge_max_detector";
+  const auto edge_max = estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt), std::nullopt);
+  if (!edge_max) return voter;
+  if (voter && edge_max->tip_hand.norm() <= voter->tip_hand.norm() + kDistalMargin) return voter;
+  std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
+            << "] m is the more distal one; re-detection starts there\n";
+  return edge_max;
 }
 
 void write_debug_images(const sio::Sequence& seq, const Sink& s, const fs::path& dir) {
@@ -289,6 +505,12 @@ void add_detect_options(po::options_description& desc) {
       "robust: re-detection weights candidates by a Gaussian of this sigma around the predicted tip [px]; 0 = none")(
       "scale-exponent", po::value<double>()->default_value(0.85),
       "robust, multiscale: re-detection weights plane s by (r_s/r_1)^x against the pull toward r_min")(
+      "end-correction", po::value<double>()->default_value(1.0),
+      "robust, multiscale: move the final candidates from the voter's disc centre to the tool's end, by this many "
+      "estimated tip radii along the tool (0 = off)")(
+      "fuse-edge-max", po::value<std::string>()->default_value("on"),
+      "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
+      "more distal tip (on or off)")(
       "debug-dir", po::value<std::string>(),
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
@@ -314,6 +536,11 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.prior_radius = vm["prior-radius"].as<double>();
   o.prior_sigma = vm["prior-sigma"].as<double>();
   o.scale_exponent = vm["scale-exponent"].as<double>();
+  o.end_correction = vm["end-correction"].as<double>();
+  const std::string fuse = vm["fuse-edge-max"].as<std::string>();
+  if (fuse != "on" && fuse != "off") throw std::invalid_argument("--fuse-edge-max is on or off");
+  o.fuse_edge_max = fuse == "on";
+  if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
   if (vm.count("set")) o.sets = vm["set"].as<std::vector<std::string>>();
@@ -334,12 +561,17 @@ int detect(const po::variables_map& vm) {
   // Each further pass re-detects near the tip that the previous pass's candidates
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
-    const auto next = estimate(seq, result, tip);
+    auto next = estimate(seq, result, tip);
+    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, next);
     if (!next) break;
-    tip = next;
+    tip = next->tip_hand;
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
               << " re-detects near it\n";
     result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip), pass1, o.top_k, 10.0);
+  }
+  if (o.robust && o.detector == "tip_voter" && o.end_correction > 0) {
+    if (const auto last = estimate(seq, result, tip); !last || !correct_to_tool_end(seq, *last, o.end_correction, result))
+      std::cerr << "tipflow detect: note: no tool-end correction (no estimate with a tip radius)\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");
   sio::write_detections(o.out, rows);

@@ -5,6 +5,8 @@
 
 #include "perception_eval.hpp"
 #include "perception_run.hpp"
+#include "tipflow/sequence_io/estimate.hpp"
+#include "tipflow/sequence_io/sequence_io.hpp"
 
 using namespace tipflow::perception_test;
 namespace pe = tipflow::perception_eval;
@@ -31,4 +33,60 @@ TEST_CASE("robust multi-scale: first candidate hits >= 80 % of visible frames, m
     CHECK(s.median_scale_ratio >= 0.7);
     CHECK(s.median_scale_ratio <= 1.4);
   }
+}
+
+namespace {
+
+// tipflow estimate on a detections file -> the distance of its tip_hand from
+// the sequence's truth [m] (the test reads the truth; the commands never do).
+double estimate_error(const std::filesystem::path& seq, const std::filesystem::path& csv,
+                      const std::filesystem::path& out) {
+  const CliResult r = tipflow_cli("estimate " + seq.string() + " --detections " + csv.string() + " --out " + out.string());
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const auto truth = sio::read_sequence(seq, ro).truth.tip_hand;
+  REQUIRE(truth.has_value());
+  return (sio::read_estimate(out).tip_hand - *truth).norm();
+}
+
+}  // namespace
+
+TEST_CASE("robust multi-scale on a sharp tip: first candidate hits >= 80 %, the estimate within 10 mm of the blade") {
+  const auto dir = temp_dir("accuracy_sharp");
+  pe::SimSequenceSpec spec;
+  spec.tool = "screwdriver";
+  spec.seed = 11;
+  spec.frames = 150;
+  spec.duration_s = 11.0;
+  const auto seq = dir / "screwdriver";
+  pe::write_sim_sequence(seq, spec);
+  const auto csv = dir / "d.csv";
+  const CliResult r =
+      tipflow_cli("detect " + seq.string() + " --detector multiscale --out " + csv.string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const pe::Score s = pe::score_detections(seq, csv);
+  CAPTURE(s.visible, s.first_hit_rate(), s.top5_hit_rate());
+  CHECK(s.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(seq, csv, dir / "e.yaml") < 0.010);
+}
+
+TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 mm, the end correction is what gets it there") {
+  const std::filesystem::path sample = TIPFLOW_SAMPLE_DIR;
+  const auto dir = temp_dir("accuracy_sample");
+  const CliResult r = tipflow_cli("detect " + sample.string() + " --out " + (dir / "d.csv").string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("tool end: disc centre") != std::string::npos);
+  const double with = estimate_error(sample, dir / "d.csv", dir / "e.yaml");
+  REQUIRE(tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " + (dir / "n.csv").string() +
+                      " --progress off")
+              .exit_code == 0);
+  const double without = estimate_error(sample, dir / "n.csv", dir / "n.yaml");
+  CAPTURE(with, without);
+  CHECK(with < 0.010);
+  CHECK(with < without);
 }
