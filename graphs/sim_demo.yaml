@@ -34,7 +34,7 @@ components:
     params: {top_k: 5}
   estimator:
     type: estimator
-    params: {mode: batch, samples: 200}
+    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml"}
   controller:
     type: controller
   behaviour:

@@ -41,7 +41,7 @@ components:
   estimator:
     process: control
     type: estimator
-    params: {mode: batch, samples: 200}
+    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml"}
   controller:
     process: control
     type: controller

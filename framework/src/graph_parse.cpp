@@ -33,6 +33,9 @@ std::string join(const std::vector<std::string>& v) {
   return s;
 }
 
+// The one built-in argument: the directory holding the graph file.
+constexpr const char* kGraphDir = "graph_dir";
+
 class Parser {
  public:
   Parser(std::string file, const LoadOptions& opts) : file_(std::move(file)), opts_(opts) {}
@@ -160,7 +163,11 @@ class Parser {
       out += text.substr(last, it->position() - last);
       const std::string name = (*it)[1];
       auto a = g_.args.find(name);
-      if (a == g_.args.end()) {
+      if (a == g_.args.end() && name == kGraphDir) {
+        // Built in: files that travel with a graph (robot models, calibrations)
+        // are named relative to it, wherever tipflow is started from.
+        out += std::filesystem::absolute(std::filesystem::path(file_)).parent_path().lexically_normal().string();
+      } else if (a == g_.args.end()) {
         fail(where, "unknown argument '${" + name + "}'", "declare it under 'args:' with a default");
       } else {
         out += a->second.value;

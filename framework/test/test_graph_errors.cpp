@@ -2,6 +2,9 @@
 // message that names the file, the line and the offending key or port.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 #include "test_support.hpp"
 
 using namespace tipflow;
@@ -257,6 +260,27 @@ connections: [src.out -> rec.in]
   CHECK(g.find("src")->params.get<int>("count") == 7);
   CHECK(g.find("src")->params.get<double>("rate_hz") == 30.0);
   CHECK(g.find("rec")->params.get<int>("stop_after") == 2);
+}
+
+TEST_CASE("${graph_dir} is the graph file directory, and a declared arg of that name wins") {
+  const auto dir = std::filesystem::temp_directory_path() / "tipflow_graph_dir_test" / "graphs";
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "g.yaml";
+  std::ofstream(file) << R"(components:
+  src: {type: counter_source}
+  rec: {type: recorder, params: {path: "${graph_dir}/../out/x.csv"}}
+connections: [src.out -> rec.in]
+)";
+  auto g = resolve_graph(load_graph(file), tipflow::test::test_registry());
+  CHECK(g.find("rec")->params.template get<std::string>("path") == (dir / "../out/x.csv").string());
+  auto h = resolve_text(R"(args:
+  graph_dir: /elsewhere
+components:
+  src: {type: counter_source}
+  rec: {type: recorder, params: {path: "${graph_dir}/x"}}
+connections: [src.out -> rec.in]
+)");
+  CHECK(h.find("rec")->params.template get<std::string>("path") == "/elsewhere/x");
 }
 
 TEST_CASE("a --set can swap a component type") {
