@@ -235,7 +235,38 @@ BlockMatcher::BlockMatcher(const Params& params)
 BlockMatcher::Refined BlockMatcher::refine(const cv::Mat& prev, const cv::Mat& cur, int x, int y, cv::Point best) const {
   const int bx = best.x, by = best.y;
   double gxx = 0.0, gxy = 0.0, gyy = 0.0, bxr = 0.0, byr = 0.0;
-  for (int i = -r_; i <= r_; ++i) {
+  bool summed = false;
+#if CV_SIMD128
+  if (2 * r_ + 1 <= 8) {
+    // The same sums in integers, 8 patch columns a register: 4 gx, 4 gy and the difference are
+    // small integers, so the double sums below are exact and these equal them bit for bit.
+    // The loads reach 8 - r px right of the point (plus the offset), within surface_border.
+    alignas(16) short mask_lanes[8];
+    for (int j = 0; j < 8; ++j) mask_lanes[j] = j < 2 * r_ + 1 ? -1 : 0;
+    const cv::v_int16x8 mask = cv::v_load_aligned(mask_lanes);
+    auto row = [](const cv::Mat& m, int y, int x) { return cv::v_reinterpret_as_s16(cv::v_load_expand(m.ptr<uchar>(y) + x)); };
+    cv::v_int32x4 sxx = cv::v_setzero_s32(), sxy = sxx, syy = sxx, sxd = sxx, syd = sxx;
+    for (int i = -r_; i <= r_; ++i) {
+      const int cy = y + i, cx = x - r_, qy = y + i + by, qx = x + bx - r_;
+      const cv::v_int16x8 c = row(cur, cy, cx), q = row(prev, qy, qx);
+      const cv::v_int16x8 gx = ((row(cur, cy, cx + 1) - row(cur, cy, cx - 1)) + (row(prev, qy, qx + 1) - row(prev, qy, qx - 1))) & mask;
+      const cv::v_int16x8 gy = ((row(cur, cy + 1, cx) - row(cur, cy - 1, cx)) + (row(prev, qy + 1, qx) - row(prev, qy - 1, qx))) & mask;
+      const cv::v_int16x8 diff = c - q;
+      sxx += cv::v_dotprod(gx, gx);
+      sxy += cv::v_dotprod(gx, gy);
+      syy += cv::v_dotprod(gy, gy);
+      sxd += cv::v_dotprod(gx, diff);
+      syd += cv::v_dotprod(gy, diff);
+    }
+    gxx = 0.0625 * cv::v_reduce_sum(sxx);
+    gxy = 0.0625 * cv::v_reduce_sum(sxy);
+    gyy = 0.0625 * cv::v_reduce_sum(syy);
+    bxr = 0.25 * cv::v_reduce_sum(sxd);
+    byr = 0.25 * cv::v_reduce_sum(syd);
+    summed = true;
+  }
+#endif
+  for (int i = -r_; i <= r_ && !summed; ++i) {
     const uchar* c = cur.ptr<uchar>(y + i) + x;
     const uchar* c_up = cur.ptr<uchar>(y + i - 1) + x;
     const uchar* c_down = cur.ptr<uchar>(y + i + 1) + x;
