@@ -138,6 +138,8 @@ __attribute__((target("avx2,fma"))) cv::Vec4f likelihood_moments_avx2(const SsdS
       const __m256 excess = _mm256_cvtepi32_ps(_mm256_sub_epi32(_mm256_maskload_epi32(values + c, inside), min_v));
       // exp(-20) adds nothing measurable; cells past it are skipped as in the scalar loop.
       const __m256 keep = _mm256_and_ps(_mm256_castsi256_ps(inside), _mm256_cmp_ps(excess, limit, _CMP_LE_OQ));
+      // Far from the best match whole blocks lie past the cutoff.
+      if (_mm256_testz_ps(keep, keep)) continue;
       const __m256 l = _mm256_and_ps(keep, exp_avx2(_mm256_mul_ps(excess, neg_inv_scale)));
       const __m256 ux = _mm256_sub_ps(_mm256_cvtepi32_ps(_mm256_add_epi32(column, _mm256_set1_epi32(s.centre.x - s.radius))),
                                       _mm256_set1_ps(best.x));
