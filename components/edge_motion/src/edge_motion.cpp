@@ -71,7 +71,9 @@ Result EdgeMotion::process(const cv::Mat& prev_gray, const cv::Mat& cur_gray, co
   std::optional<KinematicGate> kinematic;
   if (gate) kinematic.emplace(*gate, params_);
 
-  std::unique_lock lock(scratch_->mutex, std::try_to_lock);
+  // A moved-from EdgeMotion has no scratch and works without one.
+  std::unique_lock<std::mutex> lock;
+  if (scratch_) lock = std::unique_lock(scratch_->mutex, std::try_to_lock);
   Scratch unshared;
   Scratch& scratch = lock.owns_lock() ? *scratch_ : unshared;
 
@@ -80,10 +82,12 @@ Result EdgeMotion::process(const cv::Mat& prev_gray, const cv::Mat& cur_gray, co
     const double sigma = params_.blur_sigma;
     const int next = 1 - scratch.latest;
     // Each frame is blurred once: as cur_gray, then again as the next call's prev_gray.
-    if (scratch.primed && same_pixels(scratch.gray[scratch.latest], prev_gray))
+    if (scratch.primed && same_pixels(scratch.gray[scratch.latest], prev_gray)) {
       prev_smooth = scratch.smooth[scratch.latest];
-    else
-      cv::GaussianBlur(prev_gray, prev_smooth = cv::Mat(), cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    } else {
+      prev_smooth = cv::Mat();  // a new image, not the caller's
+      cv::GaussianBlur(prev_gray, prev_smooth, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
+    }
     cv::GaussianBlur(cur_gray, scratch.smooth[next], cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
     cur_gray.copyTo(scratch.gray[next]);
     cur_smooth = scratch.smooth[next];

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -69,4 +70,38 @@ TEST_CASE("edges lie on the boundary and are subsampled evenly and deterministic
 
   const em::Result vertical = em::EdgeMotion().process(half_plane({1, 0}), half_plane({1, 0}));
   for (const auto& e : vertical.edges) REQUIRE(std::abs(e.p.x - 160.0f) <= 1.0f);
+}
+
+namespace {
+
+bool same_result(const em::Result& a, const em::Result& b) {
+  if (a.edges.size() != b.edges.size() || a.edges_detected != b.edges_detected || a.inliers != b.inliers) return false;
+  for (int i = 0; i < 6; ++i)
+    if (a.affine.val[i] != b.affine.val[i]) return false;
+  for (size_t i = 0; i < a.edges.size(); ++i) {
+    const em::MotionEdge &x = a.edges[i], &y = b.edges[i];
+    if (x.p != y.p || x.theta != y.theta || x.d != y.d || x.cov != y.cov || x.weight != y.weight) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("frame after frame, reusing the previous frame's blur changes nothing") {
+  // A camera that fills one buffer in place: the kept blur must follow the pixels, not the buffer.
+  std::vector<cv::Mat> frames;
+  const cv::Mat first = em::testing::textured_frame({320, 240}, 21);
+  for (int i = 0; i < 4; ++i) frames.push_back(em::testing::warped(first, cv::Matx23d(1, 0, 1.5 * i, 0, 1, -0.5 * i)));
+  const em::EdgeMotion streaming;
+  cv::Mat prev = frames[0].clone(), cur(frames[0].size(), CV_8UC1);
+  for (size_t i = 1; i < frames.size(); ++i) {
+    frames[i].copyTo(cur);
+    const em::Result kept = streaming.process(prev, cur);
+    const em::Result fresh = em::EdgeMotion().process(frames[i - 1], frames[i]);
+    REQUIRE(kept.edges.size() > 100);
+    REQUIRE(same_result(kept, fresh));
+    cur.copyTo(prev);
+  }
+  // Out of order: prev (frames[1]) is not the last call's cur (frames[3]).
+  REQUIRE(same_result(streaming.process(frames[1], frames[2]), em::EdgeMotion().process(frames[1], frames[2])));
 }
