@@ -59,7 +59,6 @@ class TipVoter {
 
   void configure();
   void build_angle_table(const std::vector<double>& n_theta);
-  void clear_planes();
   void prepare_edges(std::span<const VotingEdge> edges);
   void vote_plane(int s);
   void blur_plane(int s);
