@@ -1,6 +1,8 @@
 #include <time.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 
 #include "bench_common.hpp"
 
@@ -24,6 +26,17 @@ std::vector<Case> cases(int image_samples, int small_samples, bool with_netns) {
 
 namespace {
 int sh(const std::string& cmd) { return std::system(cmd.c_str()); }
+
+// The kernel reports a veth end operationally up a moment after `link set
+// up` (link watch); until then Fast DDS does not list its address and
+// filters the whitelisted interface out.
+bool wait_up(const std::string& ns, const std::string& dev) {
+  for (int i = 0; i < 100; ++i) {
+    if (sh("ip -n " + ns + " -o link show dev " + dev + " | grep -q 'state UP'") == 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
 }  // namespace
 
 // The one-host cases run inside kNsA too, so that the benchmark never
@@ -36,7 +49,8 @@ bool make_namespaces() {
          sh("ip link add tfbencha netns " + a + " type veth peer name tfbenchb netns " + b) == 0 &&
          sh("ip -n " + a + " addr add 198.18.0.1/24 dev tfbencha") == 0 &&
          sh("ip -n " + b + " addr add 198.18.0.2/24 dev tfbenchb") == 0 &&
-         sh("ip -n " + a + " link set tfbencha up") == 0 && sh("ip -n " + b + " link set tfbenchb up") == 0;
+         sh("ip -n " + a + " link set tfbencha up") == 0 && sh("ip -n " + b + " link set tfbenchb up") == 0 &&
+         wait_up(a, "tfbencha") && wait_up(b, "tfbenchb");
 }
 
 void remove_namespaces() {

@@ -9,26 +9,35 @@ namespace tipflow::transport::bench {
 
 inline constexpr const char* kNsA = "tfdds_bench_alpha";
 inline constexpr const char* kNsB = "tfdds_bench_beta";
-inline constexpr std::size_t kWarmup = 20;  // samples dropped while discovery and caches settle
+inline constexpr std::uint64_t kWarmup = 20;  // first seqs of each run, dropped while discovery and caches settle
+
+// One received sample: its seq and its one-way latency in ns.
+struct Sample {
+  std::int64_t seq = 0;
+  std::int64_t latency_ns = 0;
+};
 
 struct Case {
   std::string name;
   bool image = false;   // 640x480x3 image, else the 64-byte TipDetection
   bool netns = false;   // the two sides in two namespaces, over the veth pair
-  int samples = 0;
+  int samples = 0;      // sent per run, seqs 0 .. samples-1
   double rate_hz = 0;
+  // How long a sink waits for the last seq: samples lost at the start
+  // (sent before the reader matched) must not stall the run.
+  double sink_timeout_s() const { return samples / rate_hz + 20.0; }
 };
 
 std::vector<Case> cases(int image_samples, int small_samples, bool with_netns);
 
-// Sources return an exit code; sinks the one-way latencies they measured, in ns.
+// Sources return an exit code; sinks what they received, until the last seq.
 int tipflow_source(const Case& c);
-std::vector<std::int64_t> tipflow_sink(const Case& c);
+std::vector<Sample> tipflow_sink(const Case& c);
 int raw_source(const Case& c);
-std::vector<std::int64_t> raw_sink(const Case& c);
+std::vector<Sample> raw_sink(const Case& c);
 
 // Namespaces kNsA (198.18.0.1/24) and kNsB (198.18.0.2/24) joined by a veth
-// pair; false when they cannot be made (not root).
+// pair, both ends up; false when they cannot be made (not root).
 bool make_namespaces();
 void remove_namespaces();
 

@@ -7,8 +7,12 @@
 // pair. Each side runs in a forked process; the send time travels in the
 // message's stamp (CLOCK_MONOTONIC is one clock for every process, and for
 // every network namespace, of a machine). Needs root for the namespaces.
+// The machine's load changes from second to second (other users of the two
+// cores), so raw and tipflow take turns: each case runs in `rounds` rounds,
+// raw then tipflow, and the figures pool every round.
 //
-// usage: tipflow_dds_bench_latency [image_samples=300] [small_samples=2000]
+// usage: tipflow_dds_bench_latency [image_samples=300] [small_samples=2000] [rounds=3] [case filter]
+// (the filter, a part of a case's name, runs only the cases that contain it)
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/wait.h>
@@ -42,8 +46,8 @@ pid_t spawn(const std::string& ns, const std::function<int()>& side) {
   _exit(side());
 }
 
-// The sink writes its latencies (ns) into a pipe; the parent reads them.
-std::vector<std::int64_t> run_pair(const tb::Case& c, bool raw, bool have_ns) {
+// The sink writes its samples into a pipe; the parent reads them.
+std::vector<tb::Sample> run_pair(const tb::Case& c, bool raw, bool have_ns) {
   const std::string ns_a = have_ns ? tb::kNsA : "", ns_b = have_ns && c.netns ? tb::kNsB : ns_a;
   int fds[2];
   if (pipe(fds) != 0) return {};
@@ -51,7 +55,7 @@ std::vector<std::int64_t> run_pair(const tb::Case& c, bool raw, bool have_ns) {
     close(fds[0]);
     const auto lat = raw ? tb::raw_sink(c) : tb::tipflow_sink(c);
     const auto* p = reinterpret_cast<const char*>(lat.data());
-    std::size_t left = lat.size() * sizeof(std::int64_t);
+    std::size_t left = lat.size() * sizeof(tb::Sample);
     while (left > 0) {
       const ssize_t n = write(fds[1], p, left);
       if (n <= 0) return 1;
@@ -66,8 +70,8 @@ std::vector<std::int64_t> run_pair(const tb::Case& c, bool raw, bool have_ns) {
     return raw ? tb::raw_source(c) : tb::tipflow_source(c);
   });
   close(fds[1]);
-  std::vector<std::int64_t> lat;
-  std::int64_t v;
+  std::vector<tb::Sample> lat;
+  tb::Sample v;
   while (read(fds[0], &v, sizeof v) == static_cast<ssize_t>(sizeof v)) lat.push_back(v);
   close(fds[0]);
   waitpid(source, nullptr, 0);
@@ -77,13 +81,20 @@ std::vector<std::int64_t> run_pair(const tb::Case& c, bool raw, bool have_ns) {
 
 struct Stats {
   double median_us = 0, p99_us = 0;
-  std::size_t n = 0;
+  std::size_t n = 0, lost = 0;
 };
 
-Stats stats(std::vector<std::int64_t> v, std::size_t warmup) {
+// Pools the rounds' samples past the warm-up seqs.
+Stats stats(const std::vector<std::vector<tb::Sample>>& rounds, std::size_t sent_per_round) {
   Stats s;
-  if (v.size() <= warmup) return s;
-  v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(warmup));
+  std::vector<std::int64_t> v;
+  for (const auto& r : rounds) {
+    std::size_t got = 0;
+    for (const auto& x : r)
+      if (x.seq >= static_cast<std::int64_t>(tb::kWarmup)) v.push_back(x.latency_ns), ++got;
+    s.lost += sent_per_round - std::min(sent_per_round, got);
+  }
+  if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   s.n = v.size();
   s.median_us = v[v.size() / 2] * 1e-3;
@@ -96,16 +107,27 @@ Stats stats(std::vector<std::int64_t> v, std::size_t warmup) {
 int main(int argc, char** argv) {
   const int image_n = argc > 1 ? std::atoi(argv[1]) : 300;
   const int small_n = argc > 2 ? std::atoi(argv[2]) : 2000;
+  const int rounds = std::max(1, argc > 3 ? std::atoi(argv[3]) : 3);
+  const std::string only = argc > 4 ? argv[4] : "";
   const bool have_ns = tb::make_namespaces();
-  std::printf("%-34s %8s %12s %12s %10s\n", "case", "samples", "median [us]", "p99 [us]", "vs raw");
-  for (const tb::Case& c : tb::cases(image_n, small_n, have_ns)) {
-    const Stats raw = stats(run_pair(c, true, have_ns), tb::kWarmup);
-    const Stats tf = stats(run_pair(c, false, have_ns), tb::kWarmup);
-    std::printf("%-34s %8zu %12.1f %12.1f %10s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.median_us,
-                raw.p99_us, "");
+  std::printf("%-48s %8s %6s %12s %12s %8s\n", "case", "samples", "lost", "median [us]", "p99 [us]", "vs raw");
+  std::fflush(stdout);  // not again from the forked sides
+  for (tb::Case c : tb::cases(image_n, small_n, have_ns)) {
+    if (c.name.find(only) == std::string::npos) continue;
+    const std::size_t measured = static_cast<std::size_t>(std::max(1, c.samples / rounds));
+    c.samples = static_cast<int>(measured + tb::kWarmup);  // per round
+    std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds;
+    for (int r = 0; r < rounds; ++r) {
+      raw_rounds.push_back(run_pair(c, true, have_ns));
+      tf_rounds.push_back(run_pair(c, false, have_ns));
+    }
+    const Stats raw = stats(raw_rounds, measured), tf = stats(tf_rounds, measured);
+    std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.lost,
+                raw.median_us, raw.p99_us, "");
     char ratio[32];
     std::snprintf(ratio, sizeof ratio, "%.2fx", raw.median_us > 0 ? tf.median_us / raw.median_us : 0.0);
-    std::printf("%-34s %8zu %12.1f %12.1f %10s\n", ("tipflow, " + c.name).c_str(), tf.n, tf.median_us, tf.p99_us, ratio);
+    std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("tipflow, " + c.name).c_str(), tf.n, tf.lost, tf.median_us,
+                tf.p99_us, ratio);
     std::fflush(stdout);
   }
   if (have_ns) tb::remove_namespaces();

@@ -88,7 +88,8 @@ bool write_one(DataWriter& w, const Case& c, msg::TipDetection& small, int i) {
 
 struct Collector : public DataReaderListener {
   const Case* c = nullptr;
-  std::vector<std::int64_t> lat;
+  std::vector<Sample> lat;
+  bool done = false;  // the last seq arrived
   std::mutex m;
   std::condition_variable cv;
   msg::TipDetection small;
@@ -99,19 +100,20 @@ struct Collector : public DataReaderListener {
       SampleInfoSeq infos;
       while (ok(r->take(data, infos, 1))) {
         const std::int64_t t = mono_ns() - data[0].stamp().nanosec();
-        if (infos[0].valid_data && r->is_sample_valid(&data[0], &infos[0])) record(t);
+        const auto seq = static_cast<std::int64_t>(data[0].seq());
+        if (infos[0].valid_data && r->is_sample_valid(&data[0], &infos[0])) record(seq, t);
         r->return_loan(data, infos);
       }
     } else {
       SampleInfo info;
       while (ok(r->take_next_sample(&small, &info)))
-        if (info.valid_data) record(mono_ns() - small.stamp().nanosec());
+        if (info.valid_data) record(static_cast<std::int64_t>(small.seq()), mono_ns() - small.stamp().nanosec());
     }
   }
-  void record(std::int64_t t) {
+  void record(std::int64_t seq, std::int64_t t) {
     std::lock_guard lk(m);
-    lat.push_back(t);
-    cv.notify_all();
+    lat.push_back({seq, t});
+    if (seq >= c->samples - 1) done = true, cv.notify_all();
   }
 };
 
@@ -141,7 +143,7 @@ int raw_source(const Case& c) {
   return 0;
 }
 
-std::vector<std::int64_t> raw_sink(const Case& c) {
+std::vector<Sample> raw_sink(const Case& c) {
   Endpoints e(c, true);
   Collector col;
   col.c = &c;
@@ -151,7 +153,7 @@ std::vector<std::int64_t> raw_sink(const Case& c) {
   DataReader* r = e.p->create_subscriber(SUBSCRIBER_QOS_DEFAULT)->create_datareader(e.topic, q, &col);
   {
     std::unique_lock lk(col.m);
-    col.cv.wait_for(lk, std::chrono::seconds(120), [&] { return col.lat.size() >= static_cast<std::size_t>(c.samples); });
+    col.cv.wait_for(lk, std::chrono::duration<double>(c.sink_timeout_s()), [&] { return col.done; });
   }
   r->set_listener(nullptr);
   std::lock_guard lk(col.m);

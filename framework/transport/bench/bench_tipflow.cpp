@@ -13,8 +13,8 @@ namespace {
 
 // Bench components read the machine's monotonic clock: the send time must
 // mean the same in both processes (no deterministic run here).
-std::vector<std::int64_t> g_latencies;
-std::size_t g_expected = 0;
+std::vector<Sample> g_samples;
+std::int64_t g_last_seq = 0;
 
 const cv::Mat& pixels() {
   static const cv::Mat m(480, 640, CV_8UC3, cv::Scalar(10, 20, 30));
@@ -59,8 +59,9 @@ class Sink : public Component {
   }
   void process(Context& ctx) override {
     const auto m = ctx.input<T>("in");
-    g_latencies.push_back(mono_ns() - m->stamp().nanosec());
-    if (g_latencies.size() >= g_expected) ctx.request_stop("every sample arrived");
+    const auto seq = static_cast<std::int64_t>(m->seq());
+    g_samples.push_back({seq, mono_ns() - static_cast<std::int64_t>(m->stamp().nanosec())});
+    if (seq >= g_last_seq) ctx.request_stop("the last sample arrived");
   }
 };
 
@@ -113,7 +114,7 @@ int run_side(const Case& c, bool sink) {
   }
   RunOptions o;
   o.process = process;
-  o.duration_s = sink ? 120.0 : 0.0;  // bounds a sink whose samples were lost
+  o.duration_s = sink ? c.sink_timeout_s() : 0.0;  // bounds a sink whose last sample was lost
   Executor ex(g, registry(), o, &bridge);
   const RunResult r = ex.run();
   if (!sink) bridge.finish();
@@ -124,11 +125,11 @@ int run_side(const Case& c, bool sink) {
 
 int tipflow_source(const Case& c) { return run_side(c, false); }
 
-std::vector<std::int64_t> tipflow_sink(const Case& c) {
-  g_expected = static_cast<std::size_t>(c.samples);
-  g_latencies.reserve(g_expected);
+std::vector<Sample> tipflow_sink(const Case& c) {
+  g_last_seq = c.samples - 1;
+  g_samples.reserve(static_cast<std::size_t>(c.samples));
   run_side(c, true);
-  return g_latencies;
+  return g_samples;
 }
 
 }  // namespace tipflow::transport::bench
