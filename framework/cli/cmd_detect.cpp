@@ -25,6 +25,7 @@
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
+#include "tipflow/framework/image.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
 #include "tipflow/tip_voter/overlay.hpp"
 
@@ -44,6 +45,7 @@ struct Sink {
   std::map<std::uint64_t, std::vector<tv::Candidate>> candidates;  // frame -> best first
   std::map<std::uint64_t, std::vector<tv::VotingEdge>> edges;      // kept only for debug images
   bool keep_edges = false;
+  double sx = 1.0, sy = 1.0;  // frames were published resized by these (too large for msg::Image)
 };
 
 std::mutex g_sinks_m;
@@ -73,11 +75,20 @@ class DetectCollector : public Component {
   }
   void process(Context& ctx) override {
     const auto d = ctx.input<msg::TipDetection>("detection");
+    // Back to the sequence's own pixels when its frames were published resized.
+    const double sx = sink_->sx, sy = sink_->sy;
     auto& out = sink_->candidates[d->seq()];
-    for (const auto& c : d->candidates()) out.push_back({c.u(), c.v(), c.scale(), c.score(), -1});
+    for (const auto& c : d->candidates())
+      out.push_back({original_pixel(c.u(), sx), original_pixel(c.v(), sy), c.scale() > 0 ? c.scale() / sx : c.scale(),
+                     c.score(), -1});
     if (const auto e = ctx.input<msg::EdgeSet>("edges"); e && sink_->keep_edges) {
       auto& edges = sink_->edges[e->seq()];
-      for (const auto& m : e->edges()) edges.push_back({m.x(), m.y(), m.theta(), m.weight()});
+      for (const auto& m : e->edges()) {
+        // A uniform resize keeps directions; for an uneven one, map the direction too.
+        const float theta = sx == sy ? m.theta() : std::atan(std::tan(m.theta()) * static_cast<float>(sx / sy));
+        edges.push_back({static_cast<float>(original_pixel(m.x(), sx)), static_cast<float>(original_pixel(m.y(), sy)),
+                         theta, m.weight()});
+      }
     }
     show_progress(*sink_, sink_->candidates.size());
   }
@@ -130,6 +141,8 @@ struct DetectOptions {
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
   bool fuse_edge_max = true;
+  int max_width = 0;      // 0: full size (within msg::Image)
+  double motion_px = 8.0;  // robust: working scale keeps the hand's median motion per frame below this
   std::vector<std::string> sets;
   bool progress = false;
 };
@@ -159,7 +172,8 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
   if (tip)
     g << "  estimate: {type: detect_fixed_estimate, params: {tip_hand: [" << tip->x() << ", " << tip->y() << ", "
       << tip->z() << "]}}\n";
-  g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string()) << "}}\n";
+  g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string())
+    << ", max_width: " << o.max_width << "}}\n";
   g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false") << "}}\n";
   g << "  tip: {type: " << o.detector << ", params: {top_k: " << (o.robust ? o.top_k : 1);
   if (o.robust) g << ", prior_radius: " << o.prior_radius << ", prior_sigma: " << o.prior_sigma;
@@ -183,6 +197,9 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   sink.progress = o.progress;
   sink.label = label;
   sink.keep_edges = keeps_edges(o);
+  const cv::Size fitted = fitted_size(seq.camera.width, seq.camera.height, o.max_width);
+  sink.sx = static_cast<double>(fitted.width) / seq.camera.width;
+  sink.sy = static_cast<double>(fitted.height) / seq.camera.height;
   const std::string id = "detect-" + label;
   {
     std::lock_guard lk(g_sinks_m);
@@ -198,7 +215,7 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   Registry& registry = load_registry(vm);
   LoadOptions lo;
   lo.sets = o.sets;
-  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, seq.camera.width, id, tip), "detect-graph", lo), registry);
+  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, fitted_size(seq.camera.width, seq.camera.height, o.max_width).width, id, tip), "detect-graph", lo), registry);
   RunOptions ro;
   ro.deterministic = true;
   Executor ex(graph, registry, ro);
@@ -511,6 +528,12 @@ void add_detect_options(po::options_description& desc) {
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
+      "max-width", po::value<int>()->default_value(0),
+      "detect on frames resized to at most this width (0 = full size); detections are always written in the "
+      "sequence's own pixels")(
+      "motion-px", po::value<double>()->default_value(8.0),
+      "robust: detect at the scale where the hand's median motion between frames, predicted from the poses, is at "
+      "most this [px] (block matching searches +-7 px); 0 = off")(
       "debug-dir", po::value<std::string>(),
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
@@ -537,6 +560,10 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.prior_sigma = vm["prior-sigma"].as<double>();
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end_correction = vm["end-correction"].as<double>();
+  o.max_width = vm["max-width"].as<int>();
+  if (o.max_width < 0 || (o.max_width > 0 && o.max_width < 64)) throw std::invalid_argument("--max-width is 0 or at least 64");
+  o.motion_px = vm["motion-px"].as<double>();
+  if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   const std::string fuse = vm["fuse-edge-max"].as<std::string>();
   if (fuse != "on" && fuse != "off") throw std::invalid_argument("--fuse-edge-max is on or off");
   o.fuse_edge_max = fuse == "on";
@@ -550,11 +577,49 @@ DetectOptions options_from(const po::variables_map& vm) {
   return o;
 }
 
+// The block matching of edge motion searches a fixed +-7 px, and the voter's
+// radii are in pixels: a sequence whose tool moves much more per frame than
+// the paper's (a larger image, a faster arm) is detected on smaller frames.
+// The robot knows how its hand moved, so the motion is predicted before any
+// image is read: the median over frame pairs of the largest displacement of
+// the hand origin and six points 0.2 m from it (where a held tool's tip is).
+// Returns the width to detect at, 0 for full size.
+int working_width(const sio::Sequence& seq, const DetectOptions& o) {
+  int width = o.max_width;
+  if (!o.robust || o.motion_px <= 0 || seq.frames.size() < 2) return width;
+  const est::Camera cam = camera_of(seq);
+  std::vector<Eigen::Vector3d> points = {Eigen::Vector3d::Zero()};
+  for (int a = 0; a < 3; ++a)
+    for (const double sgn : {0.2, -0.2}) points.push_back(sgn * Eigen::Vector3d::Unit(a));
+  std::vector<double> motion;
+  for (std::size_t i = 1; i < seq.frames.size(); ++i) {
+    Eigen::Isometry3d A, B;
+    A.matrix() = seq.frames[i - 1].T_cam_hand;
+    B.matrix() = seq.frames[i].T_cam_hand;
+    double m = 0;
+    for (const auto& p : points) {
+      try {
+        m = std::max(m, (est::predict(cam, B, p) - est::predict(cam, A, p)).norm());
+      } catch (const est::EstimatorError&) {
+      }  // behind the camera in one of the two frames: not seen moving
+    }
+    motion.push_back(m);
+  }
+  std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
+  const double median = motion[motion.size() / 2];
+  if (median <= o.motion_px) return width;
+  const int w = std::max(160, static_cast<int>(seq.camera.width * o.motion_px / median));
+  std::cerr << "tipflow detect: the hand moves " << median << " px per frame (median); detecting at " << w
+            << " px wide\n";
+  return width > 0 ? std::min(width, w) : w;
+}
+
 int detect(const po::variables_map& vm) {
-  const DetectOptions o = options_from(vm);
+  DetectOptions o = options_from(vm);
   if (!fs::is_directory(o.sequence))
     throw std::invalid_argument("sequence directory '" + o.sequence.string() + "' does not exist");
   const sio::Sequence seq = sio::read_sequence(o.sequence);
+  o.max_width = working_width(seq, o);
   const Sink pass1 = run_pass(o, vm, seq, o.robust ? "pass 1" : "detect", std::nullopt);
   Sink result = pass1;
   std::optional<Eigen::Vector3d> tip;

@@ -1,5 +1,7 @@
 #include "tipflow/framework/image.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -30,6 +32,23 @@ void fill_image(msg::Image& image, const cv::Mat& pixels) {
   image.step(static_cast<std::uint32_t>(row));
   image.encoding(pixels.channels() == 1 ? msg::ENCODING_MONO8 : msg::ENCODING_BGR8);
   image.data_size(static_cast<std::uint32_t>(bytes));
+}
+
+double fit_scale(int width, int height) {
+  const double capacity = static_cast<double>(msg::Image().data().size());
+  const double bytes = 3.0 * width * height;
+  if (width <= 0 || height <= 0 || bytes <= capacity) return 1.0;
+  double s = std::sqrt(capacity / bytes);
+  // Rounding each side down keeps the resized image within the capacity.
+  while (3.0 * std::floor(width * s) * std::floor(height * s) > capacity) s *= 0.999;
+  return s;
+}
+
+cv::Size fitted_size(int width, int height, int max_width) {
+  double s = fit_scale(width, height);
+  if (max_width > 0 && width > max_width) s = std::min(s, static_cast<double>(max_width) / width);
+  if (s >= 1.0) return {width, height};
+  return {static_cast<int>(std::floor(width * s)), static_cast<int>(std::floor(height * s))};
 }
 
 }  // namespace tipflow

@@ -22,7 +22,7 @@ target_link_libraries(bad_dep PRIVATE tipflow_test_dep)
 set_target_properties(bad_dep PROPERTIES SKIP_BUILD_RPATH ON)
 
 tipflow_add_test(NAME tipflow_framework_tests
-  SOURCES test_graph_errors.cpp test_plugins.cpp test_executor.cpp test_docs.cpp
+  SOURCES test_graph_errors.cpp test_plugins.cpp test_executor.cpp test_docs.cpp test_image.cpp
   LIBS tipflow_framework)
 add_dependencies(tipflow_framework_tests test_components bad_abi bad_symbol dup_a dup_b not_a_plugin bad_dep)
 target_compile_definitions(tipflow_framework_tests PRIVATE TIPFLOW_TEST_PLUGIN_DIR="${TEST_PLUGIN_DIR}")

@@ -90,6 +90,8 @@ class CameraComponent : public Component {
     s.param("backend", "sim", "where frames come from").one_of({"sim", "sequence", "video", "device"});
     s.param("rate_hz", 15.0, "frames per second (one frame per tick)").range(0.01, 10000.0);
     s.param("path", "", "sequence: the sequence directory; video: the video file");
+    s.param("max_width", 0, "sequence: publish frames wider than this resized to it, K alike (0: only what msg::Image cannot hold)")
+        .at_least(0);
     s.param("realtime", false, "sequence: publish at the recorded timing (threaded runs) instead of one frame per tick");
     s.param("device", 0, "device: the capture device index").at_least(0);
     s.param("width", 640, "sim/device: image width [px]").range(16, 1280);
@@ -152,6 +154,17 @@ class CameraComponent : public Component {
     if (sequence_->frames.empty()) throw std::runtime_error("sequence '" + path + "' has no frames");
     K_ = sequence_->camera.K;
     realtime_ = p.get<bool>("realtime");
+    // Frames larger than msg::Image holds are published resized, K with them.
+    const int w = sequence_->camera.width, h = sequence_->camera.height;
+    fitted_ = fitted_size(w, h, p.get<int>("max_width"));
+    if (fitted_ != cv::Size(w, h)) {
+      const double sx = static_cast<double>(fitted_.width) / w, sy = static_cast<double>(fitted_.height) / h;
+      K_(0, 0) *= sx;
+      K_(0, 1) *= sx;
+      K_(0, 2) = resized_pixel(K_(0, 2), sx);
+      K_(1, 1) *= sy;
+      K_(1, 2) = resized_pixel(K_(1, 2), sy);
+    }
   }
 
   void configure_capture(const Params& p) {
@@ -210,7 +223,14 @@ class CameraComponent : public Component {
     // Realtime playback waits for the frame's recorded time; otherwise one frame per tick.
     if (realtime_ && !ctx.deterministic() && ctx.now() + 1e-9 < f.t - frames.front().t) return;
     const std::int64_t stamp = ctx.deterministic() || !realtime_ ? from_seconds(f.t) : ctx.now_ns();
-    const cv::Mat pixels = sequence_->load_image(index_);
+    cv::Mat pixels = sequence_->load_image(index_);
+    if (pixels.size() != fitted_) {
+      if (index_ == 0)
+        ctx.info("the sequence's " + std::to_string(pixels.cols) + "x" + std::to_string(pixels.rows) +
+                 " frames are published at " + std::to_string(fitted_.width) + "x" +
+                 std::to_string(fitted_.height) + ", K alike");
+      cv::resize(pixels, pixels, fitted_, 0, 0, cv::INTER_AREA);
+    }
     ctx.publish<msg::Image>("image", image_message(pixels, K_, stamp, index_));
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.matrix() = f.T_cam_hand;
@@ -241,6 +261,7 @@ class CameraComponent : public Component {
   std::optional<PoseError> pose_error_;
   std::optional<sequence_io::Sequence> sequence_;
   bool realtime_ = false;
+  cv::Size fitted_;  // sequence: the size frames are published at
   std::unique_ptr<cv::VideoCapture> capture_;
 };
 

@@ -12,16 +12,21 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
+// Half the canvas side that the half-plane's samples, blur and crest need.
+double needed_half_side(const CalibrationSettings& st, const Params& params) {
+  const int l_max = bin_length(params, plane_count(params));
+  const double blur_bins = params.blur_sigma > 0.0 ? std::ceil(params.blur_truncation * params.blur_sigma - 1e-9) : 0.0;
+  return std::hypot(st.half_length, params.r_max) + (blur_bins + 2.0) * l_max;
+}
+
 void validate(const CalibrationSettings& st, const Params& params) {
   if (st.orientations < 4) throw TipVoterError("CalibrationSettings: orientations must be at least 4");
   if (st.offsets < 1) throw TipVoterError("CalibrationSettings: offsets must be at least 1");
   if (!std::isfinite(st.half_length) || st.half_length <= 0.0)
     throw TipVoterError("CalibrationSettings: half_length must be positive");
-  const int l_max = bin_length(params, plane_count(params));
   // The farthest sample, plus the blur and the 3x3 crest, must stay inside the canvas and
   // away from the ends of the boundary line, which touch the canvas edge.
-  const double blur_bins = params.blur_sigma > 0.0 ? std::ceil(params.blur_truncation * params.blur_sigma - 1e-9) : 0.0;
-  const double needed = std::hypot(st.half_length, params.r_max) + (blur_bins + 2.0) * l_max;
+  const double needed = needed_half_side(st, params);
   if (st.canvas_width < 2 * needed || st.canvas_height < 2 * needed)
     throw TipVoterError("CalibrationSettings: canvas " + std::to_string(st.canvas_width) + "x" +
                         std::to_string(st.canvas_height) + " is too small for half_length and r_max; need " +
@@ -37,6 +42,16 @@ float crest(const cv::Mat1f& plane, double bx, double by) {
 }
 
 }  // namespace
+
+CalibrationSettings calibration_settings_for(const Params& params) {
+  CalibrationSettings st;
+  const int side = static_cast<int>(std::ceil(2 * needed_half_side(st, params))) + 2;
+  if (st.canvas_width < side || st.canvas_height < side) {
+    st.canvas_width = std::max(st.canvas_width, side);
+    st.canvas_height = std::max(st.canvas_height, side);
+  }
+  return st;
+}
 
 double interpolate_n_theta(const std::vector<double>& n_theta, double theta) {
   if (n_theta.empty()) throw TipVoterError("n_theta table is empty");

@@ -47,6 +47,18 @@ TEST_CASE("after calibration a rotating half-plane responds alike at every angle
   }
 }
 
+TEST_CASE("calibration settings grow the canvas for a large r_max, and calibrate with it", "[calibration]") {
+  Params p;
+  CHECK(calibration_settings_for(p).canvas_width == CalibrationSettings{}.canvas_width);
+  p.r_max = 128.0;  // re-detection on a 1280-wide image
+  CHECK_THROWS_WITH(calibrate(p), Catch::Contains("too small"));
+  const CalibrationSettings st = calibration_settings_for(p);
+  CHECK(st.canvas_width >= 631);  // what validate() asked for, each way
+  CHECK(st.canvas_height > 480);
+  const Calibration cal = calibrate(p, st);
+  CHECK(cal.n_s.size() == static_cast<std::size_t>(plane_count(p)));
+}
+
 TEST_CASE("re-running the calibration reproduces the default file", "[calibration]") {
   const Calibration stored = load_calibration(default_calibration_file(), Params{});
   const Calibration fresh = calibrate(Params{});

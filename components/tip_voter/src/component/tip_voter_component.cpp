@@ -101,7 +101,7 @@ class TipVoterComponent : public Component {
     Calibration cal = load_calibration(def);
     if (same_voting_geometry(cal.params, params_)) return cal;
     ctx.info("the default calibration was made for other radii or blur; calibrating for these (section 4.1)");
-    return calibrate(params_);
+    return calibrate(params_, calibration_settings_for(params_));
   }
 
   // Folds the exponent into n_s (eq 9), so that voting stays one multiply per vote.

@@ -5,7 +5,11 @@
 
 #include "perception_eval.hpp"
 #include "perception_run.hpp"
+#include <opencv2/imgproc.hpp>
+
+#include "tipflow/framework/image.hpp"
 #include "tipflow/sequence_io/estimate.hpp"
+#include "tipflow/sequence_io/sequence_writer.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
 
 using namespace tipflow::perception_test;
@@ -89,4 +93,49 @@ TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 m
   CAPTURE(with, without);
   CHECK(with < 0.010);
   CHECK(with < without);
+}
+
+TEST_CASE("tipflow detect on frames larger than msg::Image holds: resized for detection, rows in the sequence's pixels") {
+  namespace sio = tipflow::sequence_io;
+  const std::filesystem::path sample = TIPFLOW_SAMPLE_DIR;
+  const auto dir = temp_dir("accuracy_large");
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const sio::Sequence small = sio::read_sequence(sample, ro);
+  // The sample at 5x: 1600x1200 BGR, more than msg::Image's 1280x960x3 bytes.
+  const double k = 5.0;
+  sio::CameraInfo cam = small.camera;
+  cam.width = static_cast<int>(small.camera.width * k);
+  cam.height = static_cast<int>(small.camera.height * k);
+  cam.K(0, 0) *= k;
+  cam.K(1, 1) *= k;
+  cam.K(0, 2) = tipflow::original_pixel(small.camera.K(0, 2), 1.0 / k);
+  cam.K(1, 2) = tipflow::original_pixel(small.camera.K(1, 2), 1.0 / k);
+  REQUIRE(tipflow::fit_scale(cam.width, cam.height) < 1.0);
+  const auto seq = dir / "large";
+  {
+    sio::SequenceWriter w(seq, cam);
+    for (std::size_t i = 0; i < small.frames.size(); ++i) {
+      sio::Frame f = small.frames[i];
+      f.truth_tip_px = Eigen::Vector2d(tipflow::original_pixel(f.truth_tip_px->x(), 1.0 / k),
+                                       tipflow::original_pixel(f.truth_tip_px->y(), 1.0 / k));
+      f.truth_tip_radius_px = *f.truth_tip_radius_px * k;
+      cv::Mat big;
+      cv::resize(small.load_image(i), big, cv::Size(cam.width, cam.height), 0, 0, cv::INTER_LINEAR);
+      w.add(f, big);
+    }
+    w.finish(small.truth);
+  }
+  for (const int max_width : {0, 640}) {
+    const auto csv = dir / ("d" + std::to_string(max_width) + ".csv");
+    const CliResult r = tipflow_cli("detect " + seq.string() + " --max-width " + std::to_string(max_width) + " --out " +
+                                    csv.string() + " --progress off");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const pe::Score s = pe::score_detections(seq, csv);
+    CAPTURE(max_width, s.first_hit_rate(), s.median_scale_ratio);
+    CHECK(s.first_hit_rate() >= 0.7);  // hits are scored in the large frames' pixels
+    CHECK(s.median_scale_ratio > 0.5);
+    CHECK(s.median_scale_ratio < 2.0);
+  }
 }

@@ -16,4 +16,21 @@ cv::Mat image_view(const msg::Image& image);
 // encoding; throws std::invalid_argument if the pixels do not fit.
 void fill_image(msg::Image& image, const cv::Mat& pixels);
 
+// The factor s <= 1 by which a width x height BGR image must shrink (each side
+// rounded down) to fit msg::Image's fixed capacity; 1 when it fits as it is.
+// Sources of larger images (a 1080p sequence) publish them resized by s, with
+// K resized alike (see resized_pixel).
+double fit_scale(int width, int height);
+
+// The size a width x height image is published at: each side times fit_scale
+// (or smaller, when max_width > 0 asks for at most that width), rounded down;
+// the exact factors per axis are then fitted.width / width and
+// fitted.height / height.
+cv::Size fitted_size(int width, int height, int max_width = 0);
+
+// Where pixel coordinate x (0 = centre of the first pixel) lands in an image
+// resized by s, and back: x' = (x + 0.5) s - 0.5.
+inline double resized_pixel(double x, double s) { return (x + 0.5) * s - 0.5; }
+inline double original_pixel(double x_resized, double s) { return (x_resized + 0.5) / s - 0.5; }
+
 }  // namespace tipflow

@@ -51,6 +51,10 @@ std::vector<double> half_plane_response(TipVoter& voter, const CalibrationSettin
 // then n_s so that every plane's mean response is 1 (the value of a unit-weight edge).
 Calibration calibrate(const Params& params, const CalibrationSettings& settings = {});
 
+// The default settings, with the canvas enlarged (square) where r_max needs more room
+// than 640x480, as the re-detection of a large image's broad tips does.
+CalibrationSettings calibration_settings_for(const Params& params);
+
 // YAML (yaml-cpp) round trip. load_calibration throws TipVoterError on a missing or
 // malformed file; the second form also throws if the file was made for other Params.
 void write_calibration(const std::string& path, const Calibration& calibration);
