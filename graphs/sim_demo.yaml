@@ -32,6 +32,10 @@ components:
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
     params: {top_k: 5}
+  tip_alt:
+    type: edge_max_detector
+    doc: "tipflow: the 2005 detector alongside; the estimator keeps its estimate when clearly more distal (a sharp tip)"
+    params: {top_k: 5}
   estimator:
     type: estimator
     params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml"}
@@ -61,6 +65,9 @@ connections:
   - edges.edges -> tip.edges
   - camera.pose -> tip.pose
   - tip.detection -> estimator.detection
+  - edges.edges -> tip_alt.edges
+  - camera.pose -> tip_alt.pose
+  - tip_alt.detection -> estimator.detection_alt
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate

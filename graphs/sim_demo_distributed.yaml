@@ -38,6 +38,11 @@ components:
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
     params: {top_k: 5}
+  tip_alt:
+    process: perception
+    type: edge_max_detector
+    doc: "tipflow: the 2005 detector alongside; the estimator keeps its estimate when clearly more distal (a sharp tip)"
+    params: {top_k: 5}
   estimator:
     process: control
     type: estimator
@@ -70,6 +75,9 @@ connections:
   - edges.edges -> tip.edges
   - camera.pose -> tip.pose
   - tip.detection -> estimator.detection
+  - edges.edges -> tip_alt.edges
+  - camera.pose -> tip_alt.pose
+  - tip_alt.detection -> estimator.detection_alt
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate

@@ -2,6 +2,7 @@
 // detections paired with the hand pose of the same frame.
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -48,6 +49,11 @@ class EstimatorComponent : public Component {
     s.doc("MAP estimate of the tool tip in the hand frame (paper §3.2, eq 1-2) from detections and hand poses.");
     s.input<msg::TipDetection>("detection", "2D tip candidates of a frame, best first").sync("frame");
     s.input<msg::HandPose>("hand_pose", "T_cam_hand of the same frame").sync("frame");
+    s.input<msg::TipDetection>("detection_alt",
+                               "tipflow, batch: a second detector's candidates of the same frame (e.g. edge-max); its "
+                               "estimate replaces the main one when clearly more distal (alt_margin)")
+        .optional()
+        .sync("frame");
     s.output<msg::TipEstimate>("estimate", "tip in {H}; valid = false with the reason in note if none");
     s.param("mode", "batch", "batch: estimate once after `samples` frames; online: re-estimate every publish_every")
         .one_of({"batch", "online"});
@@ -64,6 +70,8 @@ class EstimatorComponent : public Component {
     s.param("width", 640, "image width [px]").at_least(1);
     s.param("height", 480, "image height [px]").at_least(1);
     s.param("out", "", "also write each estimate as an estimate YAML here (spec format); empty: no file");
+    s.param("alt_margin", 0.03, "batch: the second detector's estimate wins when this much farther from the hand [m]")
+        .at_least(0.0);
   }
 
   void configure(const Params& p, Context& ctx) override {
@@ -75,6 +83,7 @@ class EstimatorComponent : public Component {
     min_detections_ = static_cast<std::size_t>(config.min_detections);
     every_ = p.get<std::size_t>("publish_every");
     out_ = p.get<std::string>("out");
+    alt_margin_ = p.get<double>("alt_margin");
     camera_ = camera;
     config_ = config;
     if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
@@ -85,6 +94,8 @@ class EstimatorComponent : public Component {
     Observation o = observation(*ctx.input<msg::TipDetection>("detection"), *ctx.input<msg::HandPose>("hand_pose"));
     last_stamp_ = ctx.input<msg::TipDetection>("detection")->stamp().nanosec();
     if (online_) return add_online(std::move(o), ctx);
+    if (const auto alt = ctx.input<msg::TipDetection>("detection_alt"))
+      batch_alt_.push_back(observation(*alt, *ctx.input<msg::HandPose>("hand_pose")));
     batch_.push_back(std::move(o));
     if (batch_.size() < samples_) return;
     done_ = true;
@@ -136,9 +147,39 @@ class EstimatorComponent : public Component {
     else ctx.info("no estimate yet from " + std::to_string(tracker_->size()) + " frames: " + tracker_->last_error());
   }
 
-  void estimate_batch(Context& ctx, bool publish) {
+  // The paper assumes the tip is the most distal moving part. A sharp tip is a
+  // poor disc for the multi-scale voter, which then finds the tool's handle;
+  // the edge with the most significant motion (edge-max) finds the blade's
+  // end. With a second detector connected, both are estimated and the one
+  // clearly farther from the hand is kept (tipflow detect does the same).
+  std::optional<Estimate> alternative(const std::optional<Estimate>& main, Context& ctx) const {
+    if (batch_alt_.size() < min_detections_) return std::nullopt;
     try {
-      finish(estimate_tip(camera_, batch_, config_), ctx, publish);
+      Estimate alt = estimate_tip(camera_, batch_alt_, config_);
+      if (main && alt.tip_hand.norm() <= main->tip_hand.norm() + alt_margin_) return std::nullopt;
+      std::ostringstream why;
+      why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") is "
+          << (main ? "the more distal; using it" : "the only one; using it");
+      alt.warnings.push_back(why.str());  // finish() reports it with the estimate
+      return alt;
+    } catch (const EstimatorError& e) {
+      ctx.info(std::string("no estimate from the second detector: ") + e.what());
+      return std::nullopt;
+    }
+  }
+
+  void estimate_batch(Context& ctx, bool publish) {
+    std::optional<Estimate> main;
+    std::string main_error;
+    try {
+      main = estimate_tip(camera_, batch_, config_);
+    } catch (const EstimatorError& e) {
+      main_error = e.what();
+    }
+    if (auto alt = alternative(main, ctx)) main = std::move(alt);
+    try {
+      if (!main) throw EstimatorError(main_error);
+      finish(*main, ctx, publish);
     } catch (const EstimatorError& e) {
       ctx.warn(std::string("no estimate from ") + std::to_string(batch_.size()) + " frames: " + e.what());
       if (!publish) return;
@@ -169,7 +210,8 @@ class EstimatorComponent : public Component {
   bool online_ = false, done_ = false;
   std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
   std::string out_;
-  std::vector<Observation> batch_;
+  std::vector<Observation> batch_, batch_alt_;
+  double alt_margin_ = 0.03;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;
 };

@@ -42,6 +42,29 @@ TEST_CASE("estimator (batch): recovers the tip after `samples` frames, once") {
   CHECK((file.tip_hand - tip_of(log[0])).norm() < 1e-12);
 }
 
+TEST_CASE("estimator (batch): a second detector's clearly more distal estimate wins, a nearer one does not") {
+  const auto dir = temp_dir("estimator_alt");
+  // Same poses in both sources (same count); the main detector sees a handle,
+  // the second the blade's end 13 cm farther out (or, second case, 1 cm).
+  for (const double alt_z : {0.20, 0.08}) {
+    const std::string g =
+        "components:\n"
+        "  views: {type: probe_view_source, params: {count: 100, tip_hand: [0, 0, 0.07]}}\n"
+        "  alt: {type: probe_view_source, params: {count: 100, seed: 9, tip_hand: [0, 0, " + std::to_string(alt_z) + "]}}\n"
+        "  est: {type: estimator, params: {samples: 100}}\n"
+        "  log: {type: probe_estimate_log, params: {path: " + (dir / "log.txt").string() + "}}\n"
+        "connections: [views.detection -> est.detection, views.hand_pose -> est.hand_pose,\n"
+        "              alt.detection -> est.detection_alt, est.estimate -> log.estimate]\n";
+    REQUIRE(run(g).exit_code == 0);
+    const auto log = read_rows(dir / "log.txt");
+    REQUIRE(log.size() == 1);
+    CAPTURE(alt_z);
+    CHECK(log[0][1] == 1);
+    const double expect = alt_z > 0.07 + 0.03 ? alt_z : 0.07;
+    CHECK((tip_of(log[0]) - Eigen::Vector3d(0, 0, expect)).norm() < 0.005);
+  }
+}
+
 TEST_CASE("estimator (batch): a stream that ends early is estimated on stop, into the file") {
   const auto dir = temp_dir("estimator_stop");
   REQUIRE(run(estimator_graph(dir, 40, "", "samples: 200")).exit_code == 0);
