@@ -38,7 +38,7 @@ components:
     params: {top_k: 5}
   estimator:
     type: estimator
-    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml"}
+    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
   controller:
     type: controller
   behaviour:
@@ -68,6 +68,7 @@ connections:
   - edges.edges -> tip_alt.edges
   - camera.pose -> tip_alt.pose
   - tip_alt.detection -> estimator.detection_alt
+  - edges.edges -> estimator.edges
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate

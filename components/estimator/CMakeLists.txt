@@ -14,13 +14,14 @@ add_library(tipflow_estimator STATIC
   src/validate.cpp
   src/estimator.cpp
   src/projection.cpp
-  src/online.cpp)
+  src/online.cpp
+  src/tool_end.cpp)
 target_include_directories(tipflow_estimator PUBLIC include PRIVATE src)
 target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen PRIVATE ${TIPFLOW_NLOPT_TARGET})
 
 tipflow_add_test(NAME tipflow_estimator_tests
   SOURCES test/synthetic.cpp test/test_estimator.cpp test/test_multi.cpp test/test_online.cpp
-          test/test_prior.cpp
+          test/test_prior.cpp test/test_tool_end.cpp
   LIBS tipflow_estimator)
 target_include_directories(tipflow_estimator_tests PRIVATE src test)
 

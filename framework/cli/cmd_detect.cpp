@@ -15,14 +15,12 @@
 #include <mutex>
 #include <sstream>
 
-#include <Eigen/SVD>
-#include <array>
-#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "options.hpp"
 #include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/image.hpp"
@@ -268,175 +266,40 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
   }
 }
 
-// The voter's strongest response to a broad tip is the centre of the largest
-// disc that fits the tool's end (§4: votes land r_s inside every edge), so its
-// 3D estimate c is a point about one tip radius R short of the end, along the
-// tool. A labelled tip, and the shared format's truth, is the centre of the end
-// itself. With the robot's knowledge of its hand the fix is rigid: move c out
-// along the tool's axis a by R, and move every frame's candidates by the image
-// displacement that this 3D shift projects to in that frame.
-//
-// The axis comes from the images. Near c's projection the moving edges run
-// mostly along the tool (its two sides are longer than its end), so each frame
-// gives the axis's image direction there: the dominant orientation of the
-// weighted edges within a few tip radii (a doubled-angle mean, with its
-// coherence as confidence). A direction a in {H} whose projection at c is
-// parallel to that line in every frame satisfies n_i^T J_i a = 0, J_i the 2x3
-// Jacobian of the projection at c and n_i the line's normal: the least-squares
-// a is the smallest right singular vector. Its sign points away from the bulk
-// of the tool, the side on which the window's edges lie.
-struct AxisFrame {
-  Eigen::Matrix<double, 2, 3> J;  // d pixel / d p_H at c
-  Eigen::Vector2d body;           // weighted edge centroid minus c's pixel
-  Eigen::Vector3d ray;            // unit viewing ray to c, in {H}
-};
-
-std::optional<Eigen::Vector3d> tool_axis(const sio::Sequence& seq, const est::Estimate& e, const Sink& s) {
-  const Eigen::Vector3d c = e.tip_hand;
-  const double fx = seq.camera.K(0, 0), fy = seq.camera.K(1, 1);
-  std::vector<Eigen::RowVector3d> rows;
-  std::vector<AxisFrame> frames;
+// The voter's maximum is the centre of the disc that fits the tool's end,
+// about a tip radius inside it (estimator/tool_end.hpp): estimate that centre,
+// fit the tool's axis to the final pass's edges, and move every frame's
+// candidates by the projection of the 3D shift to the end. The candidates are
+// left alone, with a note, when that cannot be done.
+void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, Sink& s) {
+  const est::Camera cam = camera_of(seq);
+  std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
     const auto edges = s.edges.find(frame);
     if (cands.empty() || edges == s.edges.end() || frame >= seq.frames.size()) continue;
-    Eigen::Isometry3d T;
-    T.matrix() = seq.frames[frame].T_cam_hand;
-    const Eigen::Vector3d p = T * c;
-    if (p.z() < 0.02) continue;
-    const Eigen::Vector2d px(fx * p.x() / p.z() + seq.camera.K(0, 2), fy * p.y() / p.z() + seq.camera.K(1, 2));
-    const double r_px = e.tip_radius * fx / p.z();
-    const double window = std::max(8.0, 3.0 * r_px);
-    double c2 = 0, s2 = 0, total = 0;
-    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-    for (const auto& m : edges->second) {
-      const Eigen::Vector2d d(m.x - px.x(), m.y - px.y());
-      if (m.weight <= 0 || d.norm() > window) continue;
-      c2 += m.weight * std::cos(2.0 * m.theta);
-      s2 += m.weight * std::sin(2.0 * m.theta);
-      centroid += m.weight * d;
-      total += m.weight;
-    }
-    if (total <= 0) continue;
-    const double coherence = std::hypot(c2, s2) / total;
-    if (coherence < 0.2) continue;  // an end seen head-on: no direction here
-    const double phi = 0.5 * std::atan2(s2, c2);
-    const Eigen::Vector2d normal(-std::sin(phi), std::cos(phi));
-    Eigen::Matrix<double, 2, 3> P;
-    P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
-    const Eigen::Matrix<double, 2, 3> J = P * T.linear();
-    const Eigen::RowVector3d row = normal.transpose() * J;
-    rows.push_back(row / std::max(row.norm(), 1e-12));
-    frames.push_back({J, centroid / total, -(T.linear().transpose() * p).normalized()});
+    est::EdgeFrame f;
+    f.T_cam_hand.matrix() = seq.frames[frame].T_cam_hand;
+    f.edges.reserve(edges->second.size());
+    for (const auto& m : edges->second) f.edges.push_back({m.x, m.y, m.theta, m.weight});
+    frames.push_back(std::move(f));
   }
-  // Some frames' windows are dominated by the end, a rim or the fist: a RANSAC
-  // over pairs of frames (two lines fix a direction) finds the direction most
-  // frames agree with, within kAxisTolerance, and the inliers refine it.
-  constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line (11.5 deg)
-  const auto n = static_cast<int>(rows.size());
-  if (n < 5) return std::nullopt;
-  const auto residual = [&](int i, const Eigen::Vector3d& a) {
-    const Eigen::Vector2d img = frames[static_cast<std::size_t>(i)].J * a;
-    return std::abs(rows[static_cast<std::size_t>(i)].dot(a)) / std::max(img.norm(), 1e-12) *
-           (frames[static_cast<std::size_t>(i)].J.norm() / std::sqrt(2.0));
-  };
-  // Truncated quadratic (MSAC) cost of a direction over all frames.
-  // The images fix the axis's components across the line of sight well, but
-  // its component along the mean viewing ray m only through the spread of the
-  // views (about 15 degrees in a 15 s exploration), which is within the noise
-  // of one frame's direction. An exploration shows the tool across the line of
-  // sight, so a weak prior holds that component near zero.
-  Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (const auto& f : frames) m += f.ray;
-  m.normalize();
-  constexpr double depth_weight = 0.05;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
-  const auto cost = [&](const Eigen::Vector3d& a) {
-    double f = depth_weight * n * std::pow(a.dot(m), 2);
-    for (int k = 0; k < n; ++k) f += std::min(std::pow(residual(k, a), 2), kAxisTolerance * kAxisTolerance);
-    return f;
-  };
-  std::mt19937 rng(20060515u);
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  double best = std::numeric_limits<double>::infinity();
-  for (int it = 0; it < 400; ++it) {
-    const int i = pick(rng), j = pick(rng);
-    if (i == j) continue;
-    const Eigen::Vector3d h = rows[static_cast<std::size_t>(i)].transpose().cross(rows[static_cast<std::size_t>(j)].transpose());
-    if (h.norm() < 1e-6) continue;
-    if (const double f = cost(h.normalized()); f < best) best = f, a = h.normalized();
+  std::string why;
+  const auto end = est::tool_end(cam, frames, e, factor, &why);
+  if (!end) {
+    std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
+    return;
   }
-  if (!std::isfinite(best)) return std::nullopt;
-  // The linear least squares of n^T J a = 0 would favour the mean viewing ray
-  // (J a ~ 0 makes every row small), so the refinement works on the angles
-  // themselves: a pattern search on the sphere around the RANSAC direction.
-  {
-    Eigen::Vector3d e1 = a.unitOrthogonal(), e2 = a.cross(e1);
-    for (double step = 0.2; step > 1e-4; step *= 0.5) {
-      bool moved = true;
-      while (moved) {
-        moved = false;
-        for (const Eigen::Vector3d& d : std::array<Eigen::Vector3d, 4>{e1, -e1, e2, -e2}) {
-          const Eigen::Vector3d t = (a + step * d).normalized();
-          if (const double f = cost(t); f < best) {
-            best = f, a = t, moved = true;
-            e1 = a.unitOrthogonal(), e2 = a.cross(e1);
-          }
-        }
-      }
-    }
-  }
-  std::vector<int> inliers;
-  for (int k = 0; k < n; ++k)
-    if (residual(k, a) < kAxisTolerance) inliers.push_back(k);
-  if (static_cast<int>(inliers.size()) < std::max(5, n / 4)) return std::nullopt;
-  double side = 0;
-  for (const int k : inliers) {
-    const auto& f = frames[static_cast<std::size_t>(k)];
-    side -= (f.J * a).normalized().dot(f.body.normalized());
-  }
-  // The tool points away from the hand: the sign comes from the hand frame's
-  // origin unless the axis passes almost across it, then from the image side.
-  if (std::abs(a.dot(c.normalized())) > 0.2) {
-    if (a.dot(c) < 0) a = -a;
-  } else if (side < 0) {
-    a = -a;
-  }
-  return a.normalized();
-}
-
-// Returns false when the estimate has no radius or a shifted point would be
-// behind the camera; the candidates are then left alone, as they are (with a
-// note, returning true) when the axis is not determined.
-bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, Sink& s) {
-  const Eigen::Vector3d c = e.tip_hand;
-  if (!(e.tip_radius > 0) || factor <= 0) return false;
-  // A straight tool held in the fist points away from the hand: its axis lies
-  // within ~35 degrees of the ray from the hand frame's origin through c (0 for
-  // one held along it). An image axis more than 45 degrees from that ray
-  // points across the tool (a broad rim's edges outvoted its sides, as on a
-  // wide cup): then no correction is made, rather than a guessed one.
-  if (c.norm() < 1e-6) return false;
-  const auto axis = tool_axis(seq, e, s);
-  if (!axis) {
-    std::cerr << "tipflow detect: note: the images do not fix the tool's axis; no tool-end correction\n";
-    return true;
-  }
-  if (axis->dot(c.normalized()) < std::cos(45.0 * M_PI / 180.0)) {
-    std::cerr << "tipflow detect: note: the tool axis from the images [" << axis->transpose()
-              << "] points across the tool; no tool-end correction\n";
-    return true;
-  }
-  const Eigen::Vector3d end = c + factor * e.tip_radius * *axis;
-  const est::Camera cam = camera_of(seq);
   std::map<std::uint64_t, Eigen::Vector2d> shift;
   for (const auto& [frame, cands] : s.candidates) {
     if (cands.empty() || frame >= seq.frames.size()) continue;
     Eigen::Isometry3d T;
     T.matrix() = seq.frames[frame].T_cam_hand;
     try {
-      shift[frame] = est::predict(cam, T, end) - est::predict(cam, T, c);
+      shift[frame] = est::predict(cam, T, end->end) - est::predict(cam, T, end->disc_centre);
     } catch (const est::EstimatorError&) {
-      return false;
+      std::cerr << "tipflow detect: note: no tool-end correction: the end is behind the camera in frame " << frame
+                << "\n";
+      return;
     }
   }
   for (auto& [frame, cands] : s.candidates)
@@ -445,9 +308,9 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
         k.u += it->second.x();
         k.v += it->second.y();
       }
-  std::cerr << "tipflow detect: tool end: disc centre [" << c.transpose() << "] m + " << factor * e.tip_radius
-            << " m along the tool axis [" << axis->transpose() << "] -> [" << end.transpose() << "] m\n";
-  return true;
+  std::cerr << "tipflow detect: tool end: disc centre [" << end->disc_centre.transpose() << "] m + " << end->shift
+            << " m along the tool axis [" << end->axis.transpose() << "] (" << end->frames << " frames agree) -> ["
+            << end->end.transpose() << "] m\n";
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -635,8 +498,8 @@ int detect(const po::variables_map& vm) {
     result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip), pass1, o.top_k, 10.0);
   }
   if (o.robust && o.detector == "tip_voter" && o.end_correction > 0) {
-    if (const auto last = estimate(seq, result, tip); !last || !correct_to_tool_end(seq, *last, o.end_correction, result))
-      std::cerr << "tipflow detect: note: no tool-end correction (no estimate with a tip radius)\n";
+    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, result);
+    else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");
   sio::write_detections(o.out, rows);

@@ -8,6 +8,7 @@
 
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/robot_body.hpp"
+#include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/pose.hpp"
 #include "tipflow/sequence_io/estimate.hpp"
@@ -49,6 +50,10 @@ class EstimatorComponent : public Component {
     s.doc("MAP estimate of the tool tip in the hand frame (paper §3.2, eq 1-2) from detections and hand poses.");
     s.input<msg::TipDetection>("detection", "2D tip candidates of a frame, best first").sync("frame");
     s.input<msg::HandPose>("hand_pose", "T_cam_hand of the same frame").sync("frame");
+    s.input<msg::EdgeSet>("edges",
+                          "tipflow, batch: the motion-weighted edges of the same frame, for the tool-end correction")
+        .optional()
+        .sync("frame");
     s.input<msg::TipDetection>("detection_alt",
                                "tipflow, batch: a second detector's candidates of the same frame (e.g. edge-max); its "
                                "estimate replaces the main one when clearly more distal (alt_margin)")
@@ -70,6 +75,10 @@ class EstimatorComponent : public Component {
     s.param("width", 640, "image width [px]").at_least(1);
     s.param("height", 480, "image height [px]").at_least(1);
     s.param("out", "", "also write each estimate as an estimate YAML here (spec format); empty: no file");
+    s.param("end_correction", 0.0,
+            "batch, with edges: move the multi-scale voter's disc centre this many tip radii along the tool's axis "
+            "to its end (tool_end.hpp); 0 = off")
+        .range(0.0, 3.0);
     s.param("alt_margin", 0.03, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
   }
@@ -84,6 +93,7 @@ class EstimatorComponent : public Component {
     every_ = p.get<std::size_t>("publish_every");
     out_ = p.get<std::string>("out");
     alt_margin_ = p.get<double>("alt_margin");
+    end_correction_ = p.get<double>("end_correction");
     camera_ = camera;
     config_ = config;
     if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
@@ -96,6 +106,13 @@ class EstimatorComponent : public Component {
     if (online_) return add_online(std::move(o), ctx);
     if (const auto alt = ctx.input<msg::TipDetection>("detection_alt"))
       batch_alt_.push_back(observation(*alt, *ctx.input<msg::HandPose>("hand_pose")));
+    if (const auto edges = ctx.input<msg::EdgeSet>("edges"); edges && end_correction_ > 0) {
+      EdgeFrame f;
+      f.T_cam_hand = o.T_cam_hand;
+      f.edges.reserve(edges->edges().size());
+      for (const auto& m : edges->edges()) f.edges.push_back({m.x(), m.y(), m.theta(), m.weight()});
+      edge_frames_.push_back(std::move(f));
+    }
     batch_.push_back(std::move(o));
     if (batch_.size() < samples_) return;
     done_ = true;
@@ -176,7 +193,20 @@ class EstimatorComponent : public Component {
     } catch (const EstimatorError& e) {
       main_error = e.what();
     }
-    if (auto alt = alternative(main, ctx)) main = std::move(alt);
+    if (auto alt = alternative(main, ctx)) {
+      main = std::move(alt);  // edge-max's points lie on the tool's outline, not inside its end
+    } else if (main && !edge_frames_.empty()) {
+      std::string why;
+      if (const auto end = tool_end(camera_, edge_frames_, *main, end_correction_, &why)) {
+        std::ostringstream note;
+        note << "tool end: the disc centre (" << main->tip_hand.transpose() << ") moved " << end->shift
+             << " m along the tool axis (" << end->axis.transpose() << ")";
+        main->tip_hand = end->end;
+        main->warnings.push_back(note.str());
+      } else {
+        ctx.info("no tool-end correction: " + why);
+      }
+    }
     try {
       if (!main) throw EstimatorError(main_error);
       finish(*main, ctx, publish);
@@ -211,7 +241,8 @@ class EstimatorComponent : public Component {
   std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
-  double alt_margin_ = 0.03;
+  double alt_margin_ = 0.03, end_correction_ = 0.0;
+  std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;
 };

@@ -1,0 +1,173 @@
+// The tool-end correction (see tool_end.hpp): the axis of the tool from the
+// images, and the move from the voter's disc centre to the tool's end.
+#include "tipflow/estimator/tool_end.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace tipflow::estimator {
+namespace {
+
+constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line (11.5 deg)
+constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direction in this frame
+constexpr double kDepthWeight = 0.05;   // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
+constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
+
+// One frame's line through the disc centre's projection.
+struct AxisLine {
+  Eigen::RowVector3d row;         // n^T J, normalised
+  Eigen::Matrix<double, 2, 3> J;  // d pixel / d p_H at c
+  Eigen::Vector2d body;           // weighted edge centroid minus c's pixel
+  Eigen::Vector3d ray;            // unit viewing ray to c, in {H}
+};
+
+std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& c, double radius) {
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1);
+  const Eigen::Vector3d p = f.T_cam_hand * c;
+  if (p.z() < 0.02) return std::nullopt;
+  const Eigen::Vector2d px(fx * p.x() / p.z() + camera.K(0, 2), fy * p.y() / p.z() + camera.K(1, 2));
+  const double window = std::max(8.0, 3.0 * radius * fx / p.z());
+  double c2 = 0, s2 = 0, total = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  for (const auto& m : f.edges) {
+    const Eigen::Vector2d d(m.x - px.x(), m.y - px.y());
+    if (!(m.weight > 0) || d.norm() > window) continue;
+    c2 += m.weight * std::cos(2.0 * m.theta);
+    s2 += m.weight * std::sin(2.0 * m.theta);
+    centroid += m.weight * d;
+    total += m.weight;
+  }
+  if (total <= 0 || std::hypot(c2, s2) / total < kMinCoherence) return std::nullopt;
+  const double phi = 0.5 * std::atan2(s2, c2);
+  const Eigen::Vector2d normal(-std::sin(phi), std::cos(phi));
+  Eigen::Matrix<double, 2, 3> P;
+  P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
+  AxisLine l;
+  l.J = P * f.T_cam_hand.linear();
+  l.row = normal.transpose() * l.J;
+  l.row /= std::max(l.row.norm(), 1e-12);
+  l.body = centroid / total;
+  l.ray = -(f.T_cam_hand.linear().transpose() * p).normalized();
+  return l;
+}
+
+void say(std::string* why, const std::string& s) {
+  if (why) *why = s;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                         const Eigen::Vector3d& c, double radius, std::string* why) {
+  std::vector<AxisLine> lines;
+  for (const auto& f : frames)
+    if (auto l = line_of(camera, f, c, radius)) lines.push_back(*l);
+  const auto n = static_cast<int>(lines.size());
+  if (n < 5) {
+    say(why, "only " + std::to_string(n) + " frames show a direction near the tip");
+    return std::nullopt;
+  }
+  // Distance of direction a from frame i's line: |sin| of the image angle.
+  const auto residual = [&](int i, const Eigen::Vector3d& a) {
+    const auto& l = lines[static_cast<std::size_t>(i)];
+    return std::abs(l.row.dot(a)) / std::max((l.J * a).norm(), 1e-12) * (l.J.norm() / std::sqrt(2.0));
+  };
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& l : lines) m += l.ray;
+  m.normalize();
+  // Truncated quadratic (MSAC) over the frames, plus the weak prior on the
+  // component along the mean line of sight.
+  const auto cost = [&](const Eigen::Vector3d& a) {
+    double f = kDepthWeight * n * std::pow(a.dot(m), 2);
+    for (int k = 0; k < n; ++k) f += std::min(std::pow(residual(k, a), 2), kAxisTolerance * kAxisTolerance);
+    return f;
+  };
+  std::mt19937 rng(20060515u);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  double best = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 400; ++it) {
+    const int i = pick(rng), j = pick(rng);
+    if (i == j) continue;
+    const Eigen::Vector3d h =
+        lines[static_cast<std::size_t>(i)].row.transpose().cross(lines[static_cast<std::size_t>(j)].row.transpose());
+    if (h.norm() < 1e-6) continue;
+    if (const double f = cost(h.normalized()); f < best) best = f, a = h.normalized();
+  }
+  if (!std::isfinite(best)) {
+    say(why, "the frames' lines are all parallel");
+    return std::nullopt;
+  }
+  // The linear least squares of n^T J a = 0 would favour the mean viewing ray
+  // (J a ~ 0 makes every row small), so the refinement works on the angles
+  // themselves: a pattern search on the sphere around the RANSAC direction.
+  // Two angles and a few hundred cost evaluations: no library needed.
+  Eigen::Vector3d e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+  for (double step = 0.2; step > 1e-4; step *= 0.5) {
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (const Eigen::Vector3d& d : std::array<Eigen::Vector3d, 4>{e1, -e1, e2, -e2}) {
+        const Eigen::Vector3d t = (a + step * d).normalized();
+        if (const double f = cost(t); f < best) {
+          best = f, a = t, moved = true;
+          e1 = a.unitOrthogonal(), e2 = a.cross(e1);
+        }
+      }
+    }
+  }
+  int inliers = 0;
+  double side = 0;
+  for (int k = 0; k < n; ++k) {
+    if (residual(k, a) >= kAxisTolerance) continue;
+    ++inliers;
+    const auto& l = lines[static_cast<std::size_t>(k)];
+    side -= (l.J * a).normalized().dot(l.body.normalized());
+  }
+  if (inliers < std::max(5, n / 4)) {
+    say(why, "only " + std::to_string(inliers) + " of " + std::to_string(n) + " frames agree on one direction");
+    return std::nullopt;
+  }
+  // The tool points away from the hand: the sign comes from the hand frame's
+  // origin unless the axis passes almost across it, then from the image side
+  // (the window's edges lie on the tool's side of the disc centre).
+  if (std::abs(a.dot(c.normalized())) > 0.2) {
+    if (a.dot(c) < 0) a = -a;
+  } else if (side < 0) {
+    a = -a;
+  }
+  return a.normalized();
+}
+
+std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
+                                double factor, std::string* why) {
+  const Eigen::Vector3d c = e.tip_hand;
+  if (!(e.tip_radius > 0)) {
+    say(why, "the estimate has no tip radius (a detector without scale)");
+    return std::nullopt;
+  }
+  if (c.norm() < 1e-6 || !(factor > 0)) {
+    say(why, "nothing to move");
+    return std::nullopt;
+  }
+  const auto axis = tool_axis(camera, frames, c, e.tip_radius, why);
+  if (!axis) return std::nullopt;
+  if (axis->dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
+    say(why, "the axis from the images points across the tool");
+    return std::nullopt;
+  }
+  ToolEnd t;
+  t.disc_centre = c;
+  t.axis = *axis;
+  t.shift = factor * e.tip_radius;
+  t.end = c + t.shift * t.axis;
+  for (const auto& f : frames)
+    if (const auto l = line_of(camera, f, c, e.tip_radius))
+      t.frames += std::abs(l->row.dot(t.axis)) / std::max((l->J * t.axis).norm(), 1e-12) * (l->J.norm() / std::sqrt(2.0)) <
+                  kAxisTolerance;
+  return t;
+}
+
+}  // namespace tipflow::estimator

@@ -1,0 +1,104 @@
+// The tool-end correction: the axis from synthetic silhouettes of a cylinder,
+// and the move from the disc centre to the end.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "synthetic.hpp"
+#include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/tool_end.hpp"
+
+using namespace tipflow::estimator;
+
+namespace {
+
+// The edges of a cylinder of radius R ending at `end` along unit `axis`, seen
+// from T: its two sides (3 R long) and its end, as points every 2 px, with
+// `clutter` random edges nearby.
+EdgeFrame cylinder_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
+                         const Eigen::Vector3d& axis, double R, int clutter, std::mt19937& rng) {
+  EdgeFrame f;
+  f.T_cam_hand = T;
+  const Eigen::Vector2d e = predict(cam, T, end), b = predict(cam, T, end - 3 * R * axis);
+  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
+  const double r_px = R * cam.K(0, 0) / (T * end).z();
+  const auto add_line = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& q) {
+    const Eigen::Vector2d dir = (q - p).normalized();
+    const float theta = static_cast<float>(std::atan(dir.y() / (std::abs(dir.x()) > 1e-9 ? dir.x() : 1e-9)));
+    for (double t = 0; t <= (q - p).norm(); t += 2.0) {
+      const Eigen::Vector2d x = p + t * dir;
+      f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()), theta, 1.0f});
+    }
+  };
+  add_line(b + r_px * n, e + r_px * n);
+  add_line(b - r_px * n, e - r_px * n);
+  add_line(e - r_px * n, e + r_px * n);
+  std::uniform_real_distribution<double> u(-3 * r_px, 3 * r_px), ang(-M_PI / 2, M_PI / 2);
+  for (int k = 0; k < clutter; ++k)
+    f.edges.push_back({static_cast<float>(e.x() + u(rng)), static_cast<float>(e.y() + u(rng)),
+                       static_cast<float>(ang(rng)), 1.0f});
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_end moves the disc centre to its end") {
+  const Camera cam = synthetic::camera();
+  const double R = 0.012;
+  for (const Eigen::Vector3d axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, 0.9, 0.1).normalized()}) {
+    const Eigen::Vector3d end = 0.2 * axis + Eigen::Vector3d(0.01, 0.0, 0.0);
+    const Eigen::Vector3d centre = end - R * axis;  // where the voter's disc sits
+    std::mt19937 rng(3);
+    std::vector<EdgeFrame> frames;
+    for (const auto& T : synthetic::turning_hand_poses(120, 5, end))
+      frames.push_back(cylinder_frame(cam, T, end, axis, R, 10, rng));
+    std::string why;
+    const auto a = tool_axis(cam, frames, centre, R, &why);
+    INFO(why);
+    REQUIRE(a.has_value());
+    CAPTURE(axis.transpose(), a->transpose());
+    CHECK(std::acos(std::min(1.0, a->dot(axis))) < 12.0 * M_PI / 180.0);
+    Estimate e;
+    e.tip_hand = centre;
+    e.tip_radius = R;
+    const auto t = tool_end(cam, frames, e, 1.0, &why);
+    REQUIRE(t.has_value());
+    CHECK((t->end - end).norm() < 0.003);
+    CHECK(t->frames > 60);
+  }
+}
+
+TEST_CASE("tool_end declines without a radius, without agreeing frames, and for an axis across the tool") {
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(60, 5, Eigen::Vector3d(0, 0, 0.2));
+  Estimate e;
+  e.tip_hand = Eigen::Vector3d(0, 0, 0.19);
+  std::string why;
+  CHECK_FALSE(tool_end(cam, {}, e, 1.0, &why).has_value());
+  CHECK_THAT(why, Catch::Contains("radius"));
+  e.tip_radius = 0.01;
+  // Edges in random directions: no direction near the tip.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-40, 40), ang(-M_PI / 2, M_PI / 2);
+  std::vector<EdgeFrame> noise;
+  for (const auto& T : poses) {
+    EdgeFrame f;
+    f.T_cam_hand = T;
+    const Eigen::Vector2d p = predict(cam, T, e.tip_hand);
+    for (int k = 0; k < 200; ++k)
+      f.edges.push_back({static_cast<float>(p.x() + u(rng)), static_cast<float>(p.y() + u(rng)),
+                         static_cast<float>(ang(rng)), 1.0f});
+    noise.push_back(std::move(f));
+  }
+  CHECK_FALSE(tool_end(cam, noise, e, 1.0, &why).has_value());
+  // A tool lying across the ray from the hand (the axis 90 degrees from it),
+  // seen side-on (across the mean line of sight too).
+  std::vector<EdgeFrame> across;
+  Eigen::Vector3d ray = Eigen::Vector3d::Zero();
+  for (const auto& T : poses) ray -= (T.linear().transpose() * (T * e.tip_hand)).normalized();
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(ray).normalized();
+  for (const auto& T : poses) across.push_back(cylinder_frame(cam, T, e.tip_hand + 0.01 * axis, axis, 0.01, 0, rng));
+  CHECK_FALSE(tool_end(cam, across, e, 1.0, &why).has_value());
+  CHECK_THAT(why, Catch::Contains("across"));
+}
