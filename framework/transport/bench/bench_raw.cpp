@@ -130,6 +130,11 @@ int raw_source(const Case& c) {
     if (std::chrono::steady_clock::now() > give_up) return 3;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));  // bench pacing, not synchronisation of results
   }
+  // The writer matches before the reader has matched it (for data-sharing,
+  // before the reader has opened the writer's segment): samples written at
+  // once are lost. tipflow's sink waits for its own reader to match; give
+  // the raw reader the same head start.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   msg::TipDetection small;
   small.candidates().resize(1);
   const auto period = std::chrono::duration<double>(1.0 / c.rate_hz);
