@@ -18,6 +18,7 @@
 #include <cstring>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 
 #include "bench_common.hpp"
 #include "participant.hpp"
@@ -58,6 +59,7 @@ struct Endpoints {
     q.reliability().kind = RELIABLE_RELIABILITY_QOS;
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 16;
+    if constexpr (std::is_same_v<Q, DataWriterQos>) q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;  // as tipflow's
     if (c.image) q.data_sharing().automatic();
     else {
       q.data_sharing().off();

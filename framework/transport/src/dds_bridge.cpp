@@ -89,7 +89,13 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::string peer;             // the process writing it
     int local_targets = 0;
     std::vector<std::function<void(AnyMessage)>> deliver;
+    // Guards the flags below only, never held across take(): Fast DDS calls
+    // on_data_available with the reader's own mutex held, so a lock held
+    // around take() by another thread (attach) would deadlock with it.
+    std::mutex dm;
     bool ready = false;           // every local target attached
+    bool draining = false;        // one thread takes and delivers at a time: the order holds
+    bool again = false;           // data arrived while another thread was draining
   };
 
   DdsBridge* self;
@@ -100,6 +106,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   Publisher* pub = nullptr;
   Subscriber* sub = nullptr;
   std::map<std::string, Writer> writers;
+  // The edge whose send() writes each topic, by the edge's address in the
+  // graph (the executor passes the graph's own ConnectionDecl): send() finds
+  // its writer without building the topic name for every message; null for
+  // the other edges of an output whose topic another edge writes. Filled in
+  // create(), read-only afterwards.
+  std::map<const ConnectionDecl*, Writer*> writer_of_edge;
   std::map<std::string, Reader> readers;
   std::map<std::string, Topic*> topics;
   DataWriter* ctl_writer = nullptr;
@@ -179,8 +191,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       auto [it, fresh] = writers.try_emplace(name);
       Writer& w = it->second;
       w.peers.insert(pt);
-      if (!fresh) return;
+      if (!fresh) {
+        writer_of_edge[&e] = nullptr;
+        return;
+      }
       w.primary_to = e.to;
+      writer_of_edge[&e] = &w;
       Topic* t = topic(name, port_type(graph, e.from), &w.ops, &w.type_name);
       w.w = pub->create_datawriter(t, writer_qos(e, *w.ops), nullptr, StatusMask::none());
       if (!w.w) throw TransportError("cannot create the DDS writer of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
@@ -234,6 +250,10 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     DataWriterQos q = DATAWRITER_QOS_DEFAULT;
     common_qos(q, e, ops);
     q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0.2);
+    // write() hands the sample to data-sharing or the transport in the
+    // caller's thread, with no flow controller: no thread hop on the way
+    // out. (Fast DDS 2.9's default; said here because latency relies on it.)
+    q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
     return q;
   }
 
@@ -282,11 +302,28 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       }
   }
 
+  // Called by the reader's listener thread on new data and once by attach();
+  // whoever finds a drain running leaves the work to it instead of waiting.
   void drain(Reader& rd) {
-    std::lock_guard lk(m);  // one taker at a time keeps the order
-    if (!rd.ready) return;  // left in the reader's cache until every target is attached
-    while (AnyMessage msg = rd.ops->take(*rd.r))
-      for (auto& d : rd.deliver) d(msg);
+    {
+      std::lock_guard lk(rd.dm);
+      if (!rd.ready) return;  // left in the reader's cache until every target is attached
+      if (rd.draining) {
+        rd.again = true;
+        return;
+      }
+      rd.draining = true;
+    }
+    while (true) {
+      while (AnyMessage msg = rd.ops->take(*rd.r))
+        for (auto& d : rd.deliver) d(msg);
+      std::lock_guard lk(rd.dm);
+      if (!rd.again) {
+        rd.draining = false;
+        return;
+      }
+      rd.again = false;
+    }
   }
 
   // --- discovery: type, version and framework checks -------------------
@@ -370,12 +407,21 @@ DdsBridge::DdsBridge(const ResolvedGraph& graph, BridgeOptions opts) : impl_(std
 DdsBridge::~DdsBridge() = default;
 
 void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
-  auto it = impl_->writers.find(topic_name(impl_->graph.decl, edge.from));
-  if (it == impl_->writers.end()) return;
-  auto& w = it->second;
-  // One topic serves every remote reader of this output: write it once.
-  if (w.primary_to.component != edge.to.component || w.primary_to.port != edge.to.port) return;
-  if (m.type != w.ops->name) throw TransportError("message of type " + std::string(m.type) + " sent on " + it->first);
+  Impl::Writer* wp = nullptr;
+  if (auto f = impl_->writer_of_edge.find(&edge); f != impl_->writer_of_edge.end()) {
+    wp = f->second;
+    if (!wp) return;  // another edge of the same output writes the topic
+  } else {
+    // An edge object that is not the graph's own: find it by name.
+    auto it = impl_->writers.find(topic_name(impl_->graph.decl, edge.from));
+    if (it == impl_->writers.end()) return;
+    wp = &it->second;
+    // One topic serves every remote reader of this output: write it once.
+    if (wp->primary_to.component != edge.to.component || wp->primary_to.port != edge.to.port) return;
+  }
+  auto& w = *wp;
+  if (m.type != w.ops->name)
+    throw TransportError("message of type " + std::string(m.type) + " sent on " + topic_name(impl_->graph.decl, edge.from));
   // A lock-step writer waits (in steps of max_blocking_time) while its reader catches up.
   while (!w.ops->write(*w.w, m))
     if (!impl_->opts.lockstep || stop_.load()) return;
@@ -385,12 +431,13 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
   auto it = impl_->readers.find(topic_name(impl_->graph.decl, edge.from));
   if (it == impl_->readers.end()) throw TransportError("no DDS reader for the edge at " + to_string(edge.where));
   auto& r = it->second;
+  bool ready;
   {
-    std::lock_guard lk(impl_->m);
+    std::lock_guard lk(r.dm);
     r.deliver.push_back(std::move(deliver));
-    r.ready = static_cast<int>(r.deliver.size()) >= r.local_targets;
+    ready = r.ready = static_cast<int>(r.deliver.size()) >= r.local_targets;
   }
-  if (r.ready) impl_->drain(r);
+  if (ready) impl_->drain(r);  // what arrived before the last target attached
 }
 
 bool DdsBridge::wait_for_peers(std::ostream& log) {

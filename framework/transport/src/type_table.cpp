@@ -101,12 +101,15 @@ bool write_value(DataWriter& w, const AnyMessage& m) {
   return w.write(const_cast<void*>(m.ptr.get()));  // DataWriter::write(void*) returns bool
 }
 
+// Takes into a per-thread scratch value and allocates the message only for
+// a valid sample: a drain ends with a take that finds nothing, and that one
+// should not cost an allocation.
 template <class T>
 AnyMessage take_value(DataReader& r) {
-  auto out = std::make_shared<T>();
+  thread_local T scratch;
   SampleInfo info;
-  while (ok(r.take_next_sample(out.get(), &info)))
-    if (info.valid_data) return make_any<T>(std::move(out));
+  while (ok(r.take_next_sample(&scratch, &info)))
+    if (info.valid_data) return make_any<T>(std::make_shared<T>(std::move(scratch)));
   return {};
 }
 
