@@ -1,6 +1,7 @@
 #pragma once
 
 // The two sides of the latency benchmark, each run in its own process.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,7 +10,12 @@ namespace tipflow::transport::bench {
 
 inline constexpr const char* kNsA = "tfdds_bench_alpha";
 inline constexpr const char* kNsB = "tfdds_bench_beta";
-inline constexpr std::uint64_t kWarmup = 20;  // first seqs of each run, dropped while discovery and caches settle
+// The first seqs of each run are dropped while discovery, caches and the
+// receiving side settle: at least 20, and at least half a second's worth
+// (a tipflow sink may still be starting its executor then; what arrived
+// meanwhile waits in the reader's cache and shows as a burst of late samples).
+inline constexpr std::uint64_t kMinWarmup = 20;
+inline constexpr double kWarmupSeconds = 0.5;
 
 // One received sample: its seq and its one-way latency in ns.
 struct Sample {
@@ -26,6 +32,9 @@ struct Case {
   // How long a sink waits for the last seq: samples lost at the start
   // (sent before the reader matched) must not stall the run.
   double sink_timeout_s() const { return samples / rate_hz + 20.0; }
+  std::uint64_t warmup() const {
+    return std::max<std::uint64_t>(kMinWarmup, static_cast<std::uint64_t>(kWarmupSeconds * rate_hz));
+  }
 };
 
 std::vector<Case> cases(int image_samples, int small_samples, bool with_netns);

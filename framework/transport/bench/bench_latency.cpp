@@ -85,13 +85,13 @@ struct Stats {
 };
 
 // Pools the rounds' samples past the warm-up seqs.
-Stats stats(const std::vector<std::vector<tb::Sample>>& rounds, std::size_t sent_per_round) {
+Stats stats(const std::vector<std::vector<tb::Sample>>& rounds, std::size_t sent_per_round, std::uint64_t warmup) {
   Stats s;
   std::vector<std::int64_t> v;
   for (const auto& r : rounds) {
     std::size_t got = 0;
     for (const auto& x : r)
-      if (x.seq >= static_cast<std::int64_t>(tb::kWarmup)) v.push_back(x.latency_ns), ++got;
+      if (x.seq >= static_cast<std::int64_t>(warmup)) v.push_back(x.latency_ns), ++got;
     s.lost += sent_per_round - std::min(sent_per_round, got);
   }
   if (v.empty()) return s;
@@ -115,13 +115,14 @@ int main(int argc, char** argv) {
   for (tb::Case c : tb::cases(image_n, small_n, have_ns)) {
     if (c.name.find(only) == std::string::npos) continue;
     const std::size_t measured = static_cast<std::size_t>(std::max(1, c.samples / rounds));
-    c.samples = static_cast<int>(measured + tb::kWarmup);  // per round
+    const std::uint64_t warmup = c.warmup();
+    c.samples = static_cast<int>(measured + warmup);  // per round
     std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds;
     for (int r = 0; r < rounds; ++r) {
       raw_rounds.push_back(run_pair(c, true, have_ns));
       tf_rounds.push_back(run_pair(c, false, have_ns));
     }
-    const Stats raw = stats(raw_rounds, measured), tf = stats(tf_rounds, measured);
+    const Stats raw = stats(raw_rounds, measured, warmup), tf = stats(tf_rounds, measured, warmup);
     std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.lost,
                 raw.median_us, raw.p99_us, "");
     char ratio[32];
