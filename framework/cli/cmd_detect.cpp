@@ -333,18 +333,16 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // most significant motion (the 2005 detector) is the blade's end. Both first
 // estimates are made, and the paper's assumption that the tip is the most
 // distal moving part chooses: edge-max's is taken only when it lies clearly
-// farther from the hand (kDistalMargin); the re-detection passes stay the
-// voter's. (Weaving edge-max's candidates into the voter's list instead pulled
-// broad tips' first estimates onto their rims, measured.)
-constexpr double kDistalMargin = 0.03;  // [m], about two broad tips' radii
-
+// farther from the hand (est::clearly_more_distal); the re-detection passes
+// stay the voter's. (Weaving edge-max's candidates into the voter's list
+// instead pulled broad tips' first estimates onto their rims, measured.)
 std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
                                                const sio::Sequence& seq, std::optional<est::Estimate> voter) {
   DetectOptions alt = o;
   alt.detector = "edge_max_detector";
   const auto edge_max = estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt), std::nullopt);
   if (!edge_max) return voter;
-  if (voter && edge_max->tip_hand.norm() <= voter->tip_hand.norm() + kDistalMargin) return voter;
+  if (voter && !est::clearly_more_distal(edge_max->tip_hand, voter->tip_hand)) return voter;
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
             << "] m is the more distal one; re-detection starts there\n";
   return edge_max;

@@ -54,14 +54,22 @@ std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const 
   return l;
 }
 
+// Distance of direction a from a frame's line: |sin| of the image angle.
+double angle_residual(const AxisLine& l, const Eigen::Vector3d& a) {
+  return std::abs(l.row.dot(a)) / std::max((l.J * a).norm(), 1e-12) * (l.J.norm() / std::sqrt(2.0));
+}
+
 void say(std::string* why, const std::string& s) {
   if (why) *why = s;
 }
 
-}  // namespace
+struct AxisFit {
+  Eigen::Vector3d axis;
+  int inliers = 0;  // frames whose line agrees with it
+};
 
-std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                         const Eigen::Vector3d& c, double radius, std::string* why) {
+std::optional<AxisFit> fit_axis(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
+                                double radius, std::string* why) {
   std::vector<AxisLine> lines;
   for (const auto& f : frames)
     if (auto l = line_of(camera, f, c, radius)) lines.push_back(*l);
@@ -70,10 +78,8 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
     say(why, "only " + std::to_string(n) + " frames show a direction near the tip");
     return std::nullopt;
   }
-  // Distance of direction a from frame i's line: |sin| of the image angle.
   const auto residual = [&](int i, const Eigen::Vector3d& a) {
-    const auto& l = lines[static_cast<std::size_t>(i)];
-    return std::abs(l.row.dot(a)) / std::max((l.J * a).norm(), 1e-12) * (l.J.norm() / std::sqrt(2.0));
+    return angle_residual(lines[static_cast<std::size_t>(i)], a);
   };
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
   for (const auto& l : lines) m += l.ray;
@@ -138,7 +144,16 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
   } else if (side < 0) {
     a = -a;
   }
-  return a.normalized();
+  return AxisFit{a.normalized(), inliers};
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                         const Eigen::Vector3d& c, double radius, std::string* why) {
+  const auto fit = fit_axis(camera, frames, c, radius, why);
+  if (!fit) return std::nullopt;
+  return fit->axis;
 }
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
@@ -152,21 +167,18 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     say(why, "nothing to move");
     return std::nullopt;
   }
-  const auto axis = tool_axis(camera, frames, c, e.tip_radius, why);
-  if (!axis) return std::nullopt;
-  if (axis->dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
+  const auto fit = fit_axis(camera, frames, c, e.tip_radius, why);
+  if (!fit) return std::nullopt;
+  if (fit->axis.dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
     say(why, "the axis from the images points across the tool");
     return std::nullopt;
   }
   ToolEnd t;
   t.disc_centre = c;
-  t.axis = *axis;
+  t.axis = fit->axis;
   t.shift = factor * e.tip_radius;
   t.end = c + t.shift * t.axis;
-  for (const auto& f : frames)
-    if (const auto l = line_of(camera, f, c, e.tip_radius))
-      t.frames += std::abs(l->row.dot(t.axis)) / std::max((l->J * t.axis).norm(), 1e-12) * (l->J.norm() / std::sqrt(2.0)) <
-                  kAxisTolerance;
+  t.frames = fit->inliers;
   return t;
 }
 

@@ -79,7 +79,7 @@ class EstimatorComponent : public Component {
             "batch, with edges: move the multi-scale voter's disc centre this many tip radii along the tool's axis "
             "to its end (tool_end.hpp); 0 = off")
         .range(0.0, 3.0);
-    s.param("alt_margin", 0.03, "batch: the second detector's estimate wins when this much farther from the hand [m]")
+    s.param("alt_margin", kDistalMargin, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
   }
 
@@ -173,7 +173,7 @@ class EstimatorComponent : public Component {
     if (batch_alt_.size() < min_detections_) return std::nullopt;
     try {
       Estimate alt = estimate_tip(camera_, batch_alt_, config_);
-      if (main && alt.tip_hand.norm() <= main->tip_hand.norm() + alt_margin_) return std::nullopt;
+      if (main && !clearly_more_distal(alt.tip_hand, main->tip_hand, alt_margin_)) return std::nullopt;
       std::ostringstream why;
       why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") is "
           << (main ? "the more distal; using it" : "the only one; using it");
@@ -241,7 +241,7 @@ class EstimatorComponent : public Component {
   std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
-  double alt_margin_ = 0.03, end_correction_ = 0.0;
+  double alt_margin_ = kDistalMargin, end_correction_ = 0.0;
   std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;

@@ -28,6 +28,17 @@ double mean_prediction_error(const Camera& camera,
                              const std::vector<Eigen::Vector2d>& labelled_px,
                              const Eigen::Vector3d& tip_hand);
 
+// The paper's assumption (§3) that the tip is the most distal moving part, as
+// a choice between two estimates (tipflow: the multi-scale voter's and
+// edge-max's): `candidate` wins only when it lies more than `margin` farther
+// from the hand than `current`. The default, about two broad tips' radii,
+// keeps the voter's estimate of a broad tip against edge-max's rim points.
+constexpr double kDistalMargin = 0.03;  // [m]
+inline bool clearly_more_distal(const Eigen::Vector3d& candidate, const Eigen::Vector3d& current,
+                                double margin = kDistalMargin) {
+  return candidate.norm() > current.norm() + margin;
+}
+
 // Validates a camera and a configuration; throws EstimatorError naming the field.
 void validate(const Camera& camera, const Config& config);
 
