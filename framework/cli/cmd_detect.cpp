@@ -35,6 +35,12 @@ namespace sio = tipflow::sequence_io;
 namespace est = tipflow::estimator;
 namespace tv = tipflow::tip_voter;
 
+// Pass 1's edge sets with their poses, one entry per frame pair. Every pass
+// sees the same frames through the same gated edge motion, so the passes after
+// the first replay them and only the detector runs again: the images are not
+// decoded and matched once per pass.
+using Recording = std::vector<std::pair<std::shared_ptr<const msg::EdgeSet>, std::shared_ptr<const msg::HandPose>>>;
+
 // What the collector of one run hands back to the command, by its `sink` id.
 struct Sink {
   std::size_t frames = 0;
@@ -44,10 +50,12 @@ struct Sink {
   std::map<std::uint64_t, std::vector<tv::VotingEdge>> edges;      // kept only for debug images
   bool keep_edges = false;
   double sx = 1.0, sy = 1.0;  // frames were published resized by these (too large for msg::Image)
+  std::shared_ptr<Recording> recording;  // set: the collector records into it
 };
 
 std::mutex g_sinks_m;
 std::map<std::string, Sink*> g_sinks;
+std::map<std::string, std::shared_ptr<const Recording>> g_recordings;  // by replay id
 
 void show_progress(const Sink& s, std::size_t done) {
   if (!s.progress || s.frames == 0) return;
@@ -62,7 +70,8 @@ class DetectCollector : public Component {
   static void declare(Spec& s) {
     s.doc("tipflow detect's collector: keeps each frame's candidates (and edges, for debug images).");
     s.input<msg::TipDetection>("detection", "a detector's answer per frame").sync("frame");
-    s.input<msg::EdgeSet>("edges", "the frame's edges, for debug images").optional().sync("frame");
+    s.input<msg::EdgeSet>("edges", "the frame's edges, for debug images and the recording").optional().sync("frame");
+    s.input<msg::HandPose>("pose", "the frame's pose, for the recording").optional().sync("frame");
     s.param("sink", "", "id of the command's result store");
   }
   void configure(const Params& p, Context&) override {
@@ -79,7 +88,9 @@ class DetectCollector : public Component {
     for (const auto& c : d->candidates())
       out.push_back({original_pixel(c.u(), sx), original_pixel(c.v(), sy), c.scale() > 0 ? c.scale() / sx : c.scale(),
                      c.score(), -1});
-    if (const auto e = ctx.input<msg::EdgeSet>("edges"); e && sink_->keep_edges) {
+    const auto e = ctx.input<msg::EdgeSet>("edges");
+    if (e && sink_->recording) sink_->recording->emplace_back(e, ctx.input<msg::HandPose>("pose"));
+    if (e && sink_->keep_edges) {
       auto& edges = sink_->edges[e->seq()];
       for (const auto& m : e->edges()) {
         // A uniform resize keeps directions; for an uneven one, map the direction too.
@@ -122,10 +133,49 @@ class DetectFixedEstimate : public Component {
   std::vector<double> tip_;
 };
 
+// Publishes a recorded pass's edge sets with their poses, one frame a tick
+// from the second tick on (the fixed estimate, latched by the detector, comes
+// first, as it does before the camera's first frame pair).
+class DetectEdgeReplay : public Component {
+ public:
+  static void declare(Spec& s) {
+    s.doc("tipflow detect: replays the edge sets and poses that pass 1 recorded, then ends.");
+    s.output<msg::EdgeSet>("edges", "the recorded edge sets");
+    s.output<msg::HandPose>("pose", "their poses");
+    s.param("recording", "", "id of the command's recording");
+    s.param("rate_hz", 15.0, "tick rate").at_least(0.01);
+    s.timer("rate_hz");
+  }
+  void configure(const Params& p, Context&) override {
+    std::lock_guard lk(g_sinks_m);
+    const auto it = g_recordings.find(p.get<std::string>("recording"));
+    if (it == g_recordings.end())
+      throw std::runtime_error("detect_edge_replay: no recording '" + p.get<std::string>("recording") + "'");
+    recording_ = it->second;
+  }
+  void process(Context& ctx) override {
+    if (!started_) {
+      started_ = true;
+      return;
+    }
+    if (next_ >= recording_->size()) return ctx.end_of_stream();
+    const auto& [edges, pose] = (*recording_)[next_++];
+    ctx.publish<msg::EdgeSet>("edges", edges);
+    if (pose) ctx.publish<msg::HandPose>("pose", pose);
+    if (next_ >= recording_->size()) ctx.end_of_stream();
+  }
+
+ private:
+  std::shared_ptr<const Recording> recording_;
+  std::size_t next_ = 0;
+  bool started_ = false;
+};
+
 }  // namespace
 }  // namespace tipflow::cli
 
 TIPFLOW_COMPONENT(tipflow::cli::DetectCollector, "detect_collector")
+TIPFLOW_COMPONENT(tipflow::cli::DetectEdgeReplay, "detect_edge_replay")
 TIPFLOW_COMPONENT(tipflow::cli::DetectFixedEstimate, "detect_fixed_estimate")
 
 namespace tipflow::cli {
@@ -145,9 +195,12 @@ struct DetectOptions {
   bool progress = false;
 };
 
-// The edges reach the collector for debug images and for the tool-end correction.
-bool keeps_edges(const DetectOptions& o) {
-  return !o.debug_dir.empty() || (o.robust && o.detector == "tip_voter" && o.end_correction > 0);
+// The edges reach the collector only where they are used: in every pass for
+// debug images (they show the last pass run), and in the last pass for the
+// tool-end correction.
+bool keeps_edges(const DetectOptions& o, int pass) {
+  return !o.debug_dir.empty() ||
+         (pass == o.passes && o.robust && o.detector == "tip_voter" && o.end_correction > 0);
 }
 
 std::string quoted(const std::string& s) {
@@ -164,15 +217,23 @@ constexpr double kRMaxFraction = 0.1;
 // The graph of one pass. Paper: no pose anywhere, one candidate. Robust: the
 // pose feeds the gate and the detector; pass 2 adds the fixed estimate.
 std::string detect_graph(const DetectOptions& o, int width, const std::string& sink,
-                         const std::optional<Eigen::Vector3d>& tip) {
+                         const std::optional<Eigen::Vector3d>& tip, bool keep_edges, bool record,
+                         const std::string& replay) {
   std::ostringstream g;
   g << "name: detect\ncomponents:\n";
   if (tip)
     g << "  estimate: {type: detect_fixed_estimate, params: {tip_hand: [" << tip->x() << ", " << tip->y() << ", "
       << tip->z() << "]}}\n";
-  g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string())
-    << ", max_width: " << o.max_width << "}}\n";
-  g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false") << "}}\n";
+  // The source of edge sets and poses: the camera and edge motion, or pass 1's recording.
+  const std::string edges = replay.empty() ? "edges.edges" : "replay.edges";
+  const std::string pose = replay.empty() ? "camera.pose" : "replay.pose";
+  if (replay.empty()) {
+    g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string())
+      << ", max_width: " << o.max_width << "}}\n";
+    g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false") << "}}\n";
+  } else {
+    g << "  replay: {type: detect_edge_replay, params: {recording: " << quoted(replay) << "}}\n";
+  }
   g << "  tip: {type: " << o.detector << ", params: {top_k: " << (o.robust ? o.top_k : 1);
   if (o.robust) g << ", prior_radius: " << o.prior_radius << ", prior_sigma: " << o.prior_sigma;
   if (o.robust && o.detector == "tip_voter") g << ", refine: true";
@@ -180,40 +241,50 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
     g << ", r_max: " << kRMaxFraction * width << ", scale_exponent: " << o.scale_exponent;
   g << "}}\n";
   g << "  sink: {type: detect_collector, params: {sink: " << quoted(sink) << "}}\n";
-  g << "connections:\n  - camera.image -> edges.image\n  - edges.edges -> tip.edges\n  - tip.detection -> sink.detection\n";
-  if (o.robust) g << "  - camera.pose -> edges.hand_pose\n  - camera.pose -> tip.pose\n";
+  g << "connections:\n  - " << edges << " -> tip.edges\n  - tip.detection -> sink.detection\n";
+  if (replay.empty()) g << "  - camera.image -> edges.image\n";
+  if (replay.empty() && o.robust) g << "  - camera.pose -> edges.hand_pose\n";
+  if (o.robust) g << "  - " << pose << " -> tip.pose\n";
   if (tip) g << "  - estimate.estimate -> tip.estimate\n";
-  if (keeps_edges(o)) g << "  - edges.edges -> sink.edges\n";
+  if (keep_edges || record) g << "  - " << edges << " -> sink.edges\n";
+  if (record) g << "  - " << pose << " -> sink.pose\n";
   return g.str();
 }
 
 // Runs one pass; throws std::runtime_error when the graph is invalid or fails.
+// `replay` (a pass that recorded) gives the edge sets and poses; without it
+// the pass reads the sequence, and records them when `record` is set.
 Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq, const std::string& label,
-              const std::optional<Eigen::Vector3d>& tip) {
+              const std::optional<Eigen::Vector3d>& tip, bool keep_edges, const Sink* replay = nullptr,
+              bool record = false) {
   Sink sink;
   sink.frames = seq.frames.size();
   sink.progress = o.progress;
   sink.label = label;
-  sink.keep_edges = keeps_edges(o);
+  sink.keep_edges = keep_edges;
+  if (record && !replay) sink.recording = std::make_shared<Recording>();
   const cv::Size fitted = fitted_size(seq.camera.width, seq.camera.height, o.max_width);
   sink.sx = static_cast<double>(fitted.width) / seq.camera.width;
   sink.sy = static_cast<double>(fitted.height) / seq.camera.height;
-  const std::string id = "detect-" + label;
+  const std::string id = "detect-" + label, replay_id = "detect-replay-" + label;
   {
     std::lock_guard lk(g_sinks_m);
     g_sinks[id] = &sink;
+    if (replay) g_recordings[replay_id] = replay->recording;
   }
   struct Unregister {
-    std::string id;
+    std::string id, replay_id;
     ~Unregister() {
       std::lock_guard lk(g_sinks_m);
       g_sinks.erase(id);
+      g_recordings.erase(replay_id);
     }
-  } unregister{id};
+  } unregister{id, replay_id};
   Registry& registry = load_registry(vm);
   LoadOptions lo;
   lo.sets = o.sets;
-  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, fitted_size(seq.camera.width, seq.camera.height, o.max_width).width, id, tip), "detect-graph", lo), registry);
+  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, fitted_size(seq.camera.width, seq.camera.height, o.max_width).width, id, tip, keep_edges,
+                                                         sink.recording != nullptr, replay ? replay_id : std::string()), "detect-graph", lo), registry);
   RunOptions ro;
   ro.deterministic = true;
   Executor ex(graph, registry, ro);
@@ -337,10 +408,12 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // stay the voter's. (Weaving edge-max's candidates into the voter's list
 // instead pulled broad tips' first estimates onto their rims, measured.)
 std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
-                                               const sio::Sequence& seq, std::optional<est::Estimate> voter) {
+                                               const sio::Sequence& seq, const Sink& pass1,
+                                               std::optional<est::Estimate> voter) {
   DetectOptions alt = o;
   alt.detector = "edge_max_detector";
-  const auto edge_max = estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt), std::nullopt);
+  const auto edge_max =
+      estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt, false, &pass1), std::nullopt);
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(edge_max->tip_hand, voter->tip_hand)) return voter;
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
@@ -481,19 +554,21 @@ int detect(const po::variables_map& vm) {
     throw std::invalid_argument("sequence directory '" + o.sequence.string() + "' does not exist");
   const sio::Sequence seq = sio::read_sequence(o.sequence);
   o.max_width = working_width(seq, o);
-  const Sink pass1 = run_pass(o, vm, seq, o.robust ? "pass 1" : "detect", std::nullopt);
+  const Sink pass1 =
+      run_pass(o, vm, seq, o.robust ? "pass 1" : "detect", std::nullopt, keeps_edges(o, 1), nullptr, o.robust && o.passes > 1);
   Sink result = pass1;
   std::optional<Eigen::Vector3d> tip;
   // Each further pass re-detects near the tip that the previous pass's candidates
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
     auto next = estimate(seq, result, tip);
-    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, next);
+    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, pass1, next);
     if (!next) break;
     tip = next->tip_hand;
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
               << " re-detects near it\n";
-    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip), pass1, o.top_k, 10.0);
+    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip, keeps_edges(o, pass), &pass1), pass1,
+                   o.top_k, 10.0);
   }
   if (o.robust && o.detector == "tip_voter" && o.end_correction > 0) {
     if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, result);
