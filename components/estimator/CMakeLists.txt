@@ -15,9 +15,10 @@ add_library(tipflow_estimator STATIC
   src/estimator.cpp
   src/projection.cpp
   src/online.cpp
-  src/tool_end.cpp)
+  src/tool_end.cpp
+  src/estimate_file.cpp)
 target_include_directories(tipflow_estimator PUBLIC include PRIVATE src)
-target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen PRIVATE ${TIPFLOW_NLOPT_TARGET})
+target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen tipflow_sequence_io PRIVATE ${TIPFLOW_NLOPT_TARGET})
 
 tipflow_add_test(NAME tipflow_estimator_tests
   SOURCES test/synthetic.cpp test/test_estimator.cpp test/test_multi.cpp test/test_online.cpp

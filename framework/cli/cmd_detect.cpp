@@ -1,7 +1,8 @@
 // tipflow detect: 2D tip detection on a recorded sequence by the very
 // components a live graph uses (camera backend sequence -> edge_motion ->
-// detector -> a collector defined here), run deterministically, written as
-// the spec's detections CSV. --mode paper is §3.1 + §4 exactly; --mode robust
+// detector -> a collector defined here; later passes replay pass 1's edge
+// sets into the detector), run deterministically, written as the spec's
+// detections CSV. --mode paper is §3.1 + §4 exactly; --mode robust
 // adds the kinematic gate, K-best candidates, sub-pixel maxima, estimate-guided
 // re-detection passes (started from the edge-max detector's estimate when that
 // is clearly the more distal tip) and, for the voter, the move from its disc

@@ -1,10 +1,10 @@
 // tipflow estimate: the 3D tip estimate (paper §3.2, eq 1-2) of a recorded
 // sequence from a detections file, written as the spec's estimate YAML.
-#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 
 #include "options.hpp"
+#include "tipflow/estimator/estimate_file.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
@@ -72,22 +72,6 @@ std::vector<est::Observation> observations(const sio::Sequence& seq, const std::
   return obs;
 }
 
-sio::EstimateFile to_file(const est::Estimate& e) {
-  sio::EstimateFile f;
-  f.tip_hand = e.tip_hand;
-  f.covariance = e.covariance;
-  f.detections_used = e.detections_used;
-  f.detections_total = e.detections_total;
-  f.reprojection_rms_px = e.reprojection_rms_px;
-  const bool said = std::any_of(e.warnings.begin(), e.warnings.end(),
-                                [](const std::string& w) { return w.find("boundary") != std::string::npos; });
-  if (e.on_prior_boundary && !said)
-    f.notes.push_back("warning: the optimum lies on the prior's boundary (a body volume or max distance); "
-                      "the tip may be outside the prior's support");
-  for (const auto& w : e.warnings) f.notes.push_back("warning: " + w);
-  return f;
-}
-
 }  // namespace
 
 static int cmd_estimate(const Args& args) {
@@ -104,7 +88,7 @@ static int cmd_estimate(const Args& args) {
     const auto dets = sio::read_detections(vm["detections"].as<std::string>(), seq.frames.size());
     const est::Camera camera{seq.camera.K, seq.camera.width, seq.camera.height};
     const est::Estimate e = est::estimate_tip(camera, observations(seq, dets), config);
-    const sio::EstimateFile file = to_file(e);
+    const sio::EstimateFile file = est::to_estimate_file(e);
     for (const auto& n : file.notes) std::cerr << "tipflow estimate: " << n << "\n";
     sio::write_estimate(vm["out"].as<std::string>(), file);
     std::cout << std::fixed << std::setprecision(4) << "tip_hand [m]: " << e.tip_hand.transpose() << "\n"

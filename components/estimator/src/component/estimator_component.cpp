@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "tipflow/estimator/estimate_file.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/estimator/tool_end.hpp"
@@ -225,14 +226,7 @@ class EstimatorComponent : public Component {
     for (const auto& w : e.warnings) ctx.warn(w);
     if (publish) ctx.publish("estimate", message(e, last_stamp_));
     if (out_.empty()) return;
-    sequence_io::EstimateFile f;
-    f.tip_hand = e.tip_hand;
-    f.covariance = e.covariance;
-    f.detections_used = e.detections_used;
-    f.detections_total = e.detections_total;
-    f.reprojection_rms_px = e.reprojection_rms_px;
-    f.notes = e.warnings;
-    sequence_io::write_estimate(out_, f);
+    sequence_io::write_estimate(out_, to_estimate_file(e));
   }
 
   Camera camera_;
