@@ -1,5 +1,7 @@
 // The graph commands: plugins, check, dot, run.
 #include <iomanip>
+#include <optional>
+#include <string>
 
 #include "options.hpp"
 #include "tipflow/framework/executor.hpp"
@@ -99,15 +101,26 @@ static int cmd_plugins(const Args& args) {
   return reg.problems().empty() ? 0 : 1;
 }
 
-static int cmd_check(const Args& args) {
-  po::options_description desc("tipflow check options");
+// check and dot: parse the graph options, then load and resolve the graph.
+// Nullopt with nothing more to do: --help was shown, or the errors printed.
+static std::optional<ResolvedGraph> graph_from_args(const Args& args, const char* name, const char* usage,
+                                                    int& exit_code) {
+  po::options_description desc(std::string("tipflow ") + name + " options");
   add_graph_options(desc);
   po::positional_options_description pos;
   pos.add("graph", 1);
   po::variables_map vm;
-  if (!parse(args, desc, pos, vm, "tipflow check GRAPH.yaml [--set C.K=V]... [--arg N=V]...")) return 0;
+  exit_code = 0;
+  if (!parse(args, desc, pos, vm, usage)) return std::nullopt;
   auto g = load_checked(vm);
-  if (!g) return 1;
+  if (!g) exit_code = 1;
+  return g;
+}
+
+static int cmd_check(const Args& args) {
+  int code = 0;
+  const auto g = graph_from_args(args, "check", "tipflow check GRAPH.yaml [--set C.K=V]... [--arg N=V]...", code);
+  if (!g) return code;
   std::cout << to_yaml(*g);
   std::cerr << g->decl.file.string() << ": ok (" << g->components.size() << " components, "
             << g->decl.connections.size() << " connections)\n";
@@ -115,14 +128,9 @@ static int cmd_check(const Args& args) {
 }
 
 static int cmd_dot(const Args& args) {
-  po::options_description desc("tipflow dot options");
-  add_graph_options(desc);
-  po::positional_options_description pos;
-  pos.add("graph", 1);
-  po::variables_map vm;
-  if (!parse(args, desc, pos, vm, "tipflow dot GRAPH.yaml [--set C.K=V]... | dot -Tpng > graph.png")) return 0;
-  auto g = load_checked(vm);
-  if (!g) return 1;
+  int code = 0;
+  const auto g = graph_from_args(args, "dot", "tipflow dot GRAPH.yaml [--set C.K=V]... | dot -Tpng > graph.png", code);
+  if (!g) return code;
   std::cout << to_dot(*g);
   return 0;
 }
