@@ -3,14 +3,12 @@
 // by the command) serve as hand-labelled detections; and its error cases.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <fstream>
 #include <random>
 
 #include <Eigen/Geometry>
 
+#include "tipflow/testing/cli_run.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
 
 namespace sio = tipflow::sequence_io;
@@ -18,22 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Outcome run_tipflow(const std::string& args) {
-  const std::string cmd = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow " + args + " 2>&1";
-  Outcome o;
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) o.output.append(buf, n);
-  const int status = pclose(p);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+using Outcome = tipflow::testing::CliResult;
+using tipflow::testing::run_tipflow;
 
 fs::path fresh_dir(const std::string& name) {
   const auto dir = fs::temp_directory_path() / "tipflow_cli_estimate" / name;

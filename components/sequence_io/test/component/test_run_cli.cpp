@@ -2,29 +2,14 @@
 // `tipflow plugins` describing each type.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <fstream>
 
 #include "tipflow/sequence_io/sequence.hpp"
+#include "tipflow/testing/cli_run.hpp"
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::pair<int, std::string> run_tipflow(const std::string& args) {
-  const std::string cmd = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  REQUIRE(p);
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-}  // namespace
+using tipflow::testing::run_tipflow;  // a CliResult: [exit code, output]
 
 TEST_CASE("tipflow run: the simulated camera recorded by sequence_writer gives a valid sequence") {
   const fs::path dir = fs::temp_directory_path() / "tipflow_run_cli" / "record";

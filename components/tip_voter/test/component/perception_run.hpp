@@ -1,7 +1,6 @@
 #pragma once
 
 // Graph runs and CLI runs for the perception tests.
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +9,7 @@
 
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/graph.hpp"
+#include "tipflow/testing/cli_run.hpp"
 #include "tipflow/testing/graph_run.hpp"
 
 namespace tipflow::perception_test {
@@ -35,22 +35,8 @@ inline std::filesystem::path temp_dir(const std::string& name) {
 
 using testing::read_rows;
 
-struct CliResult {
-  int exit_code = 0;
-  std::string output;  // stdout and stderr
-};
-
-// Runs build/bin/tipflow with `args` (already shell-quoted where needed).
-inline CliResult tipflow_cli(const std::string& args) {
-  const auto log = std::filesystem::temp_directory_path() / "tipflow_perception_tests" / "cli_output.txt";
-  std::filesystem::create_directories(log.parent_path());
-  const std::string cmd = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow " + args + " > " +
-                          log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
+using testing::CliResult;
+// build/bin/tipflow with `args` (already shell-quoted where needed).
+inline CliResult tipflow_cli(const std::string& args) { return testing::run_tipflow(args); }
 
 }  // namespace tipflow::perception_test
