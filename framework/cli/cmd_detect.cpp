@@ -189,7 +189,7 @@ struct DetectOptions {
   int top_k = 5;
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
-  bool fuse_edge_max = true;
+  bool fuse_edge_max = true, end_centring = true;
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: working scale keeps the hand's median motion per frame below this
   std::vector<std::string> sets;
@@ -343,7 +343,7 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
 // fit the tool's axis to the final pass's edges, and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
 // left alone, with a note, when that cannot be done.
-void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, Sink& s) {
+void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, bool centring, Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
@@ -356,7 +356,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
     frames.push_back(std::move(f));
   }
   std::string why;
-  const auto end = est::tool_end(cam, frames, e, factor, &why);
+  const auto end = est::tool_end(cam, frames, e, factor, &why, centring);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
     return;
@@ -380,9 +380,12 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
         k.u += it->second.x();
         k.v += it->second.y();
       }
-  std::cerr << "tipflow detect: tool end: disc centre [" << end->disc_centre.transpose() << "] m + " << end->shift
-            << " m along the tool axis [" << end->axis.transpose() << "] (" << end->frames << " frames agree) -> ["
-            << end->end.transpose() << "] m\n";
+  if (centring && !end->centre_note.empty())
+    std::cerr << "tipflow detect: note: no move across the tool: " << end->centre_note << "\n";
+  std::cerr << "tipflow detect: tool end: disc centre [" << end->disc_centre.transpose() << "] m + ["
+            << end->across.transpose() << "] m across the tool (" << end->centred_frames << " frames show both sides) + "
+            << end->shift << " m along its axis [" << end->axis.transpose() << "] (" << end->frames
+            << " frames agree) -> [" << end->end.transpose() << "] m\n";
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -460,6 +463,9 @@ void add_detect_options(po::options_description& desc) {
       "end-correction", po::value<double>()->default_value(1.0),
       "robust, multiscale: move the final candidates from the voter's disc centre to the tool's end, by this many "
       "estimated tip radii along the tool (0 = off)")(
+      "end-centring", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-correction: first move them across the tool onto its axis line, the midline "
+      "of its two sides (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
@@ -502,6 +508,9 @@ DetectOptions options_from(const po::variables_map& vm) {
   const std::string fuse = vm["fuse-edge-max"].as<std::string>();
   if (fuse != "on" && fuse != "off") throw std::invalid_argument("--fuse-edge-max is on or off");
   o.fuse_edge_max = fuse == "on";
+  const std::string centring = vm["end-centring"].as<std::string>();
+  if (centring != "on" && centring != "off") throw std::invalid_argument("--end-centring is on or off");
+  o.end_centring = centring == "on";
   if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -572,7 +581,7 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (o.robust && o.detector == "tip_voter" && o.end_correction > 0) {
-    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, result);
+    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

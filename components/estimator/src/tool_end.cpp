@@ -15,6 +15,10 @@ constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line 
 constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direction in this frame
 constexpr double kDepthWeight = 0.05;   // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
 constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
+constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
+constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
+constexpr double kMaxCentreShift = 1.5; // [tip radii] a larger move across the axis is not believed
+constexpr double kSideQuantile = 0.75; // a side is where 3/4 of its edge weight lies inside it
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -24,12 +28,26 @@ struct AxisLine {
   Eigen::Vector3d ray;            // unit viewing ray to c, in {H}
 };
 
-std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& c, double radius) {
+// The 2x3 image Jacobian of frame f at c (nullopt behind the camera), with
+// c's pixel.
+std::optional<std::pair<Eigen::Matrix<double, 2, 3>, Eigen::Vector2d>> jacobian_at(const Camera& camera,
+                                                                                 const EdgeFrame& f,
+                                                                                 const Eigen::Vector3d& c) {
   const double fx = camera.K(0, 0), fy = camera.K(1, 1);
   const Eigen::Vector3d p = f.T_cam_hand * c;
   if (p.z() < 0.02) return std::nullopt;
-  const Eigen::Vector2d px(fx * p.x() / p.z() + camera.K(0, 2), fy * p.y() / p.z() + camera.K(1, 2));
-  const double window = std::max(8.0, 3.0 * radius * fx / p.z());
+  Eigen::Matrix<double, 2, 3> P;
+  P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
+  return std::pair{P * f.T_cam_hand.linear(),
+                   Eigen::Vector2d(fx * p.x() / p.z() + camera.K(0, 2), fy * p.y() / p.z() + camera.K(1, 2))};
+}
+
+std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& c, double radius) {
+  const auto jp = jacobian_at(camera, f, c);
+  if (!jp) return std::nullopt;
+  const auto& [J, px] = *jp;
+  const Eigen::Vector3d p = f.T_cam_hand * c;
+  const double window = std::max(8.0, 3.0 * radius * camera.K(0, 0) / p.z());
   double c2 = 0, s2 = 0, total = 0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const auto& m : f.edges) {
@@ -43,10 +61,8 @@ std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const 
   if (total <= 0 || std::hypot(c2, s2) / total < kMinCoherence) return std::nullopt;
   const double phi = 0.5 * std::atan2(s2, c2);
   const Eigen::Vector2d normal(-std::sin(phi), std::cos(phi));
-  Eigen::Matrix<double, 2, 3> P;
-  P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
   AxisLine l;
-  l.J = P * f.T_cam_hand.linear();
+  l.J = J;
   l.row = normal.transpose() * l.J;
   l.row /= std::max(l.row.norm(), 1e-12);
   l.body = centroid / total;
@@ -147,7 +163,114 @@ std::optional<AxisFit> fit_axis(const Camera& camera, const std::vector<EdgeFram
   return AxisFit{a.normalized(), inliers};
 }
 
+// Weighted quantile q of (value, weight) pairs; the pairs are reordered.
+double weighted_quantile(std::vector<std::pair<double, double>>& v, double q) {
+  std::sort(v.begin(), v.end());
+  double total = 0;
+  for (const auto& x : v) total += x.second;
+  double acc = 0;
+  for (const auto& x : v)
+    if ((acc += x.second) >= q * total) return x.first;
+  return v.back().first;
+}
+
 }  // namespace
+
+std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                             const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
+                                             int* used, std::string* why) {
+  const Eigen::Vector3d a = axis.normalized();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = a.unitOrthogonal();
+  B.col(1) = a.cross(B.col(0));
+  std::vector<Eigen::RowVector2d> rows;
+  std::vector<double> mids;
+  std::vector<std::pair<double, double>> left, right;
+  for (const auto& f : frames) {
+    const auto jp = jacobian_at(camera, f, c);
+    if (!jp) continue;
+    const auto& [J, px] = *jp;
+    const double r_px = radius * camera.K(0, 0) / (f.T_cam_hand * c).z();
+    const double window = std::max(8.0, 3.0 * r_px);
+    Eigen::Vector2d d = J * a;
+    // An axis foreshortened to under a third of its length: the sides are
+    // short and the end dominates; this frame says little across the tool.
+    if (d.norm() < 0.33 * J.norm() / std::sqrt(2.0)) continue;
+    d.normalize();
+    const Eigen::Vector2d n(-d.y(), d.x());
+    // The tool's sides near its end: edges within the window, running along
+    // the projected axis (within 15 degrees), behind the end.
+    std::vector<std::pair<double, double>> side;
+    for (const auto& m : f.edges) {
+      const Eigen::Vector2d x(m.x - px.x(), m.y - px.y());
+      if (!(m.weight > 0) || x.norm() > window) continue;
+      const double along = d.dot(x);
+      if (along > r_px || along < -window) continue;
+      if (std::abs(std::sin(m.theta - std::atan2(d.y(), d.x()))) > 0.26) continue;
+      side.emplace_back(n.dot(x), m.weight);
+    }
+    // Two sides, one each way of the midline: alternate between splitting
+    // them at the midline and putting the midline halfway between their
+    // outer weighted quartiles (quantiles, not means, so that a side with
+    // stronger contrast does not pull the midline; outer ones, so that
+    // texture running along the tool inside its outline counts less).
+    double mid = 0, width = 0;
+    bool ok = !side.empty();
+    for (int it = 0; ok && it < 4; ++it) {
+      left.clear();
+      right.clear();
+      double wl = 0, wr = 0;
+      for (const auto& s : side) {
+        if (s.first < mid) left.push_back(s), wl += s.second;
+        else right.push_back(s), wr += s.second;
+      }
+      if (std::min(wl, wr) < 0.15 * (wl + wr)) {
+        ok = false;
+        break;
+      }
+      const double l = weighted_quantile(left, 1.0 - kSideQuantile), r = weighted_quantile(right, kSideQuantile);
+      mid = 0.5 * (l + r);
+      width = r - l;
+    }
+    // Sides about a tool's width apart (the end's diameter, to twice it where
+    // the tool widens behind its end).
+    if (!ok || width < 0.8 * r_px || width > 5.0 * r_px) continue;
+    rows.push_back(n.transpose() * J * B);
+    mids.push_back(mid);
+  }
+  const auto n = static_cast<int>(rows.size());
+  if (used) *used = n;
+  if (n < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
+    say(why, "only " + std::to_string(n) + " frames show both sides of the tool near its end");
+    return std::nullopt;
+  }
+  // n_i^T J_i B y = mid_i, robustly (Huber, IRLS), with a weak ridge: across
+  // the tool and the line of sight the frames fix y, along the mean line of
+  // sight their ~15 degree spread hardly does, and there y stays near zero.
+  double scale = 0;
+  for (const auto& r : rows) scale += r.squaredNorm();
+  const double ridge = kCentreRidge * scale;
+  Eigen::Vector2d y = Eigen::Vector2d::Zero();
+  for (int it = 0; it < 8; ++it) {
+    Eigen::Matrix2d H = ridge * Eigen::Matrix2d::Identity();
+    Eigen::Vector2d g = Eigen::Vector2d::Zero();
+    for (int k = 0; k < n; ++k) {
+      const auto& r = rows[static_cast<std::size_t>(k)];
+      const double e = r.dot(y) - mids[static_cast<std::size_t>(k)];
+      const double w = std::abs(e) <= kCentreHuber ? 1.0 : kCentreHuber / std::abs(e);
+      H += w * r.transpose() * r;
+      g += w * r.transpose() * mids[static_cast<std::size_t>(k)];
+    }
+    y = H.ldlt().solve(g);
+  }
+  const Eigen::Vector3d delta = B * y;
+  if (delta.norm() > kMaxCentreShift * radius) {
+    say(why, "the sides' midline lies " + std::to_string(static_cast<int>(std::lround(delta.norm() * 1000))) +
+                 " mm from the tip, more than " + std::to_string(kMaxCentreShift).substr(0, 3) + " tip radii");
+    return std::nullopt;
+  }
+  return delta;
+}
 
 std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                          const Eigen::Vector3d& c, double radius, std::string* why) {
@@ -157,7 +280,7 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 }
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
-                                double factor, std::string* why) {
+                                double factor, std::string* why, bool centre) {
   const Eigen::Vector3d c = e.tip_hand;
   if (!(e.tip_radius > 0)) {
     say(why, "the estimate has no tip radius (a detector without scale)");
@@ -177,8 +300,15 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   t.disc_centre = c;
   t.axis = fit->axis;
   t.shift = factor * e.tip_radius;
-  t.end = c + t.shift * t.axis;
   t.frames = fit->inliers;
+  if (centre) {
+    std::string centre_why;
+    if (const auto d = centre_across(camera, frames, c, t.axis, e.tip_radius, &t.centred_frames, &centre_why))
+      t.across = *d;
+    else
+      t.centre_note = centre_why;
+  }
+  t.end = c + t.across + t.shift * t.axis;
   return t;
 }
 

@@ -36,9 +36,12 @@ struct EdgeFrame {
 struct ToolEnd {
   Eigen::Vector3d disc_centre = Eigen::Vector3d::Zero();  // the estimate it started from, {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
-  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // disc_centre + factor * radius * axis
-  double shift = 0.0;                                     // [m]
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // disc_centre + across + factor * radius * axis
+  Eigen::Vector3d across = Eigen::Vector3d::Zero();       // move onto the tool's axis line, {H} [m]
+  double shift = 0.0;                                     // [m] along the axis
   int frames = 0;                                         // frames whose line agrees with the axis
+  int centred_frames = 0;                                 // frames that showed both sides (centre_across)
+  std::string centre_note;                                // why there is no move across, when there is none
 };
 
 // The tool's axis from the images. Near the disc centre's projection the
@@ -66,7 +69,27 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // the ray from the hand frame's origin through the centre (a straight tool
 // held in the fist points away from the hand; a broad rim's edges, as on a
 // wide cup, then outvoted the sides, and no correction beats a wrong one).
+//
+// With `centre`, the disc centre is first moved across the axis onto the
+// tool's axis line (centre_across); without, or when that declines (see
+// centre_note), only along it.
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
-                                double factor = 1.0, std::string* why = nullptr);
+                                double factor = 1.0, std::string* why = nullptr, bool centre = true);
+
+// The move across unit `axis` that puts the disc centre c on the tool's axis
+// line. The voter's disc leans toward the side of the tool with the stronger
+// edges and the estimate of its centre slides along the line of sight, while
+// a turned tool's two sides stay symmetric about its axis. In each frame where
+// the axis is not foreshortened, the edges near c that run along the projected
+// axis are split into two sides; the midline halfway between their outer
+// weighted quartiles is the axis's image (its offset from c's projection m_i). The move
+// d across the axis then satisfies n_i^T J_i d = m_i (n_i the image normal of
+// the axis), solved robustly over the frames with a weak ridge. Nullopt, with
+// `why`, when fewer than a quarter of the frames (or fewer than 5) show both
+// sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
+// number of frames that showed both sides.
+std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                             const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
+                                             int* used = nullptr, std::string* why = nullptr);
 
 }  // namespace tipflow::estimator
