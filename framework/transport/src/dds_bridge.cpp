@@ -26,11 +26,17 @@ using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
 
-std::string wire_type_name(std::string_view message_name, const char* framework_version) {
-  // "tipflow/Image" -> "tipflow::msg::Image"
-  std::string idl(message_name);
-  if (auto slash = idl.find('/'); slash != std::string::npos) idl = idl.substr(0, slash) + "::msg::" + idl.substr(slash + 1);
+std::string wire_type_name(std::string_view message_name, const char* framework_version, WireForm form) {
   const TypeOps* ops = find_type(message_name);
+  if (form == WireForm::Compact) {
+    if (!ops || !ops->compact) throw TransportError("message type '" + std::string(message_name) + "' has no compact form");
+    ops = ops->compact;
+  }
+  // "tipflow/Image" -> "tipflow::msg::Image", unless the ops name their IDL type.
+  std::string idl(message_name);
+  if (ops && !ops->idl.empty()) idl = ops->idl;
+  else if (auto slash = idl.find('/'); slash != std::string::npos)
+    idl = idl.substr(0, slash) + "::msg::" + idl.substr(slash + 1);
   const int version = ops ? ops->version : 0;
   return idl + "@v" + std::to_string(version) + "@tipflow-" + (framework_version ? framework_version : kFrameworkVersion);
 }
@@ -72,7 +78,35 @@ std::string to_string_ud(const Vec& v) {
   return std::string(v.begin(), v.end());
 }
 
+std::string host_of(const GraphDecl& g, const std::string& process) {
+  auto it = g.processes.find(process);
+  return it == g.processes.end() ? "" : it->second.host;
+}
+
+// Whether the processes' traffic goes by UDP between two machines. A process
+// without a host runs wherever `tipflow run` is started and keeps to
+// loopback, and `local` discovery keeps every process on one machine.
+bool crosses_hosts(const TransportConfig& c, const std::string& a, const std::string& b) {
+  return c.discovery != Discovery::Local && !a.empty() && !b.empty() && a != b;
+}
+
 }  // namespace
+
+EdgeWire edge_wire(const ResolvedGraph& g, const TransportConfig& c, const ConnectionDecl& e) {
+  const ComponentDecl* from = component(g.decl, e.from.component);
+  const ComponentDecl* to = component(g.decl, e.to.component);
+  if (!from || !to) throw TransportError("no component at one end of the edge at " + to_string(e.where));
+  const std::string type = port_type(g, e.from);
+  EdgeWire w;
+  w.crosses_hosts = crosses_hosts(c, host_of(g.decl, process_of(*from)), host_of(g.decl, process_of(*to)));
+  const TypeOps* ops = find_type(type);
+  // A plain type is worth its fixed size only when data-sharing passes it
+  // by reference; otherwise it would be serialised and sent whole.
+  if (ops && ops->compact && (w.crosses_hosts || !c.data_sharing)) w.form = WireForm::Compact;
+  w.topic = topic_name(g.decl, e.from) + (w.form == WireForm::Compact ? "/compact" : "");
+  w.type_name = wire_type_name(type, nullptr, w.form);
+  return w;
+}
 
 struct DdsBridge::Impl : public DomainParticipantListener {
   struct Writer {
@@ -163,10 +197,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     announce(control::STATE_RUNNING);
   }
 
-  Topic* topic(const std::string& name, const std::string& message_type, const TypeOps** ops_out, std::string* tn) {
+  Topic* topic(const EdgeWire& wire, const std::string& message_type, const TypeOps** ops_out, std::string* tn) {
+    const std::string& name = wire.topic;
     const TypeOps* ops = find_type(message_type);
     if (!ops) throw TransportError("message type '" + message_type + "' has no DDS type support (topic " + name + ")");
-    const std::string type_name = wire_type_name(message_type);
+    if (wire.form == WireForm::Compact) ops = ops->compact;
+    const std::string& type_name = wire.type_name;
     *ops_out = ops;
     *tn = type_name;
     if (auto it = topics.find(name); it != topics.end()) return it->second;
@@ -186,7 +222,10 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     if (!from || !to) return;  // receivers injected for lock-step have no remote side
     const std::string pf = process_of(*from), pt = process_of(*to);
     if (pf == pt) return;
-    const std::string name = topic_name(graph.decl, e.from);
+    // One output may feed a process on this host (data-shared Image) and one
+    // on another (CompactImage): two topics, each written by its first edge.
+    const EdgeWire wire = edge_wire(graph, opts.config, e);
+    const std::string& name = wire.topic;
     if (pf == opts.process) {
       auto [it, fresh] = writers.try_emplace(name);
       Writer& w = it->second;
@@ -197,7 +236,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       }
       w.primary_to = e.to;
       writer_of_edge[&e] = &w;
-      Topic* t = topic(name, port_type(graph, e.from), &w.ops, &w.type_name);
+      Topic* t = topic(wire, port_type(graph, e.from), &w.ops, &w.type_name);
       w.w = pub->create_datawriter(t, writer_qos(e, *w.ops), nullptr, StatusMask::none());
       if (!w.w) throw TransportError("cannot create the DDS writer of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
     } else if (pt == opts.process) {
@@ -206,7 +245,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       ++r.local_targets;
       if (!fresh) return;
       r.peer = pf;
-      Topic* t = topic(name, port_type(graph, e.from), &r.ops, &r.type_name);
+      Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
       DataReaderListener* l = nullptr;
       if (!opts.lockstep) {
         auto dl = std::make_unique<DataListener>();
@@ -413,7 +452,7 @@ void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
     if (!wp) return;  // another edge of the same output writes the topic
   } else {
     // An edge object that is not the graph's own: find it by name.
-    auto it = impl_->writers.find(topic_name(impl_->graph.decl, edge.from));
+    auto it = impl_->writers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
     if (it == impl_->writers.end()) return;
     wp = &it->second;
     // One topic serves every remote reader of this output: write it once.
@@ -428,7 +467,7 @@ void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
 }
 
 void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) {
-  auto it = impl_->readers.find(topic_name(impl_->graph.decl, edge.from));
+  auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
   if (it == impl_->readers.end()) throw TransportError("no DDS reader for the edge at " + to_string(edge.where));
   auto& r = it->second;
   bool ready;

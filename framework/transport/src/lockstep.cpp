@@ -64,6 +64,7 @@ void register_receivers(Registry& r) {
 GraphDecl lockstep_graph(const ResolvedGraph& g, const std::string& process) {
   GraphDecl out = g.decl;
   out.connections.clear();
+  const TransportConfig config = parse_transport(g.decl);
   std::map<std::string, std::string> receiver_of;  // topic -> receiver component
   for (const auto& e : g.decl.connections) {
     const auto* from = g.find(e.from.component);
@@ -72,7 +73,7 @@ GraphDecl lockstep_graph(const ResolvedGraph& g, const std::string& process) {
       out.connections.push_back(e);
       continue;
     }
-    const std::string topic = topic_name(g.decl, e.from);
+    const std::string topic = edge_wire(g, config, e).topic;
     auto [it, fresh] = receiver_of.try_emplace(topic, "dds_rx__" + e.from.component + "__" + e.from.port);
     if (fresh) {
       ComponentDecl rx;

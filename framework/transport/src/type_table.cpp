@@ -52,9 +52,10 @@ std::shared_ptr<ImagePool>& image_pool() {
   return pool;
 }
 
-// Copies the header and the used bytes only; false if the size is corrupt.
-bool copy_image(const msg::Image& s, msg::Image& d) {
-  if (s.data_size() > s.data().size()) return false;
+// Every field but the pixels, between Image and CompactImage (whose fields
+// have the same names) in either direction.
+template <class From, class To>
+void copy_header(const From& s, To& d) {
   d.stamp(s.stamp());
   d.seq(s.seq());
   d.frame_id(s.frame_id());
@@ -63,6 +64,12 @@ bool copy_image(const msg::Image& s, msg::Image& d) {
   d.encoding(s.encoding());
   d.step(s.step());
   d.K(s.K());
+}
+
+// Copies the header and the used bytes only; false if the size is corrupt.
+bool copy_image(const msg::Image& s, msg::Image& d) {
+  if (s.data_size() > s.data().size()) return false;
+  copy_header(s, d);
   d.data_size(s.data_size());
   std::memcpy(d.data().data(), s.data().data(), s.data_size());
   return true;
@@ -96,6 +103,39 @@ AnyMessage take_image(DataReader& r) {
   return {};
 }
 
+// --- the compact form: an Image on an edge without data-sharing ---------
+//
+// Both sides keep one CompactImage per thread whose byte vector keeps its
+// capacity, so that after the first image neither allocates: the writer
+// copies the used bytes in and Fast DDS serialises them; the reader's take
+// deserialises into it and the bytes are copied into a recycled Image.
+
+bool write_compact_image(DataWriter& w, const AnyMessage& m) {
+  const auto& src = *static_cast<const msg::Image*>(m.ptr.get());
+  if (src.data_size() > src.data().size()) return false;  // corrupt: nothing sensible to send
+  thread_local msg::CompactImage out;
+  copy_header(src, out);
+  out.data().assign(src.data().data(), src.data().data() + src.data_size());
+  return w.write(&out);
+}
+
+AnyMessage take_compact_image(DataReader& r) {
+  thread_local msg::CompactImage in;
+  SampleInfo info;
+  while (ok(r.take_next_sample(&in, &info))) {
+    if (!info.valid_data) continue;
+    std::shared_ptr<msg::Image> out = image_pool()->get();
+    // The IDL bounds the sequence, but a foreign writer need not respect
+    // the bound: never copy beyond Image's capacity.
+    if (in.data().size() > out->data().size()) continue;
+    copy_header(in, *out);
+    out->data_size(static_cast<std::uint32_t>(in.data().size()));
+    std::memcpy(out->data().data(), in.data().data(), in.data().size());
+    return make_any<msg::Image>(std::move(out));
+  }
+  return {};
+}
+
 template <class T>
 bool write_value(DataWriter& w, const AnyMessage& m) {
   return w.write(const_cast<void*>(m.ptr.get()));  // DataWriter::write(void*) returns bool
@@ -119,11 +159,21 @@ TypeOps value_ops(bool plain) {
           &write_value<T>, &take_value<T>};
 }
 
+// CompactImage is Image on the wire, so it carries Image's name and version.
+constexpr TypeOps kCompactImage{MessageTraits<msg::Image>::name,
+                                MessageTraits<msg::Image>::version,
+                                false,
+                                []() -> TopicDataType* { return new msg::CompactImagePubSubType(); },
+                                &write_compact_image,
+                                &take_compact_image,
+                                "tipflow::msg::CompactImage"};
+
 const std::vector<TypeOps>& table() {
   static const std::vector<TypeOps> t = [] {
     std::vector<TypeOps> v;
     v.push_back({MessageTraits<msg::Image>::name, MessageTraits<msg::Image>::version, true,
-                 []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image});
+                 []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image, {},
+                 &kCompactImage});
 #define TIPFLOW_DDS_VALUE_OPS(Type) \
   if constexpr (!std::is_same_v<msg::Type, msg::Image>) v.push_back(value_ops<msg::Type, msg::Type##PubSubType>(false));
     TIPFLOW_DDS_MESSAGES(TIPFLOW_DDS_VALUE_OPS)

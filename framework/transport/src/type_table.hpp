@@ -21,8 +21,15 @@ struct TypeOps {
   bool (*write)(eprosima::fastdds::dds::DataWriter&, const AnyMessage&);
   // Takes one valid sample; an empty AnyMessage when there is none.
   AnyMessage (*take)(eprosima::fastdds::dds::DataReader&);
+  // The IDL type on the wire when it is not the message's own ("" = derived
+  // from `name`): set for compact forms.
+  std::string_view idl = {};
+  // The message's compact wire form, for edges without data-sharing: only
+  // Image has one (CompactImage, the used bytes only); null otherwise.
+  const TypeOps* compact = nullptr;
 };
 
+// The ops of a message type (its own wire form); null if it has no DDS support.
 const TypeOps* find_type(std::string_view name);
 
 // Fast DDS's ReturnCode_t compares ambiguously with its enum under C++20.

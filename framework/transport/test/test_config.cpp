@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "tipflow/framework/registry.hpp"
 #include "tipflow/transport/config.hpp"
 #include "tipflow/transport/dds_bridge.hpp"
 
@@ -72,6 +73,76 @@ TEST_CASE("every message type has DDS type support (its version is known to the 
     CHECK(wire_type_name(name).find("@v1@") != std::string::npos);
   }
   CHECK(wire_type_name("tipflow/NoSuchType").find("@v0@") != std::string::npos);
+}
+
+namespace {
+// The graph's processes: cam (host `cam_host`) publishes images to near
+// (host `near_host`) and far (host `far_host`), and detections to far.
+ResolvedGraph wire_graph(const Registry& r, const std::string& cam_host, const std::string& near_host,
+                         const std::string& far_host, const std::string& transport) {
+  const auto on = [](const std::string& h) { return h.empty() ? std::string("{}") : "{host: " + h + "}"; };
+  const std::string yaml = "name: w\ncomponents:\n"
+                           "  cam: {type: image_source, process: cam}\n"
+                           "  dets: {type: counter_source, process: cam}\n"
+                           "  near: {type: image_check, process: near}\n"
+                           "  far: {type: image_check, process: far}\n"
+                           "  rec: {type: recorder, process: far}\n"
+                           "connections:\n"
+                           "  - cam.image -> near.image\n"
+                           "  - cam.image -> far.image\n"
+                           "  - dets.out -> rec.in\n"
+                           "processes: {cam: " + on(cam_host) + ", near: " + on(near_host) + ", far: " + on(far_host) +
+                           "}\ntransport: " + transport + "\n";
+  return resolve_graph(parse_graph(yaml, "w.yaml"), r);
+}
+}  // namespace
+
+TEST_CASE("the graph decides each edge's wire form: images between hosts or without data-sharing go compact") {
+  unsetenv("TIPFLOW_DDS_DOMAIN");
+  Registry r;
+  r.load_plugins({std::string(TIPFLOW_BINARY_DIR) + "/tests/plugins/good"});
+  const std::string two_hosts =
+      "{discovery: initial_peers, hosts: {alpha: 198.18.0.1, beta: 198.18.0.2}, initial_peers: [198.18.0.1, 198.18.0.2]";
+  const std::string native = wire_type_name("tipflow/Image");
+  const std::string compact = wire_type_name("tipflow/Image", nullptr, WireForm::Compact);
+  CHECK(compact == "tipflow::msg::CompactImage@v1@tipflow-" + std::string(kFrameworkVersion));
+
+  SECTION("one output read on its own host and on another: two topics, each side's best") {
+    const auto g = wire_graph(r, "alpha", "alpha", "beta", two_hosts + "}");
+    const auto cfg = parse_transport(g.decl);
+    const auto to_near = edge_wire(g, cfg, g.decl.connections[0]);
+    const auto to_far = edge_wire(g, cfg, g.decl.connections[1]);
+    const auto dets = edge_wire(g, cfg, g.decl.connections[2]);
+    CHECK_FALSE(to_near.crosses_hosts);
+    CHECK(to_near.form == WireForm::Native);
+    CHECK(to_near.topic == "tipflow/w/cam/image");
+    CHECK(to_near.type_name == native);
+    CHECK(to_far.crosses_hosts);
+    CHECK(to_far.form == WireForm::Compact);
+    CHECK(to_far.topic == "tipflow/w/cam/image/compact");
+    CHECK(to_far.type_name == compact);
+    // Only images have a compact form.
+    CHECK(dets.crosses_hosts);
+    CHECK(dets.form == WireForm::Native);
+    CHECK(dets.topic == "tipflow/w/dets/out");
+  }
+  SECTION("data-sharing off: the plain type would be copied whole even on one host") {
+    const auto g = wire_graph(r, "", "", "", "{data_sharing: false}");
+    const auto w = edge_wire(g, parse_transport(g.decl), g.decl.connections[0]);
+    CHECK_FALSE(w.crosses_hosts);
+    CHECK(w.form == WireForm::Compact);
+  }
+  SECTION("by default, and for processes without a host, every process is on this machine") {
+    for (const auto& g : {wire_graph(r, "", "", "", "{}"), wire_graph(r, "alpha", "", "", two_hosts + "}")}) {
+      const auto cfg = parse_transport(g.decl);
+      for (const auto& e : g.decl.connections) {
+        const auto w = edge_wire(g, cfg, e);
+        CHECK_FALSE(w.crosses_hosts);
+        CHECK(w.form == WireForm::Native);
+      }
+    }
+  }
+  CHECK_THROWS_AS(wire_type_name("tipflow/TipDetection", nullptr, WireForm::Compact), TransportError);
 }
 
 TEST_CASE("every key of the transport section is documented in docs/distributed.md") {

@@ -79,9 +79,29 @@ class DdsBridge final : public EdgeBridge {
   std::atomic<bool> stop_{false};
 };
 
-// The topic an output port is published on.
+// How a message travels on an edge: as its own IDL type, or in its compact
+// form (images only: CompactImage, a bounded sequence of the used bytes).
+enum class WireForm { Native, Compact };
+
+// The topic an output port is published on in its native form.
 std::string topic_name(const GraphDecl& g, const Endpoint& from);
-// The wire type name of a message type: "<IDL name>@v<version>@tipflow-<framework version>".
-std::string wire_type_name(std::string_view message_name, const char* framework_version = nullptr);
+// The wire type name of a message type: "<IDL name>@v<version>@tipflow-<framework version>";
+// for the compact form the IDL name is the compact type's (e.g. tipflow::msg::CompactImage).
+std::string wire_type_name(std::string_view message_name, const char* framework_version = nullptr,
+                           WireForm form = WireForm::Native);
+
+// What the graph decides for one edge between two processes. Every process
+// derives it from the same graph file, so both sides agree without asking.
+struct EdgeWire {
+  std::string topic;      // the DDS topic
+  std::string type_name;  // its wire type name
+  WireForm form = WireForm::Native;
+  bool crosses_hosts = false;  // the two processes are on different hosts (UDP)
+};
+// An image goes in its compact form on topic "<topic_name>/compact" when the
+// edge cannot use data-sharing: its processes are placed on different named
+// hosts (and discovery is not `local`), or `transport.data_sharing` is off.
+// Every other edge carries its message's own type on topic_name().
+EdgeWire edge_wire(const ResolvedGraph& g, const TransportConfig& c, const ConnectionDecl& e);
 
 }  // namespace tipflow::transport
