@@ -267,7 +267,13 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   template <class Q>
   void common_qos(Q& q, const ConnectionDecl& e, const TypeOps& ops) {
     q.reliability().kind = e.reliable || opts.lockstep ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
-    q.durability().kind = VOLATILE_DURABILITY_QOS;
+    // Lock-step is lossless from the first message on. The writer starts
+    // once it has matched its readers, but a reader may match the writer a
+    // moment later; a volatile data-shared reader then starts after what
+    // was already written (the first images were lost). Transient-local
+    // hands such a reader the writer's history, which keep-all keeps until
+    // every reader has acknowledged it.
+    q.durability().kind = opts.lockstep ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
     if (opts.lockstep) {
       // Lossless: keep all, bounded so that a fast writer waits for its reader.
       q.history().kind = KEEP_ALL_HISTORY_QOS;

@@ -27,3 +27,10 @@ if(CycloneDDS_FOUND)
 else()
   message(STATUS "Cyclone DDS not found: the DDS interoperability test is skipped")
 endif()
+
+# The transport's own test components, a plugin the tests load with
+# --plugin-path: images whose every field and byte the receiver re-checks.
+add_library(dds_test_components MODULE dds_test_components.cpp)
+target_link_libraries(dds_test_components PRIVATE tipflow_framework)
+set_target_properties(dds_test_components PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/plugins/dds)
+add_dependencies(tipflow_dds_tests dds_test_components)

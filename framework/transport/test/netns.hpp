@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -59,15 +60,61 @@ class Netns {
   std::string name_;
 };
 
-// Two namespaces joined by a veth pair: 198.18.0.1/24 and 198.18.0.2/24.
-inline void link_pair(const Netns& a, const Netns& b) {
-  const std::string va = "tfa" + std::to_string(getpid() % 100000), vb = "tfb" + std::to_string(getpid() % 100000);
-  if (sh("ip link add " + va + " netns " + a.name() + " type veth peer name " + vb + " netns " + b.name()) != 0)
+// Waits (polling, bounded) until `pred` holds; false on timeout.
+template <class F>
+bool eventually(F pred, double timeout_s = 60) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    usleep(20000);
+  }
+  return pred();
+}
+
+// What a command printed (its stdout), trailing newline removed.
+inline std::string output_of(const std::string& cmd) {
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return "";
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  pclose(p);
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+// The ends of a veth pair, each in its namespace.
+struct VethPair {
+  std::string a, b;  // interface names, in namespaces a and b
+};
+
+// A statistics counter of an interface (e.g. "tx_packets"), read inside its
+// namespace (sysfs shows the reader's namespace only under `ip netns exec`).
+inline std::uint64_t if_counter(const Netns& ns, const std::string& dev, const std::string& counter) {
+  const std::string v = output_of(ns.exec("cat /sys/class/net/" + dev + "/statistics/" + counter));
+  if (v.empty()) throw std::runtime_error("cannot read " + counter + " of " + dev + " in " + ns.name());
+  return std::stoull(v);
+}
+
+// Two namespaces joined by a veth pair: 198.18.0.1/24 and 198.18.0.2/24, no
+// IPv6 on either end (no router solicitations, no MLD), both ends up: until
+// the kernel reports an end operationally up, Fast DDS does not list its
+// address and leaves the interface out.
+inline VethPair link_pair(const Netns& a, const Netns& b) {
+  const VethPair v{"tfa" + std::to_string(getpid() % 100000), "tfb" + std::to_string(getpid() % 100000)};
+  if (sh("ip link add " + v.a + " netns " + a.name() + " type veth peer name " + v.b + " netns " + b.name()) != 0)
     throw std::runtime_error("cannot create the veth pair");
-  sh("ip -n " + a.name() + " addr add 198.18.0.1/24 dev " + va);
-  sh("ip -n " + b.name() + " addr add 198.18.0.2/24 dev " + vb);
-  sh("ip -n " + a.name() + " link set " + va + " up");
-  sh("ip -n " + b.name() + " link set " + vb + " up");
+  sh(a.exec("sysctl -q -w net.ipv6.conf." + v.a + ".disable_ipv6=1"));
+  sh(b.exec("sysctl -q -w net.ipv6.conf." + v.b + ".disable_ipv6=1"));
+  sh("ip -n " + a.name() + " addr add 198.18.0.1/24 dev " + v.a);
+  sh("ip -n " + b.name() + " addr add 198.18.0.2/24 dev " + v.b);
+  sh("ip -n " + a.name() + " link set " + v.a + " up");
+  sh("ip -n " + b.name() + " link set " + v.b + " up");
+  const auto up = [](const Netns& ns, const std::string& dev) {
+    return eventually([&] { return sh("ip -n " + ns.name() + " -o link show dev " + dev + " | grep -q 'state UP'") == 0; }, 10);
+  };
+  if (!up(a, v.a) || !up(b, v.b)) throw std::runtime_error("the veth pair did not come up");
+  return v;
 }
 
 // A shell command run in the background, its output in a log file.
@@ -125,17 +172,6 @@ inline std::vector<std::string> lines(const std::string& path) {
   std::vector<std::string> out;
   for (std::string l; std::getline(f, l);) out.push_back(l);
   return out;
-}
-
-// Waits (polling, bounded) until `pred` holds; false on timeout.
-template <class F>
-bool eventually(F pred, double timeout_s = 60) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (pred()) return true;
-    usleep(20000);
-  }
-  return pred();
 }
 
 }  // namespace tipflow::transport::test

@@ -17,11 +17,19 @@ namespace {
 const std::string kBin = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow";
 const std::string kPlugins = " --plugin-path " + std::string(TIPFLOW_BINARY_DIR) + "/tests/plugins/good";
 const std::string kGraphs = std::string(TIPFLOW_SOURCE_DIR) + "/graphs/";
+// The transport's own test components (pattern_image_source, pattern_image_check).
+const std::string kDdsPlugins = " --plugin-path " + std::string(TIPFLOW_BINARY_DIR) + "/tests/plugins/dds";
 
 std::string tmp(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("tipflow_dds_test_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return (dir / name).string();
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string path = tmp(name);
+  std::ofstream(path) << text;
+  return path;
 }
 
 // stamp, seq and score of each recorded message: what crosses the edges
@@ -93,6 +101,55 @@ TEST_CASE("two machines (network namespaces) discover each other by initial peer
   REQUIRE(ca == 0);
   REQUIRE(cb == 0);
   CHECK(recorded(out) == ref);
+}
+
+TEST_CASE("images cross machines as CompactImage with only their used bytes, intact, and data-shared on the writer's host") {
+  tt::Netns alpha("img_alpha"), beta("img_beta");
+  const auto veth = tt::link_pair(alpha, beta);
+  const std::string near = tmp("img_near.txt"), far = tmp("img_far.txt");
+  fs::remove(near);
+  fs::remove(far);
+  // One output, read on its own host (near) and on the other (far): the
+  // bridge writes the data-shared Image topic and the CompactImage topic.
+  const std::string graph = write_file("dds_images.yaml", R"(name: dds_images
+components:
+  source: {type: pattern_image_source, process: cam, params: {count: 8, rate_hz: 50}}
+  near: {type: pattern_image_check, process: near, params: {path: )" + near + R"(}}
+  far: {type: pattern_image_check, process: far, params: {path: )" + far + R"(}}
+connections:
+  - source.image -> near.image: {depth: 4}
+  - source.image -> far.image: {depth: 4}
+processes:
+  cam: {host: alpha}
+  near: {host: alpha}
+  far: {host: beta}
+transport:
+  discovery: initial_peers
+  hosts: {alpha: 198.18.0.1, beta: 198.18.0.2}
+  initial_peers: [198.18.0.1, 198.18.0.2]
+  peer_timeout: 60
+)");
+  const std::uint64_t tx0 = tt::if_counter(alpha, veth.a, "tx_bytes");
+  const std::string args = kDdsPlugins + " --deterministic";
+  tt::Background b(beta.exec(kBin + " run " + graph + " --host beta" + args), tmp("img_b.log"));
+  tt::Background a(alpha.exec(kBin + " run " + graph + " --host alpha" + args), tmp("img_a.log"));
+  const int ca = a.wait(120), cb = b.wait(120);
+  const std::uint64_t sent = tt::if_counter(alpha, veth.a, "tx_bytes") - tx0;
+  INFO(a.log() << "\n---\n" << b.log());
+  REQUIRE(ca == 0);
+  REQUIRE(cb == 0);
+  // Every field and byte checked by the receiving component, in order, none lost
+  // (the source cycles through 640x480 BGR, 320x240 grey and, as image 5, 1280x960 BGR).
+  std::vector<std::string> want;
+  for (int k = 0; k < 8; ++k)
+    want.push_back(std::to_string(k) + (k == 5 ? " 1280 960" : k % 2 ? " 320 240" : " 640 480") + " ok");
+  CHECK(tt::lines(far) == want);
+  CHECK(tt::lines(near) == want);
+  // The used bytes crossed the veth, not the plain type's 3.6 MB per image.
+  const std::uint64_t used = 4 * 921600 + 3 * 76800 + 3686400, plain = 8 * 3686400ull;
+  INFO("bytes sent by alpha: " << sent);
+  CHECK(sent >= used);
+  CHECK(sent < plain / 2);
 }
 
 TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {

@@ -1,0 +1,115 @@
+// Components for the DDS transport's tests: an image source whose every
+// field and byte is a known function of the image's index, and a checker
+// that recomputes them, so that an image damaged, cut short or shifted on
+// the way between processes (in either wire form) is caught.
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "tipflow/framework/component.hpp"
+
+namespace tipflow::transport::test {
+namespace {
+
+struct Shape {
+  std::uint32_t width, height, channels;
+};
+
+// Image k: a 640x480 BGR camera frame when k is even, a small 320x240 grey
+// one when odd, except image 5, which fills msg::Image's whole capacity
+// (1280x960 BGR): sizes change from image to image, as does the used part.
+Shape shape_of(std::uint64_t k) {
+  if (k == 5) return {1280, 960, 3};
+  return k % 2 ? Shape{320, 240, 1} : Shape{640, 480, 3};
+}
+
+// Byte i of image k: varies along the row, between rows and between images.
+std::uint8_t byte_of(std::uint64_t k, std::uint32_t i) {
+  return static_cast<std::uint8_t>(i * 7u + (i >> 8) * 13u + (i >> 16) * 29u + k * 101u);
+}
+
+std::string frame_id_of(std::uint64_t k) { return "frame" + std::to_string(k); }
+double k_entry(std::uint64_t k, int j) { return static_cast<double>(k) + 0.125 * j; }
+
+class PatternImageSource : public Component {
+ public:
+  static void declare(Spec& s) {
+    s.doc("Publishes `count` images whose header and pixels are functions of their index (DDS tests).");
+    s.output<msg::Image>("image", "frames of several sizes and encodings");
+    s.param("rate_hz", 100.0, "tick rate").range(0.001, 1e6);
+    s.param("count", 8, "how many").at_least(0);
+    s.timer("rate_hz");
+  }
+  void configure(const Params& p, Context&) override { count_ = p.get<int>("count"); }
+  void process(Context& ctx) override {
+    if (k_ >= static_cast<std::uint64_t>(count_)) return ctx.end_of_stream();
+    auto m = std::make_shared<msg::Image>();
+    const Shape s = shape_of(k_);
+    m->stamp(make_time(ctx.now_ns()));
+    m->seq(k_);
+    const std::string id = frame_id_of(k_);
+    std::strncpy(m->frame_id().data(), id.c_str(), m->frame_id().size() - 1);
+    m->width(s.width);
+    m->height(s.height);
+    m->encoding(s.channels == 1 ? msg::ENCODING_MONO8 : msg::ENCODING_BGR8);
+    m->step(s.width * s.channels);
+    for (int j = 0; j < 9; ++j) m->K()[j] = k_entry(k_, j);
+    m->data_size(s.width * s.height * s.channels);
+    for (std::uint32_t i = 0; i < m->data_size(); ++i) m->data()[i] = byte_of(k_, i);
+    ctx.publish<msg::Image>("image", std::move(m));
+    if (++k_ >= static_cast<std::uint64_t>(count_)) ctx.end_of_stream();
+  }
+
+ private:
+  int count_ = 0;
+  std::uint64_t k_ = 0;
+};
+
+// "" when image m is what the source made for its seq, else what differs.
+std::string check(const msg::Image& m) {
+  const std::uint64_t k = m.seq();
+  const Shape s = shape_of(k);
+  if (m.width() != s.width || m.height() != s.height) return "size";
+  if (m.encoding() != (s.channels == 1 ? msg::ENCODING_MONO8 : msg::ENCODING_BGR8)) return "encoding";
+  if (m.step() != s.width * s.channels) return "step";
+  if (m.data_size() != s.width * s.height * s.channels) return "data_size " + std::to_string(m.data_size());
+  if (std::string(m.frame_id().data(), strnlen(m.frame_id().data(), m.frame_id().size())) != frame_id_of(k))
+    return "frame_id";
+  for (int j = 0; j < 9; ++j)
+    if (m.K()[j] != k_entry(k, j)) return "K[" + std::to_string(j) + "]";
+  for (std::uint32_t i = 0; i < m.data_size(); ++i)
+    if (m.data()[i] != byte_of(k, i)) return "byte " + std::to_string(i);
+  return "";
+}
+
+class PatternImageCheck : public Component {
+ public:
+  static void declare(Spec& s) {
+    s.doc("Checks every field and byte of each image from pattern_image_source; one line per image (DDS tests).");
+    s.input<msg::Image>("image", "frames");
+    s.param("path", "", "output file: 'seq width height ok', or 'seq BAD what'");
+  }
+  void configure(const Params& p, Context&) override {
+    out_.open(p.get<std::string>("path"));
+    if (!out_) throw std::runtime_error("cannot write '" + p.get<std::string>("path") + "'");
+  }
+  void process(Context& ctx) override {
+    const auto m = ctx.input<msg::Image>("image");
+    const std::string why = check(*m);
+    out_ << m->seq() << ' ';
+    if (why.empty()) out_ << m->width() << ' ' << m->height() << " ok\n";
+    else out_ << "BAD " << why << '\n';
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace
+}  // namespace tipflow::transport::test
+
+TIPFLOW_COMPONENT(tipflow::transport::test::PatternImageSource, "pattern_image_source")
+TIPFLOW_COMPONENT(tipflow::transport::test::PatternImageCheck, "pattern_image_check")
