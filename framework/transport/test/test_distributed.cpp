@@ -152,6 +152,47 @@ transport:
   CHECK(sent < plain / 2);
 }
 
+TEST_CASE("by default DDS stays on loopback: not one packet leaves by another interface") {
+  // Namespace `quiet` runs the processes; its veth end (to namespace `peer`)
+  // has an IPv4 address and is up, so a participant that did not keep to
+  // loopback would announce itself or send data on it.
+  tt::Netns quiet("quiet"), peer("quiet_peer");
+  const auto veth = tt::link_pair(quiet, peer);
+  const std::string dets = tmp("quiet_dets.txt"), images = tmp("quiet_images.txt");
+  fs::remove(dets);
+  fs::remove(images);
+  // Two processes, the default transport (no `transport:` keys but the wait).
+  const std::string graph = write_file("dds_quiet.yaml", R"(name: dds_quiet
+components:
+  source: {type: counter_source, process: a, params: {count: 100000, rate_hz: 200}}
+  cam: {type: pattern_image_source, process: a, params: {count: 100000, rate_hz: 20}}
+  recorder: {type: recorder, process: b, params: {path: )" + dets + R"(}}
+  check: {type: pattern_image_check, process: b, params: {path: )" + images + R"(}}
+connections:
+  - source.out -> recorder.in: {depth: 16}
+  - cam.image -> check.image: {depth: 2}
+transport: {peer_timeout: 60}
+)");
+  const std::uint64_t tx0 = tt::if_counter(quiet, veth.a, "tx_packets");
+  const std::uint64_t rx0 = tt::if_counter(peer, veth.b, "rx_packets");
+  tt::Background run(quiet.exec(kBin + " run " + graph + kPlugins + kDdsPlugins + " --no-status"), tmp("quiet.log"));
+  // Until data flows on both edges: discovery, matching and data all happened.
+  const bool flowed = tt::eventually([&] { return tt::lines(dets).size() >= 200 && tt::lines(images).size() >= 10; });
+  run.signal(SIGTERM);
+  const int code = run.wait(30);
+  const std::uint64_t tx = tt::if_counter(quiet, veth.a, "tx_packets") - tx0;
+  const std::uint64_t rx = tt::if_counter(peer, veth.b, "rx_packets") - rx0;
+  INFO(run.log());
+  REQUIRE(flowed);
+  CHECK(code == 0);
+  for (const auto& l : tt::lines(images)) CHECK(l.find(" ok") != std::string::npos);
+  CHECK(tx == 0);
+  CHECK(rx == 0);
+  // The counter does count: one datagram to the peer (an ARP request first).
+  tt::sh(quiet.exec("bash -c 'echo probe > /dev/udp/198.18.0.2/9' 2>/dev/null"));
+  CHECK(tt::eventually([&] { return tt::if_counter(quiet, veth.a, "tx_packets") > tx0; }, 5));
+}
+
 TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {
   tt::Netns ns("restart");
   const std::string out = tmp("restart.txt");
