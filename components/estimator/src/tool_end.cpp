@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line (11.5 deg)
 constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direction in this frame
-constexpr double kDepthWeight = 0.05;   // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
+constexpr double kDepthWeight = 0.005;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
 constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly

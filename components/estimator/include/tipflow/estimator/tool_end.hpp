@@ -53,9 +53,11 @@ struct ToolEnd {
 // n_i^T J_i a = 0 (J_i the 2x3 Jacobian of the projection at c, n_i the line's
 // normal). Some frames' windows are dominated by the end, a rim or the fist,
 // so a RANSAC over pairs of frames finds the direction most agree with (within
-// 11.5 degrees), refined by a pattern search on the angles themselves; a weak
-// prior holds the axis across the mean line of sight, which the ~15 degree
-// spread of an exploration's views cannot fix. The sign points away from the
+// 11.5 degrees), refined by a pattern search on the angles themselves; a very
+// weak prior leans the axis across the mean line of sight, only enough to
+// settle it where the ~15 degree spread of an exploration's views leaves it
+// free (a stronger one tilts a tool that points partly toward the camera
+// away from it). The sign points away from the
 // hand frame's origin (from the image side when the axis passes across it).
 // Nullopt, with the reason in `why`, when fewer than a quarter of the frames
 // (or fewer than 5) agree.
