@@ -3,6 +3,10 @@
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastcdr/exceptions/Exception.h>
+
 #include <cstring>
 #include <mutex>
 #include <type_traits>
@@ -52,10 +56,9 @@ std::shared_ptr<ImagePool>& image_pool() {
   return pool;
 }
 
-// Every field but the pixels, between Image and CompactImage (whose fields
-// have the same names) in either direction.
-template <class From, class To>
-void copy_header(const From& s, To& d) {
+// Copies the header and the used bytes only; false if the size is corrupt.
+bool copy_image(const msg::Image& s, msg::Image& d) {
+  if (s.data_size() > s.data().size()) return false;
   d.stamp(s.stamp());
   d.seq(s.seq());
   d.frame_id(s.frame_id());
@@ -64,12 +67,6 @@ void copy_header(const From& s, To& d) {
   d.encoding(s.encoding());
   d.step(s.step());
   d.K(s.K());
-}
-
-// Copies the header and the used bytes only; false if the size is corrupt.
-bool copy_image(const msg::Image& s, msg::Image& d) {
-  if (s.data_size() > s.data().size()) return false;
-  copy_header(s, d);
   d.data_size(s.data_size());
   std::memcpy(d.data().data(), s.data().data(), s.data_size());
   return true;
@@ -104,36 +101,80 @@ AnyMessage take_image(DataReader& r) {
 }
 
 // --- the compact form: an Image on an edge without data-sharing ---------
-//
-// Both sides keep one CompactImage per thread whose byte vector keeps its
-// capacity, so that after the first image neither allocates: the writer
-// copies the used bytes in and Fast DDS serialises them; the reader's take
-// deserialises into it and the bytes are copied into a recycled Image.
+
+}  // namespace
+
+// CompactImage on the wire, msg::Image in memory: the image's header and
+// used bytes are serialised straight from the msg::Image, in the generated
+// CompactImage's CDR layout, and deserialised straight into a recycled one,
+// with no intermediate CompactImage (two fewer copies of the pixels). The
+// wire bytes equal the generated type's; the transport's tests compare them.
+bool ImageAsCompactType::serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) {
+  const auto& im = *static_cast<const msg::Image*>(data);
+  if (im.data_size() > im.data().size()) return false;  // corrupt: nothing sensible to send
+  eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->max_size);
+  eprosima::fastcdr::Cdr ser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+  payload->encapsulation = ser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+  try {
+    ser.serialize_encapsulation();
+    // Field by field as CompactImage::serialize; the pixels as its
+    // sequence<octet>: a 32-bit length, then the bytes.
+    ser << im.stamp() << im.seq() << im.frame_id() << im.width() << im.height() << im.encoding() << im.step() << im.K();
+    ser << static_cast<std::int32_t>(im.data_size());
+    ser.serializeArray(im.data().data(), im.data_size());
+  } catch (const eprosima::fastcdr::exception::Exception&) {
+    return false;
+  }
+  payload->length = static_cast<std::uint32_t>(ser.getSerializedDataLength());
+  return true;
+}
+
+bool ImageAsCompactType::deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) {
+  auto& im = *static_cast<msg::Image*>(data);
+  eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload->data), payload->length);
+  eprosima::fastcdr::Cdr deser(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
+  try {
+    deser.read_encapsulation();
+    payload->encapsulation = deser.endianness() == eprosima::fastcdr::Cdr::BIG_ENDIANNESS ? CDR_BE : CDR_LE;
+    deser >> im.stamp() >> im.seq() >> im.frame_id() >> im.width() >> im.height() >> im.encoding() >> im.step() >> im.K();
+    std::uint32_t n = 0;
+    deser >> n;
+    // The IDL bounds the sequence by Image's capacity, but a foreign
+    // writer need not respect the bound: never write past the buffer.
+    if (n > im.data().size()) return false;
+    deser.deserializeArray(im.data().data(), n);
+    im.data_size(n);
+  } catch (const eprosima::fastcdr::exception::Exception&) {
+    return false;
+  }
+  return true;
+}
+
+std::function<std::uint32_t()> ImageAsCompactType::getSerializedSizeProvider(void* data) {
+  return [data]() -> std::uint32_t {
+    // Everything before the pixels (and the sequence's length), then the pixels.
+    static const auto header = static_cast<std::uint32_t>(msg::CompactImage::getCdrSerializedSize(msg::CompactImage()));
+    return header + 4u /* encapsulation */ + static_cast<const msg::Image*>(data)->data_size();
+  };
+}
+
+void* ImageAsCompactType::createData() { return new msg::Image(); }
+
+void ImageAsCompactType::deleteData(void* data) { delete static_cast<msg::Image*>(data); }
+
+namespace {
 
 bool write_compact_image(DataWriter& w, const AnyMessage& m) {
-  const auto& src = *static_cast<const msg::Image*>(m.ptr.get());
-  if (src.data_size() > src.data().size()) return false;  // corrupt: nothing sensible to send
-  thread_local msg::CompactImage out;
-  copy_header(src, out);
-  out.data().assign(src.data().data(), src.data().data() + src.data_size());
-  return w.write(&out);
+  return w.write(const_cast<void*>(m.ptr.get()));  // serialised by ImageAsCompactType
 }
 
 AnyMessage take_compact_image(DataReader& r) {
-  thread_local msg::CompactImage in;
   SampleInfo info;
-  while (ok(r.take_next_sample(&in, &info))) {
-    if (!info.valid_data) continue;
+  while (true) {
     std::shared_ptr<msg::Image> out = image_pool()->get();
-    // The IDL bounds the sequence, but a foreign writer need not respect
-    // the bound: never copy beyond Image's capacity.
-    if (in.data().size() > out->data().size()) continue;
-    copy_header(in, *out);
-    out->data_size(static_cast<std::uint32_t>(in.data().size()));
-    std::memcpy(out->data().data(), in.data().data(), in.data().size());
-    return make_any<msg::Image>(std::move(out));
+    if (!ok(r.take_next_sample(out.get(), &info))) return {};
+    if (info.valid_data) return make_any<msg::Image>(std::move(out));
   }
-  return {};
 }
 
 template <class T>
@@ -163,7 +204,7 @@ TypeOps value_ops(bool plain) {
 constexpr TypeOps kCompactImage{MessageTraits<msg::Image>::name,
                                 MessageTraits<msg::Image>::version,
                                 false,
-                                []() -> TopicDataType* { return new msg::CompactImagePubSubType(); },
+                                []() -> TopicDataType* { return new ImageAsCompactType(); },
                                 &write_compact_image,
                                 &take_compact_image,
                                 "tipflow::msg::CompactImage"};

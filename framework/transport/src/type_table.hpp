@@ -6,9 +6,11 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include <functional>
 #include <string_view>
 
 #include "tipflow/framework/component.hpp"
+#include "tipflow_msgsPubSubTypes.h"
 
 namespace tipflow::transport {
 
@@ -31,6 +33,17 @@ struct TypeOps {
 
 // The ops of a message type (its own wire form); null if it has no DDS support.
 const TypeOps* find_type(std::string_view name);
+
+// The type support of the compact form: CompactImage on the wire (its
+// generated name, size bounds and CDR layout), msg::Image in memory.
+class ImageAsCompactType : public tipflow::msg::CompactImagePubSubType {
+ public:
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override;
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override;
+  std::function<std::uint32_t()> getSerializedSizeProvider(void* data) override;
+  void* createData() override;
+  void deleteData(void* data) override;
+};
 
 // Fast DDS's ReturnCode_t compares ambiguously with its enum under C++20.
 inline bool ok(const eprosima::fastrtps::types::ReturnCode_t& r) {
