@@ -2,9 +2,9 @@
 // message (a TipDetection with one candidate: 56 B of CDR plus the 4 B
 // encapsulation), through tipflow (source component -> executor -> DDS
 // bridge -> executor -> sink component) and through raw Fast DDS in its best
-// configuration (data-sharing with loans for the plain image, zero-copy
-// take), on one host and across two network namespaces joined by a veth
-// pair. Each side runs in a forked process; the send time travels in the
+// configuration (on one host data-sharing with loans for the plain image and
+// a zero-copy take; between hosts the compact image, only the used bytes),
+// on one host and across two network namespaces joined by a veth pair. Each side runs in a forked process; the send time travels in the
 // message's stamp (CLOCK_MONOTONIC is one clock for every process, and for
 // every network namespace, of a machine). Needs root for the namespaces.
 // The machine's load changes from second to second (other users of the two

@@ -1,7 +1,9 @@
 // The raw Fast DDS side of the latency benchmark: one writer, one reader, the
 // same participant setup as tipflow's, and Fast DDS's best configuration for
-// each payload: the plain image through data-sharing from a loaned sample,
-// read in place from a loan; the small message through shared memory.
+// each payload: on one host the plain image through data-sharing from a
+// loaned sample, read in place from a loan; between hosts (UDP) the image as
+// a CompactImage, so that only its used bytes are serialised and sent, taken
+// into a reused sample; the small message through shared memory or UDP.
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -32,6 +34,9 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 bool ok(const ReturnCode_t& r) { return r == ReturnCode_t{ReturnCode_t::RETCODE_OK}; }
 
+// The image in its plain form, data-shared: on one host.
+bool shared_image(const Case& c) { return c.image && !c.netns; }
+
 struct Endpoints {
   DomainParticipant* p = nullptr;
   Topic* topic = nullptr;
@@ -45,8 +50,9 @@ struct Endpoints {
     }
     const std::string host = c.netns ? (sink ? "beta" : "alpha") : "";
     p = DomainParticipantFactory::get_instance()->create_participant(0, participant_qos(cfg, "raw", host, false));
-    TypeSupport ts(c.image ? static_cast<TopicDataType*>(new msg::ImagePubSubType())
-                           : static_cast<TopicDataType*>(new msg::TipDetectionPubSubType()));
+    TypeSupport ts(!c.image   ? static_cast<TopicDataType*>(new msg::TipDetectionPubSubType())
+                   : c.netns ? static_cast<TopicDataType*>(new msg::CompactImagePubSubType())
+                             : static_cast<TopicDataType*>(new msg::ImagePubSubType()));
     ts.register_type(p);
     topic = p->create_topic("bench/raw", ts.get_type_name(), TOPIC_QOS_DEFAULT);
   }
@@ -60,7 +66,7 @@ struct Endpoints {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = 16;
     if constexpr (std::is_same_v<Q, DataWriterQos>) q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;  // as tipflow's
-    if (c.image) q.data_sharing().automatic();
+    if (shared_image(c)) q.data_sharing().automatic();
     else {
       q.data_sharing().off();
       q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
@@ -68,11 +74,20 @@ struct Endpoints {
   }
 };
 
-bool write_one(DataWriter& w, const Case& c, msg::TipDetection& small, int i) {
+bool write_one(DataWriter& w, const Case& c, msg::TipDetection& small, msg::CompactImage& compact, int i) {
   if (!c.image) {
     small.seq(static_cast<std::uint64_t>(i));
     small.stamp(make_time(mono_ns()));
     return w.write(&small);  // write(void*) returns bool
+  }
+  if (!shared_image(c)) {
+    // The bytes go into the reused sample's vector (its capacity kept),
+    // as a camera would fill its buffer; write() serialises the used bytes.
+    compact.data().resize(640 * 480 * 3);
+    std::memset(compact.data().data(), i & 0xff, compact.data().size());
+    compact.seq(static_cast<std::uint64_t>(i));
+    compact.stamp(make_time(mono_ns()));
+    return w.write(&compact);
   }
   void* s = nullptr;
   if (!ok(w.loan_sample(s))) return false;
@@ -95,9 +110,14 @@ struct Collector : public DataReaderListener {
   std::mutex m;
   std::condition_variable cv;
   msg::TipDetection small;
+  msg::CompactImage compact;
 
   void on_data_available(DataReader* r) override {
-    if (c->image) {
+    if (c->image && c->netns) {
+      SampleInfo info;
+      while (ok(r->take_next_sample(&compact, &info)))
+        if (info.valid_data) record(static_cast<std::int64_t>(compact.seq()), mono_ns() - compact.stamp().nanosec());
+    } else if (c->image) {
       LoanableSequence<msg::Image> data;
       SampleInfoSeq infos;
       while (ok(r->take(data, infos, 1))) {
@@ -139,12 +159,17 @@ int raw_source(const Case& c) {
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   msg::TipDetection small;
   small.candidates().resize(1);
+  msg::CompactImage compact;
+  compact.width(640);
+  compact.height(480);
+  compact.step(640 * 3);
+  compact.encoding(msg::ENCODING_BGR8);
   const auto period = std::chrono::duration<double>(1.0 / c.rate_hz);
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < c.samples; ++i) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
-    write_one(*w, c, small, i);
+    write_one(*w, c, small, compact, i);
   }
   w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10.0));
   return 0;
