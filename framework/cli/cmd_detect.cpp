@@ -51,6 +51,12 @@ struct Sink {
   std::map<std::uint64_t, std::vector<tv::VotingEdge>> edges;      // kept only for debug images
   bool keep_edges = false;
   double sx = 1.0, sy = 1.0;  // frames were published resized by these (too large for msg::Image)
+  // Robust: candidates whose disc reaches within `border_px` (or half its
+  // radius, whichever is more) of the frame's edge are dropped. Something cut
+  // off by the frame, as the forearm leaving the image is, ends there as
+  // bluntly as a tool does; a tip seen whole lies inside the image.
+  double border_px = 0.0;
+  double width = 0.0, height = 0.0;  // the sequence's own pixels
   std::shared_ptr<Recording> recording;  // set: the collector records into it
 };
 
@@ -86,9 +92,15 @@ class DetectCollector : public Component {
     // Back to the sequence's own pixels when its frames were published resized.
     const double sx = sink_->sx, sy = sink_->sy;
     auto& out = sink_->candidates[d->seq()];
-    for (const auto& c : d->candidates())
-      out.push_back({original_pixel(c.u(), sx), original_pixel(c.v(), sy), c.scale() > 0 ? c.scale() / sx : c.scale(),
-                     c.score(), -1});
+    for (const auto& c : d->candidates()) {
+      const tv::Candidate k{original_pixel(c.u(), sx), original_pixel(c.v(), sy),
+                            c.scale() > 0 ? c.scale() / sx : c.scale(), c.score(), -1};
+      if (sink_->border_px > 0) {
+        const double margin = std::max(sink_->border_px, k.scale > 0 ? 0.5 * k.scale : 0.0);
+        if (std::min({k.u, k.v, sink_->width - 1 - k.u, sink_->height - 1 - k.v}) < margin) continue;
+      }
+      out.push_back(k);
+    }
     const auto e = ctx.input<msg::EdgeSet>("edges");
     if (e && sink_->recording) sink_->recording->emplace_back(e, ctx.input<msg::HandPose>("pose"));
     if (e && sink_->keep_edges) {
@@ -189,6 +201,7 @@ struct DetectOptions {
   int top_k = 5;
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
+  double border = 0.02;  // robust: of the frame's larger side
   bool fuse_edge_max = true, end_centring = true;
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: working scale keeps the hand's median motion per frame below this
@@ -267,6 +280,9 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   const cv::Size fitted = fitted_size(seq.camera.width, seq.camera.height, o.max_width);
   sink.sx = static_cast<double>(fitted.width) / seq.camera.width;
   sink.sy = static_cast<double>(fitted.height) / seq.camera.height;
+  sink.width = seq.camera.width;
+  sink.height = seq.camera.height;
+  if (o.robust) sink.border_px = o.border * std::max(seq.camera.width, seq.camera.height);
   const std::string id = "detect-" + label, replay_id = "detect-replay-" + label;
   {
     std::lock_guard lk(g_sinks_m);
@@ -469,6 +485,10 @@ void add_detect_options(po::options_description& desc) {
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
+      "border", po::value<double>()->default_value(0.02),
+      "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
+      "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
+      "(0 = off)")(
       "max-width", po::value<int>()->default_value(0),
       "detect on frames resized to at most this width (0 = full size); detections are always written in the "
       "sequence's own pixels")(
@@ -501,6 +521,8 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.prior_sigma = vm["prior-sigma"].as<double>();
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end_correction = vm["end-correction"].as<double>();
+  o.border = vm["border"].as<double>();
+  if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
   o.max_width = vm["max-width"].as<int>();
   if (o.max_width < 0 || (o.max_width > 0 && o.max_width < 64)) throw std::invalid_argument("--max-width is 0 or at least 64");
   o.motion_px = vm["motion-px"].as<double>();

@@ -16,6 +16,8 @@ namespace tipflow::estimator {
 
 namespace {
 
+constexpr double kMinInView = 0.9;  // of the frames: below, an optimum is not the tip seen during the exploration
+
 using detail::CostModel;
 using detail::Optimum;
 
@@ -31,9 +33,30 @@ int support_of(const CostModel& model, const Eigen::Vector3d& x) {
     return n;
 }
 
+// Fraction of the frames in which x projects inside the image, at least 5 %
+// of its smaller side from the edge (1 when the image size is unknown).
+double in_view_fraction(const CostModel& model, const Camera& camera, const Eigen::Vector3d& x) {
+    if (camera.width <= 0 || camera.height <= 0 || model.frames() == 0) return 1.0;
+    const double margin = 0.05 * std::min(camera.width, camera.height);
+    int inside = 0;
+    for (int f = 0; f < model.frames(); ++f) {
+        double u = 0, v = 0;
+        if (model.project(f, x, u, v) && u >= margin && v >= margin && u <= camera.width - 1 - margin &&
+            v <= camera.height - 1 - margin)
+            ++inside;
+    }
+    return double(inside) / model.frames();
+}
+
 // The paper takes the tip to be the most distal part moving with the hand, so
 // among well-supported optima the one farthest from the hand origin wins.
-std::vector<Alternative> rank_alternatives(const CostModel& model, const Config& config,
+// tipflow, beyond the paper: the tip was in view while the robot watched it,
+// so optima that sit at or beyond the image's edge in more than a tenth of
+// the frames come second. Something the frame cuts off, as the forearm
+// leaving the image is, moves with the hand too and can lie farther from it
+// than a short tool's tip; without the robot's body in the prior, this keeps
+// it from winning.
+std::vector<Alternative> rank_alternatives(const CostModel& model, const Camera& camera, const Config& config,
                                            const std::vector<Optimum>& optima) {
     std::vector<Alternative> alts;
     int best_support = 0;
@@ -43,6 +66,7 @@ std::vector<Alternative> rank_alternatives(const CostModel& model, const Config&
         a.log_posterior = -o.cost;
         a.support = support_of(model, o.x);
         a.distance_from_hand = o.x.norm();
+        a.in_view = in_view_fraction(model, camera, o.x);
         best_support = std::max(best_support, a.support);
         alts.push_back(a);
     }
@@ -50,12 +74,16 @@ std::vector<Alternative> rank_alternatives(const CostModel& model, const Config&
         {double(config.min_detections), config.min_support_fraction * model.frames(),
          config.support_ratio * best_support});
     int chosen = -1;
+    const auto better = [&](std::size_t i) {
+        if (chosen < 0) return true;
+        const Alternative& c = alts[static_cast<std::size_t>(chosen)];
+        const bool vi = alts[i].in_view >= kMinInView, vc = c.in_view >= kMinInView;
+        if (vi != vc) return vi;
+        return alts[i].distance_from_hand > c.distance_from_hand;
+    };
     for (std::size_t i = 0; i < alts.size(); ++i) {
         alts[i].well_supported = alts[i].support >= needed;
-        if (alts[i].well_supported &&
-            (chosen < 0 || alts[i].distance_from_hand > alts[chosen].distance_from_hand)) {
-            chosen = static_cast<int>(i);
-        }
+        if (alts[i].well_supported && better(i)) chosen = static_cast<int>(i);
     }
     if (chosen < 0) {
         throw EstimatorError("no 3D point is consistent with at least " +
@@ -157,9 +185,16 @@ Estimate finalise(const CostModel& model, const Camera& camera, const Config& co
     }
     for (const Alternative& a : alts) {
         if (a.well_supported && !a.chosen) {
-            e.warnings.push_back("another well-supported optimum " + fmt(a.tip_hand) + " explains " +
-                                 std::to_string(a.support) + " frames; chose the more distal " +
-                                 fmt(e.tip_hand));
+            if (a.in_view < kMinInView && a.distance_from_hand > e.tip_hand.norm()) {
+                e.warnings.push_back("a more distal optimum " + fmt(a.tip_hand) + " explains " +
+                                     std::to_string(a.support) + " frames but is at the image's edge in " +
+                                     std::to_string(static_cast<int>(std::lround(100 * (1 - a.in_view)))) +
+                                     " % of them (something the frame cuts off); chose " + fmt(e.tip_hand));
+            } else {
+                e.warnings.push_back("another well-supported optimum " + fmt(a.tip_hand) + " explains " +
+                                     std::to_string(a.support) + " frames; chose the more distal " +
+                                     fmt(e.tip_hand));
+            }
         }
     }
     e.alternatives = std::move(alts);
@@ -198,7 +233,7 @@ Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& obse
                                        std::to_string(config.min_detections) + " detections");
     }
     const std::vector<Optimum> optima = detail::optimise_from(model, config, starts);
-    return finalise(model, camera, config, observations, rank_alternatives(model, config, optima));
+    return finalise(model, camera, config, observations, rank_alternatives(model, camera, config, optima));
 }
 
 }  // namespace tipflow::estimator

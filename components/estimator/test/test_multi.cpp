@@ -104,3 +104,64 @@ TEST_CASE("an optimum pushed onto the prior's edge is flagged", "[estimator][mul
     CHECK(f.on_prior_boundary);
     CHECK(f.tip_hand.norm() < 0.2401);
 }
+
+TEST_CASE("a more distal optimum at the image's edge loses to the tip in view", "[estimator][multi]") {
+    // Something the frame cuts off (the forearm leaving the image) moves with
+    // the hand and can lie farther from it than the tip. Find a point 30 cm
+    // from the tip, more distal, that projects beyond the right or bottom of
+    // every view of the tip in many frames, then crop the image there.
+    const Camera full = syn::camera();
+    const auto poses = syn::turning_hand_poses(200, 71u, syn::kTip);
+    std::mt19937 zero(1);
+    double tip_right = 0, tip_bottom = 0;
+    for (const auto& T : poses) {
+        const Candidate c = syn::noisy_projection(full, T, syn::kTip, 0.0, zero);
+        tip_right = std::max(tip_right, c.u);
+        tip_bottom = std::max(tip_bottom, c.v);
+    }
+    const std::vector<Eigen::Vector3d> directions{Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0),
+                                                  Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0),
+                                                  Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 1, 0).normalized(),
+                                                  Eigen::Vector3d(-1, 1, 0).normalized(),
+                                                  Eigen::Vector3d(1, -1, 0).normalized(),
+                                                  Eigen::Vector3d(-1, -1, 0).normalized()};
+    // For each direction, the edge that leaves the point beyond it in a
+    // quarter of the frames (the 75th percentile of its u or v).
+    Eigen::Vector3d arm = Eigen::Vector3d::Zero();
+    double best = -1e9, edge = 0;
+    bool crop_width = true;
+    for (const Eigen::Vector3d& d : directions) {
+        const Eigen::Vector3d p = syn::kTip + 0.3 * d;
+        if (p.norm() <= syn::kTip.norm() + 0.03) continue;
+        std::vector<double> us, vs;
+        for (const auto& T : poses) {
+            const Candidate c = syn::noisy_projection(full, T, p, 0.0, zero);
+            us.push_back(c.u);
+            vs.push_back(c.v);
+        }
+        std::sort(us.begin(), us.end());
+        std::sort(vs.begin(), vs.end());
+        const double u75 = us[us.size() * 3 / 4], v75 = vs[vs.size() * 3 / 4];
+        if (u75 - tip_right > best) best = u75 - tip_right, arm = p, crop_width = true, edge = u75;
+        if (v75 - tip_bottom > best) best = v75 - tip_bottom, arm = p, crop_width = false, edge = v75;
+    }
+    CAPTURE(arm.transpose(), best);
+    // The tip stays 5 % of the image plus 10 px inside the cropped edge in every frame.
+    REQUIRE(best > 0.05 * full.height + 10);
+    const auto obs = mixed_sequence({syn::kTip, arm}, 0, 71u, nullptr);
+    Camera cropped = full;
+    if (crop_width) cropped.width = static_cast<int>(edge);
+    else cropped.height = static_cast<int>(edge);
+    const Estimate e = estimate_tip(cropped, obs);
+    CAPTURE(cropped.width, cropped.height, e.tip_hand.transpose());
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.005);
+    const auto a = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                [&](const Alternative& x) { return (x.tip_hand - arm).norm() < 0.01; });
+    REQUIRE(a != e.alternatives.end());
+    CHECK(a->well_supported);
+    CHECK(a->in_view < 0.9);
+    CHECK_FALSE(a->chosen);
+    const bool said = std::any_of(e.warnings.begin(), e.warnings.end(),
+                                  [](const std::string& w) { return w.find("image's edge") != std::string::npos; });
+    CHECK(said);
+}

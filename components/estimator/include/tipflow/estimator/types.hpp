@@ -91,6 +91,7 @@ struct Alternative {
     double log_posterior = 0.0;   // up to a constant
     int support = 0;              // frames whose detection it explains
     double distance_from_hand = 0.0;
+    double in_view = 1.0;         // fraction of frames it projects well inside the image
     bool well_supported = false;
     bool chosen = false;
 };
