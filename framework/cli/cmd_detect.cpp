@@ -204,7 +204,8 @@ struct DetectOptions {
   double border = 0.02;  // robust: of the frame's larger side
   bool fuse_edge_max = true, end_centring = true;
   int max_width = 0;      // 0: full size (within msg::Image)
-  double motion_px = 8.0;  // robust: working scale keeps the hand's median motion per frame below this
+  double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
+  int coarse_radius = 0;   // set by working_width: edge motion's coarse_search_radius
   std::vector<std::string> sets;
   bool progress = false;
 };
@@ -227,6 +228,8 @@ std::string quoted(const std::string& s) {
 // 0.45 m: 55 px of 640). Pass 1 keeps the paper's planes: its candidates only
 // have to place the tip for the estimator.
 constexpr double kRMaxFraction = 0.1;
+constexpr int kSearchRadius = 7;  // edge motion's default block-matching search radius [px]
+constexpr int kMaxCoarse = 8;     // half-resolution search radius at most: +-23 px in all
 
 // The graph of one pass. Paper: no pose anywhere, one candidate. Robust: the
 // pose feeds the gate and the detector; pass 2 adds the fixed estimate.
@@ -244,7 +247,9 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
   if (replay.empty()) {
     g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string())
       << ", max_width: " << o.max_width << "}}\n";
-    g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false") << "}}\n";
+    g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false");
+    if (o.coarse_radius > 0) g << ", coarse_search_radius: " << o.coarse_radius;
+    g << "}}\n";
   } else {
     g << "  replay: {type: detect_edge_replay, params: {recording: " << quoted(replay) << "}}\n";
   }
@@ -300,6 +305,10 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   Registry& registry = load_registry(vm);
   LoadOptions lo;
   lo.sets = o.sets;
+  // A replayed pass has no camera and no edge motion (their output is the
+  // recording): their settings took effect in the pass that recorded.
+  if (replay)
+    std::erase_if(lo.sets, [](const std::string& s) { return s.starts_with("camera.") || s.starts_with("edges."); });
   const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, fitted_size(seq.camera.width, seq.camera.height, o.max_width).width, id, tip, keep_edges,
                                                          sink.recording != nullptr, replay ? replay_id : std::string()), "detect-graph", lo), registry);
   RunOptions ro;
@@ -493,8 +502,9 @@ void add_detect_options(po::options_description& desc) {
       "detect on frames resized to at most this width (0 = full size); detections are always written in the "
       "sequence's own pixels")(
       "motion-px", po::value<double>()->default_value(8.0),
-      "robust: detect at the scale where the hand's median motion between frames, predicted from the poses, is at "
-      "most this [px] (block matching searches +-7 px); 0 = off")(
+      "robust: where the hand's median motion between frames, predicted from the poses, exceeds this [px], block "
+      "matching (+-7 px) searches a half-resolution level first, up to +-23 px; beyond, the frames are also scaled "
+      "down; 0 = off")(
       "debug-dir", po::value<std::string>(),
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
@@ -550,7 +560,9 @@ DetectOptions options_from(const po::variables_map& vm) {
 // image is read: the median over frame pairs of the largest displacement of
 // the hand origin and six points 0.2 m from it (where a held tool's tip is).
 // Returns the width to detect at, 0 for full size.
-int working_width(const sio::Sequence& seq, const DetectOptions& o) {
+// Robust: the working width, and in `o.coarse_radius` the half-resolution
+// search that block matching needs, for the hand's predicted motion.
+int working_width(const sio::Sequence& seq, DetectOptions& o) {
   int width = o.max_width;
   if (!o.robust || o.motion_px <= 0 || seq.frames.size() < 2) return width;
   const est::Camera cam = camera_of(seq);
@@ -572,11 +584,25 @@ int working_width(const sio::Sequence& seq, const DetectOptions& o) {
     motion.push_back(m);
   }
   std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
-  const double median = motion[motion.size() / 2];
+  // At the width the frames are published at (capacity or --max-width).
+  const double w0 = fitted_size(seq.camera.width, seq.camera.height, width).width;
+  const double median = motion[motion.size() / 2] * w0 / seq.camera.width;
   if (median <= o.motion_px) return width;
-  const int w = std::max(160, static_cast<int>(seq.camera.width * o.motion_px / median));
+  // Up to kMaxCoarse, block matching searches a half-resolution level first
+  // (range +-(2 Rc + 7) px for a margin of 1/4 over the median) at full
+  // size: downscaling would shrink a small tip below the voter's r_min.
+  // Beyond that, the frames are scaled down as well.
+  const int needed = static_cast<int>(std::ceil((1.25 * median - kSearchRadius) / 2.0));
+  o.coarse_radius = std::clamp(needed, 1, kMaxCoarse);
+  const double range = 2.0 * o.coarse_radius + kSearchRadius;
+  if (needed <= kMaxCoarse) {
+    std::cerr << "tipflow detect: the hand moves " << median << " px per frame (median); block matching searches +-"
+              << range << " px\n";
+    return width;
+  }
+  const int w = std::max(160, static_cast<int>(w0 * range / (1.25 * median)));
   std::cerr << "tipflow detect: the hand moves " << median << " px per frame (median); detecting at " << w
-            << " px wide\n";
+            << " px wide, block matching searching +-" << range << " px\n";
   return width > 0 ? std::min(width, w) : w;
 }
 

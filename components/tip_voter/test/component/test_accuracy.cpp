@@ -139,3 +139,29 @@ TEST_CASE("tipflow detect on frames larger than msg::Image holds: resized for de
     CHECK(s.median_scale_ratio < 2.0);
   }
 }
+
+TEST_CASE("tipflow detect on a fast exploration (60 frames in 15 s) searches wider, and --set reaches edge motion") {
+  // 15-20 px of hand motion per frame: past block matching's +-7 px. The
+  // half-resolution level keeps the tip at full size (scaling the frames
+  // down instead gave 38 % first hits and 12 mm here).
+  const auto dir = temp_dir("accuracy_fast");
+  pe::SimSequenceSpec spec;
+  spec.tool = "brush";
+  spec.seed = 6;
+  spec.frames = 60;
+  spec.duration_s = 15.0;
+  const auto seq = dir / "fast";
+  pe::write_sim_sequence(seq, spec);
+  const auto csv = dir / "fast.csv";
+  // A --set for edge motion must reach pass 1, and not trip the later passes,
+  // which replay pass 1's edges and have no edge-motion component.
+  const CliResult r =
+      tipflow_cli("detect " + seq.string() + " --set edges.search_radius=7 --out " + csv.string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("block matching searches"));
+  const pe::Score s = pe::score_detections(seq, csv);
+  CAPTURE(s.first_hit_rate(), s.median_scale_ratio);
+  CHECK(s.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(seq, csv, dir / "fast.yaml") < 0.010);
+}
