@@ -1,6 +1,7 @@
 // tipflow_perception_eval: (a) writes simulated test sequences, (b) scores a
 // detections CSV against a sequence's truth.
-//   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200]
+//   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200] [--duration 15]
+//                                    [--size 640x480] [--background video|procedural|none]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
 #include <cstdio>
 #include <cstdlib>
@@ -33,7 +34,13 @@ int make(int argc, char** argv) {
     else if (k == "--seeds") seeds = split(v);
     else if (k == "--frames") spec.frames = std::stoi(v);
     else if (k == "--background") spec.background = v;
-    else throw std::invalid_argument("unknown option " + k);
+    else if (k == "--duration") spec.duration_s = std::stod(v);
+    else if (k == "--size") {
+      const auto x = v.find('x');
+      if (x == std::string::npos) throw std::invalid_argument("--size is WxH, e.g. 320x240");
+      spec.width = std::stoi(v.substr(0, x));
+      spec.height = std::stoi(v.substr(x + 1));
+    } else throw std::invalid_argument("unknown option " + k);
   }
   for (const auto& tool : tools)
     for (const auto& seed : seeds) {
@@ -58,7 +65,7 @@ int main(int argc, char** argv) {
                   s.top5_hit_rate(), s.median_scale_ratio);
       return 0;
     }
-    std::cerr << "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--background video]\n"
+    std::cerr << "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH] [--background video]\n"
                  "       tipflow_perception_eval score SEQ_DIR FILE.csv\n";
     return 2;
   } catch (const std::exception& e) {
