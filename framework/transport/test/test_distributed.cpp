@@ -246,4 +246,36 @@ TEST_CASE("a Cyclone DDS subscriber receives tipflow's images intact") {
   REQUIRE(cs == 0);
   CHECK(sub.log().find("of 8 images, the last 7, 0 damaged") != std::string::npos);
 }
+
+TEST_CASE("a Cyclone DDS subscriber on another machine receives tipflow's compact images intact") {
+  tt::Netns alpha("cyc_alpha"), beta("cyc_beta");
+  tt::link_pair(alpha, beta);
+  // The viewer process is never started: Cyclone stands in for it on host beta.
+  const std::string graph = write_file("dds_cyclone_hosts.yaml", R"(name: dds_cyclone_hosts
+components:
+  source: {type: image_source, process: cam, params: {count: 8, rate_hz: 10}}
+  viewer: {type: image_check, process: viewer, params: {path: /dev/null}}
+connections:
+  - source.image -> viewer.image: {depth: 8}
+processes: {cam: {host: alpha}, viewer: {host: beta}}
+transport:
+  discovery: initial_peers
+  hosts: {alpha: 198.18.0.1, beta: 198.18.0.2}
+  initial_peers: [198.18.0.1, 198.18.0.2]
+  peer_timeout: 60
+)");
+  const std::string type = tipflow::transport::wire_type_name("tipflow/Image", nullptr, tipflow::transport::WireForm::Compact);
+  tt::Background sub(beta.exec(std::string(TIPFLOW_CYCLONE_SUB) + " 0 tipflow/dds_cyclone_hosts/source/image/compact '" +
+                               type + "' 8 60 compact 198.18.0.2 198.18.0.1"),
+                     tmp("cyclone_hosts_sub.log"));
+  tt::Background cam(alpha.exec(kBin + " run " + graph + kPlugins + " --process cam --host alpha"),
+                     tmp("cyclone_hosts_cam.log"));
+  const int cc = cam.wait(90), cs = sub.wait(90);
+  INFO(cam.log() << "\n---\n" << sub.log());
+  CHECK(cc == 0);
+  REQUIRE(cs == 0);
+  CHECK(sub.log().find("reading tipflow/dds_cyclone_hosts/source/image/compact as tipflow::msg::CompactImage@v1") !=
+        std::string::npos);
+  CHECK(sub.log().find("of 8 images, the last 7, 0 damaged") != std::string::npos);
+}
 #endif
