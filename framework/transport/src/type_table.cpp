@@ -100,9 +100,9 @@ AnyMessage take_image(DataReader& r) {
   return {};
 }
 
-// --- the compact form: an Image on an edge without data-sharing ---------
-
 }  // namespace
+
+// --- the compact form: an Image on an edge without data-sharing ---------
 
 // CompactImage on the wire, msg::Image in memory: the image's header and
 // used bytes are serialised straight from the msg::Image, in the generated
