@@ -409,8 +409,10 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
     std::cerr << "tipflow detect: note: no move across the tool: " << end->centre_note << "\n";
   std::cerr << "tipflow detect: tool end: disc centre [" << end->disc_centre.transpose() << "] m + ["
             << end->across.transpose() << "] m across the tool (" << end->centred_frames << " frames show both sides) + "
-            << end->shift << " m along its axis [" << end->axis.transpose() << "] (" << end->frames
-            << " frames agree) -> [" << end->end.transpose() << "] m\n";
+            << end->shift << " m along its axis [" << end->axis.transpose() << "] (" << end->frames << " frames agree; "
+            << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
+                                       : std::string("the radius, no outline's end seen"))
+            << ") -> [" << end->end.transpose() << "] m\n";
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.

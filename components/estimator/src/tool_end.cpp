@@ -18,7 +18,8 @@ constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand thro
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
 constexpr double kMaxCentreShift = 1.5; // [tip radii] a larger move across the axis is not believed
-constexpr double kSideQuantile = 0.75; // a side is where 3/4 of its edge weight lies inside it
+constexpr double kSideQuantile = 0.75;
+constexpr double kExtentWeight = 0.5;  // of the band's strongest edge: weaker ones are texture or clutter // a side is where 3/4 of its edge weight lies inside it
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -279,6 +280,40 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
   return fit->axis;
 }
 
+std::optional<double> outline_extent(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                     const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
+                                     int* used) {
+  const Eigen::Vector3d a = axis.normalized();
+  std::vector<double> shifts;
+  for (const auto& f : frames) {
+    const auto jp = jacobian_at(camera, f, c);
+    if (!jp) continue;
+    const auto& [J, px] = *jp;
+    const double r_px = radius * camera.K(0, 0) / (f.T_cam_hand * c).z();
+    const Eigen::Vector2d ja = J * a;
+    if (ja.norm() < 0.33 * J.norm() / std::sqrt(2.0)) continue;  // foreshortened: as centre_across
+    const Eigen::Vector2d d = ja.normalized(), n(-d.y(), d.x());
+    double strongest = 0;
+    std::vector<std::pair<double, double>> band;  // (along, weight)
+    for (const auto& m : f.edges) {
+      const Eigen::Vector2d x(m.x - px.x(), m.y - px.y());
+      const double along = d.dot(x);
+      if (!(m.weight > 0) || std::abs(n.dot(x)) > 0.5 * r_px || along < -0.5 * r_px || along > 3.0 * r_px) continue;
+      band.emplace_back(along, m.weight);
+      strongest = std::max(strongest, static_cast<double>(m.weight));
+    }
+    double far = -1e9;
+    for (const auto& [along, w] : band)
+      if (w >= kExtentWeight * strongest) far = std::max(far, along);
+    if (far <= -1e8) continue;
+    shifts.push_back(std::max(0.0, far) / ja.norm());
+  }
+  if (used) *used = static_cast<int>(shifts.size());
+  if (shifts.size() < std::max<std::size_t>(5, frames.size() / 4)) return std::nullopt;
+  std::nth_element(shifts.begin(), shifts.begin() + shifts.size() / 2, shifts.end());
+  return shifts[shifts.size() / 2];
+}
+
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
                                 double factor, std::string* why, bool centre) {
   const Eigen::Vector3d c = e.tip_hand;
@@ -308,6 +343,12 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     else
       t.centre_note = centre_why;
   }
+  // The end is where the outline ends along the axis; the disc's radius is
+  // the fallback when too few frames show it.
+  if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, e.tip_radius, &t.extent_frames))
+    t.shift = std::min(factor * *x, 2.0 * factor * e.tip_radius);
+  else
+    t.extent_frames = 0;
   t.end = c + t.across + t.shift * t.axis;
   return t;
 }

@@ -149,3 +149,34 @@ TEST_CASE("centre_across puts a disc centre that leans across the tool back on i
   CHECK_FALSE(centre_across(cam, one_side, end - R * axis, axis, R, nullptr, &why).has_value());
   CHECK_THAT(why, Catch::Contains("both sides"));
 }
+
+TEST_CASE("tool_end moves to where the outline ends, whatever the voter's radius says") {
+  const Camera cam = synthetic::camera();
+  const double R = 0.008;
+  const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.0, 0.2);
+  const auto poses = synthetic::turning_hand_poses(120, 9, end);
+  std::mt19937 rng(2);
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : poses) frames.push_back(cylinder_frame(cam, T, end, axis, R, 0, rng));
+  const Eigen::Vector3d centre = end - R * axis;
+  int used = 0;
+  const auto x = outline_extent(cam, frames, centre, axis, R, &used);
+  REQUIRE(x.has_value());
+  CHECK(used > 60);
+  CHECK(*x == Approx(R).margin(0.0015));
+  // A radius 1.8x too large (a sharp tip detected at r_min): the move along
+  // the axis follows the outline, not the radius.
+  Estimate e;
+  e.tip_hand = centre;
+  e.tip_radius = 1.8 * R;
+  std::string why;
+  const auto t = tool_end(cam, frames, e, 1.0, &why, false);
+  REQUIRE(t.has_value());
+  CHECK(t->extent_frames > 60);
+  CHECK(std::abs(t->shift - R) < 0.002);
+  CHECK((t->end - end).norm() < 0.003);
+  // No edges beyond the centre's neighbourhood: the radius is the fallback.
+  std::vector<EdgeFrame> empty;
+  for (const auto& T : poses) empty.push_back(EdgeFrame{T, {}});
+  CHECK_FALSE(outline_extent(cam, empty, centre, axis, R).has_value());
+}

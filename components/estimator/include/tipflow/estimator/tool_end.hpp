@@ -36,9 +36,10 @@ struct EdgeFrame {
 struct ToolEnd {
   Eigen::Vector3d disc_centre = Eigen::Vector3d::Zero();  // the estimate it started from, {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
-  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // disc_centre + across + factor * radius * axis
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // disc_centre + across + shift * axis
   Eigen::Vector3d across = Eigen::Vector3d::Zero();       // move onto the tool's axis line, {H} [m]
-  double shift = 0.0;                                     // [m] along the axis
+  double shift = 0.0;                                     // [m] along the axis: factor * outline extent (or radius)
+  int extent_frames = 0;                                  // frames that showed the outline's end (0: radius used)
   int frames = 0;                                         // frames whose line agrees with the axis
   int centred_frames = 0;                                 // frames that showed both sides (centre_across)
   std::string centre_note;                                // why there is no move across, when there is none
@@ -72,6 +73,10 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // held in the fist points away from the hand; a broad rim's edges, as on a
 // wide cup, then outvoted the sides, and no correction beats a wrong one).
 //
+// The move along the axis is `factor` times the outline's extent beyond the
+// centre (outline_extent), at most twice factor * radius; factor * radius when
+// too few frames show where the outline ends.
+//
 // With `centre`, the disc centre is first moved across the axis onto the
 // tool's axis line (centre_across); without, or when that declines (see
 // centre_note), only along it.
@@ -90,6 +95,18 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // `why`, when fewer than a quarter of the frames (or fewer than 5) show both
 // sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
 // number of frames that showed both sides.
+// How far beyond c, along unit `axis` in {H} [m], the tool's outline ends:
+// in each frame where the axis is not foreshortened, the farthest edge along
+// the projected axis within half a tip radius of it (up to 3 radii beyond c),
+// among edges of at least half the strongest weight there, over |J_i a|; the
+// median over the frames. The voter's radius can be far off (a sharp tip is
+// detected at r_min, a thin one at a wider part), the outline's end is where
+// it is. Nullopt when fewer than a quarter of the frames (or 5) show it;
+// `used` receives their number.
+std::optional<double> outline_extent(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                     const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
+                                     int* used = nullptr);
+
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                              const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
                                              int* used = nullptr, std::string* why = nullptr);
