@@ -9,6 +9,7 @@
 // centre to the tool's end.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -228,6 +229,7 @@ std::string quoted(const std::string& s) {
 // 0.45 m: 55 px of 640). Pass 1 keeps the paper's planes: its candidates only
 // have to place the tip for the estimator.
 constexpr double kRMaxFraction = 0.1;
+constexpr double kPriorWidth = 640.0;  // --prior-radius and --prior-sigma are pixels of frames this wide
 constexpr int kSearchRadius = 7;  // edge motion's default block-matching search radius [px]
 constexpr int kMaxCoarse = 8;     // half-resolution search radius at most: +-23 px in all
 
@@ -254,7 +256,14 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
     g << "  replay: {type: detect_edge_replay, params: {recording: " << quoted(replay) << "}}\n";
   }
   g << "  tip: {type: " << o.detector << ", params: {top_k: " << (o.robust ? o.top_k : 1);
-  if (o.robust) g << ", prior_radius: " << o.prior_radius << ", prior_sigma: " << o.prior_sigma;
+  // The re-detection prior is given for 640 px wide frames. A 3D error of
+  // the previous pass's estimate shows as fewer pixels in smaller frames, so
+  // the prior narrows with them, but only as the square root of the width:
+  // linear scaling held pass 1's estimate too firmly on the shared sample
+  // (320x240: 5.3 mm instead of 1.1), none let later passes drift on
+  // simulated 320x240 sequences (bottle 13-16 mm instead of 7-10).
+  const double px = std::sqrt(width / kPriorWidth);
+  if (o.robust) g << ", prior_radius: " << o.prior_radius * px << ", prior_sigma: " << o.prior_sigma * px;
   if (o.robust && o.detector == "tip_voter") g << ", refine: true";
   if (tip && o.detector == "tip_voter")
     g << ", r_max: " << kRMaxFraction * width << ", scale_exponent: " << o.scale_exponent;
@@ -482,9 +491,11 @@ void add_detect_options(po::options_description& desc) {
       "passes", po::value<int>()->default_value(3),
       "robust: detection passes; pass n > 1 re-detects near the tip estimated from pass n-1 (1 = no re-detection)")(
       "prior-radius", po::value<double>()->default_value(40.0),
-      "robust: re-detection keeps candidates within this distance of the predicted tip [px]")(
+      "robust: re-detection keeps candidates within this distance of the predicted tip [px of 640 px wide frames; "
+      "scaled with the square root of the working width]")(
       "prior-sigma", po::value<double>()->default_value(10.0),
-      "robust: re-detection weights candidates by a Gaussian of this sigma around the predicted tip [px]; 0 = none")(
+      "robust: re-detection weights candidates by a Gaussian of this sigma around the predicted tip [px of 640 px "
+      "wide frames, scaled alike]; 0 = none")(
       "scale-exponent", po::value<double>()->default_value(0.85),
       "robust, multiscale: re-detection weights plane s by (r_s/r_1)^x against the pull toward r_min")(
       "end-correction", po::value<double>()->default_value(1.0),

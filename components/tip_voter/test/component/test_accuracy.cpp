@@ -165,3 +165,26 @@ TEST_CASE("tipflow detect on a fast exploration (60 frames in 15 s) searches wid
   CHECK(s.first_hit_rate() >= 0.8);
   CHECK(estimate_error(seq, csv, dir / "fast.yaml") < 0.010);
 }
+
+TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: within 10 mm") {
+  // The re-detection prior is given for 640 px wide frames; unscaled at
+  // 320 px it let passes 2 and 3 drift onto the bottle's shoulder (13 mm).
+  const auto dir = temp_dir("accuracy_qvga");
+  pe::SimSequenceSpec spec;
+  spec.tool = "bottle";
+  spec.seed = 9;
+  spec.frames = 60;
+  spec.duration_s = 4.0;
+  spec.width = 320;
+  spec.height = 240;
+  const auto seq = dir / "qvga";
+  pe::write_sim_sequence(seq, spec);
+  const auto csv = dir / "qvga.csv";
+  const CliResult r = tipflow_cli("detect " + seq.string() + " --out " + csv.string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const pe::Score s = pe::score_detections(seq, csv);
+  CAPTURE(s.first_hit_rate());
+  CHECK(s.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(seq, csv, dir / "qvga.yaml") < 0.010);
+}
