@@ -499,8 +499,9 @@ void add_detect_options(po::options_description& desc) {
       "scale-exponent", po::value<double>()->default_value(0.85),
       "robust, multiscale: re-detection weights plane s by (r_s/r_1)^x against the pull toward r_min")(
       "end-correction", po::value<double>()->default_value(1.0),
-      "robust, multiscale: move the final candidates from the voter's disc centre to the tool's end, by this many "
-      "estimated tip radii along the tool (0 = off)")(
+      "robust, multiscale: move the final candidates from the voter's disc centre to the tool's end, along the "
+      "tool by this many times the outline's measured extent beyond the centre (tip radii where it is not seen; "
+      "0 = off)")(
       "end-centring", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: first move them across the tool onto its axis line, the midline "
       "of its two sides (on or off)")(
