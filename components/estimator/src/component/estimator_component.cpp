@@ -77,8 +77,9 @@ class EstimatorComponent : public Component {
     s.param("height", 480, "image height [px]").at_least(1);
     s.param("out", "", "also write each estimate as an estimate YAML here (spec format); empty: no file");
     s.param("end_correction", 0.0,
-            "batch, with edges: move the multi-scale voter's disc centre this many tip radii along the tool's axis "
-            "to its end (tool_end.hpp); 0 = off")
+            "batch, with edges: move the multi-scale voter's disc centre onto the tool's axis line and along it, "
+            "this many times the outline's extent beyond it (tip radii where unseen), to its end (tool_end.hpp); "
+            "0 = off")
         .range(0.0, 3.0);
     s.param("alt_margin", kDistalMargin, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
