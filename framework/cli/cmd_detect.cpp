@@ -455,7 +455,7 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
   const auto edge_max =
       estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt, false, &pass1), std::nullopt);
   if (!edge_max) return voter;
-  if (voter && !est::clearly_more_distal(edge_max->tip_hand, voter->tip_hand)) return voter;
+  if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
             << "] m is the more distal one; re-detection starts there\n";
   return edge_max;

@@ -16,7 +16,6 @@ namespace tipflow::estimator {
 
 namespace {
 
-constexpr double kMinInView = 0.9;  // of the frames: below, an optimum is not the tip seen during the exploration
 
 using detail::CostModel;
 using detail::Optimum;
@@ -159,7 +158,7 @@ Estimate finalise(const CostModel& model, const Camera& camera, const Config& co
                   const std::vector<Observation>& observations, std::vector<Alternative> alts) {
     Estimate e;
     for (const Alternative& a : alts) {
-        if (a.chosen) e.tip_hand = a.tip_hand;
+        if (a.chosen) e.tip_hand = a.tip_hand, e.in_view = a.in_view;
     }
     fill_inliers(model, observations, camera, e);
     if (e.detections_used < config.min_detections) {

@@ -165,3 +165,16 @@ TEST_CASE("a more distal optimum at the image's edge loses to the tip in view", 
                                   [](const std::string& w) { return w.find("image's edge") != std::string::npos; });
     CHECK(said);
 }
+
+TEST_CASE("between two estimates, the one in view beats a more distal one at the image's edge", "[estimator][multi]") {
+    Estimate near, far;
+    near.tip_hand = Eigen::Vector3d(0, 0, 0.12);
+    far.tip_hand = Eigen::Vector3d(-0.19, 0, 0.03);
+    CHECK(clearly_more_distal(far, near));  // both in view: the paper's rule
+    far.in_view = 0.8;                      // the forearm leaving the frame
+    CHECK_FALSE(clearly_more_distal(far, near));
+    CHECK(clearly_more_distal(near, far));  // in view wins although nearer the hand
+    near.in_view = 0.5;                     // neither in view: distance again
+    CHECK(clearly_more_distal(far, near));
+    CHECK_FALSE(clearly_more_distal(near, far));
+}

@@ -175,7 +175,7 @@ class EstimatorComponent : public Component {
     if (batch_alt_.size() < min_detections_) return std::nullopt;
     try {
       Estimate alt = estimate_tip(camera_, batch_alt_, config_);
-      if (main && !clearly_more_distal(alt.tip_hand, main->tip_hand, alt_margin_)) return std::nullopt;
+      if (main && !clearly_more_distal(alt, *main, alt_margin_)) return std::nullopt;
       std::ostringstream why;
       why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") is "
           << (main ? "the more distal; using it" : "the only one; using it");

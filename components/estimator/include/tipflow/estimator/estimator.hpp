@@ -34,9 +34,22 @@ double mean_prediction_error(const Camera& camera,
 // from the hand than `current`. The default, about two broad tips' radii,
 // keeps the voter's estimate of a broad tip against edge-max's rim points.
 constexpr double kDistalMargin = 0.03;  // [m]
+// Of the frames: an optimum that projects well inside the image in fewer is
+// not the tip the robot watched (see Alternative::in_view).
+constexpr double kMinInView = 0.9;
 inline bool clearly_more_distal(const Eigen::Vector3d& candidate, const Eigen::Vector3d& current,
                                 double margin = kDistalMargin) {
   return candidate.norm() > current.norm() + margin;
+}
+
+// tipflow, beyond the paper: between two estimates, one that stays in view
+// (Estimate::in_view >= kMinInView) beats one at the image's edge whatever
+// their distances; the forearm leaving the frame is more distal than a short
+// tool's tip. Otherwise as above.
+inline bool clearly_more_distal(const Estimate& candidate, const Estimate& current, double margin = kDistalMargin) {
+  const bool in = candidate.in_view >= kMinInView, cur_in = current.in_view >= kMinInView;
+  if (in != cur_in) return in;
+  return clearly_more_distal(candidate.tip_hand, current.tip_hand, margin);
 }
 
 // Validates a camera and a configuration; throws EstimatorError naming the field.

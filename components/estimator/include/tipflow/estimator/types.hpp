@@ -105,6 +105,7 @@ struct Estimate {
     int detections_total = 0;             // frames with at least one candidate
     double reprojection_rms_px = 0.0;     // over the inliers
     double tip_radius = -1.0;             // [m] from inlier scales, < 0 unknown
+    double in_view = 1.0;                 // fraction of frames it projects well inside the image
     bool on_prior_boundary = false;
     std::vector<std::string> warnings;
     std::vector<Alternative> alternatives;
