@@ -18,8 +18,11 @@ constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand thro
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
 constexpr double kMaxCentreShift = 1.5; // [tip radii] a larger move across the axis is not believed
-constexpr double kSideQuantile = 0.75;
-constexpr double kExtentWeight = 0.5;  // of the band's strongest edge: weaker ones are texture or clutter // a side is where 3/4 of its edge weight lies inside it
+constexpr double kSideQuantile = 0.75;   // a side is where 3/4 of its edge weight lies inside it
+constexpr double kExtentWeight = 0.5;    // of the band's strongest edge: weaker ones are texture or clutter
+constexpr double kExtentSearch = 3.0;    // [tip radii] beyond c, the farthest the outline's end is looked for
+constexpr double kMaxExtent = 2.0;       // [tip radii] the move along the axis at most (times the factor)
+constexpr double kMinForeshortening = 0.33;  // of the axis's full image length: below, a frame shows no sides
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -29,26 +32,45 @@ struct AxisLine {
   Eigen::Vector3d ray;            // unit viewing ray to c, in {H}
 };
 
-// The 2x3 image Jacobian of frame f at c (nullopt behind the camera), with
-// c's pixel.
-std::optional<std::pair<Eigen::Matrix<double, 2, 3>, Eigen::Vector2d>> jacobian_at(const Camera& camera,
-                                                                                 const EdgeFrame& f,
-                                                                                 const Eigen::Vector3d& c) {
+// Frame f seen at c: the 2x3 image Jacobian d pixel / d p_H, c's pixel, and
+// `radius` at c's depth in pixels. Nullopt behind the camera.
+struct View {
+  Eigen::Matrix<double, 2, 3> J;
+  Eigen::Vector2d px;
+  Eigen::Vector3d p;  // c in the camera frame
+  double r_px = 0;
+};
+
+std::optional<View> view_at(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& c, double radius) {
   const double fx = camera.K(0, 0), fy = camera.K(1, 1);
-  const Eigen::Vector3d p = f.T_cam_hand * c;
+  View v;
+  v.p = f.T_cam_hand * c;
+  const Eigen::Vector3d& p = v.p;
   if (p.z() < 0.02) return std::nullopt;
   Eigen::Matrix<double, 2, 3> P;
   P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
-  return std::pair{P * f.T_cam_hand.linear(),
-                   Eigen::Vector2d(fx * p.x() / p.z() + camera.K(0, 2), fy * p.y() / p.z() + camera.K(1, 2))};
+  v.J = P * f.T_cam_hand.linear();
+  v.px = Eigen::Vector2d(fx * p.x() / p.z() + camera.K(0, 2), fy * p.y() / p.z() + camera.K(1, 2));
+  v.r_px = radius * fx / p.z();
+  return v;
+}
+
+// The unit image direction of axis a at c, unless the axis is foreshortened
+// to under kMinForeshortening of its length there: then the tool's sides are
+// short, its end dominates, and the frame says little across or along it.
+std::optional<Eigen::Vector2d> axis_direction(const View& v, const Eigen::Vector3d& a) {
+  const Eigen::Vector2d d = v.J * a;
+  if (d.norm() < kMinForeshortening * v.J.norm() / std::sqrt(2.0)) return std::nullopt;
+  return d;
 }
 
 std::optional<AxisLine> line_of(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& c, double radius) {
-  const auto jp = jacobian_at(camera, f, c);
-  if (!jp) return std::nullopt;
-  const auto& [J, px] = *jp;
-  const Eigen::Vector3d p = f.T_cam_hand * c;
-  const double window = std::max(8.0, 3.0 * radius * camera.K(0, 0) / p.z());
+  const auto v = view_at(camera, f, c, radius);
+  if (!v) return std::nullopt;
+  const auto& J = v->J;
+  const auto& px = v->px;
+  const Eigen::Vector3d& p = v->p;
+  const double window = std::max(8.0, 3.0 * v->r_px);
   double c2 = 0, s2 = 0, total = 0;
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   for (const auto& m : f.edges) {
@@ -188,17 +210,16 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
   std::vector<double> mids;
   std::vector<std::pair<double, double>> left, right;
   for (const auto& f : frames) {
-    const auto jp = jacobian_at(camera, f, c);
-    if (!jp) continue;
-    const auto& [J, px] = *jp;
-    const double r_px = radius * camera.K(0, 0) / (f.T_cam_hand * c).z();
+    const auto v = view_at(camera, f, c, radius);
+    if (!v) continue;
+    const auto ja = axis_direction(*v, a);
+    if (!ja) continue;
+    const auto& J = v->J;
+    const auto& px = v->px;
+    const double r_px = v->r_px;
     const double window = std::max(8.0, 3.0 * r_px);
-    Eigen::Vector2d d = J * a;
-    // An axis foreshortened to under a third of its length: the sides are
-    // short and the end dominates; this frame says little across the tool.
-    if (d.norm() < 0.33 * J.norm() / std::sqrt(2.0)) continue;
-    d.normalize();
-    const Eigen::Vector2d n(-d.y(), d.x());
+    const Eigen::Vector2d d = ja->normalized(), n(-d.y(), d.x());
+    const double phi = std::atan2(d.y(), d.x());
     // The tool's sides near its end: edges within the window, running along
     // the projected axis (within 15 degrees), behind the end.
     std::vector<std::pair<double, double>> side;
@@ -207,7 +228,7 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
       if (!(m.weight > 0) || x.norm() > window) continue;
       const double along = d.dot(x);
       if (along > r_px || along < -window) continue;
-      if (std::abs(std::sin(m.theta - std::atan2(d.y(), d.x()))) > 0.26) continue;
+      if (std::abs(std::sin(m.theta - phi)) > 0.26) continue;
       side.emplace_back(n.dot(x), m.weight);
     }
     // Two sides, one each way of the midline: alternate between splitting
@@ -286,27 +307,28 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
   const Eigen::Vector3d a = axis.normalized();
   std::vector<double> shifts;
   for (const auto& f : frames) {
-    const auto jp = jacobian_at(camera, f, c);
-    if (!jp) continue;
-    const auto& [J, px] = *jp;
-    const double r_px = radius * camera.K(0, 0) / (f.T_cam_hand * c).z();
-    const Eigen::Vector2d ja = J * a;
-    if (ja.norm() < 0.33 * J.norm() / std::sqrt(2.0)) continue;  // foreshortened: as centre_across
-    const Eigen::Vector2d d = ja.normalized(), n(-d.y(), d.x());
+    const auto v = view_at(camera, f, c, radius);
+    if (!v) continue;
+    const auto ja = axis_direction(*v, a);
+    if (!ja) continue;
+    const double r_px = v->r_px;
+    const Eigen::Vector2d d = ja->normalized(), n(-d.y(), d.x());
     double strongest = 0;
     std::vector<std::pair<double, double>> band;  // (along, weight)
     for (const auto& m : f.edges) {
-      const Eigen::Vector2d x(m.x - px.x(), m.y - px.y());
+      const Eigen::Vector2d x(m.x - v->px.x(), m.y - v->px.y());
       const double along = d.dot(x);
-      if (!(m.weight > 0) || std::abs(n.dot(x)) > 0.5 * r_px || along < -0.5 * r_px || along > 3.0 * r_px) continue;
+      if (!(m.weight > 0) || std::abs(n.dot(x)) > 0.5 * r_px || along < -0.5 * r_px || along > kExtentSearch * r_px)
+        continue;
       band.emplace_back(along, m.weight);
       strongest = std::max(strongest, static_cast<double>(m.weight));
     }
-    double far = -1e9;
+    if (band.empty()) continue;
+    // Every band has an edge of at least half its strongest weight: itself.
+    double far = -std::numeric_limits<double>::infinity();
     for (const auto& [along, w] : band)
       if (w >= kExtentWeight * strongest) far = std::max(far, along);
-    if (far <= -1e8) continue;
-    shifts.push_back(std::max(0.0, far) / ja.norm());
+    shifts.push_back(std::max(0.0, far) / ja->norm());
   }
   if (used) *used = static_cast<int>(shifts.size());
   if (shifts.size() < std::max<std::size_t>(5, frames.size() / 4)) return std::nullopt;
@@ -346,7 +368,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   // The end is where the outline ends along the axis; the disc's radius is
   // the fallback when too few frames show it.
   if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, e.tip_radius, &t.extent_frames))
-    t.shift = std::min(factor * *x, 2.0 * factor * e.tip_radius);
+    t.shift = std::min(factor * *x, kMaxExtent * factor * e.tip_radius);
   else
     t.extent_frames = 0;
   t.end = c + t.across + t.shift * t.axis;
