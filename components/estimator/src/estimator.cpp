@@ -16,7 +16,6 @@ namespace tipflow::estimator {
 
 namespace {
 
-
 using detail::CostModel;
 using detail::Optimum;
 
@@ -73,16 +72,16 @@ std::vector<Alternative> rank_alternatives(const CostModel& model, const Camera&
         {double(config.min_detections), config.min_support_fraction * model.frames(),
          config.support_ratio * best_support});
     int chosen = -1;
-    const auto better = [&](std::size_t i) {
-        if (chosen < 0) return true;
-        const Alternative& c = alts[static_cast<std::size_t>(chosen)];
-        const bool vi = alts[i].in_view >= kMinInView, vc = c.in_view >= kMinInView;
-        if (vi != vc) return vi;
-        return alts[i].distance_from_hand > c.distance_from_hand;
-    };
     for (std::size_t i = 0; i < alts.size(); ++i) {
-        alts[i].well_supported = alts[i].support >= needed;
-        if (alts[i].well_supported && better(i)) chosen = static_cast<int>(i);
+        Alternative& a = alts[i];
+        a.well_supported = a.support >= needed;
+        if (!a.well_supported) continue;
+        if (chosen < 0) {
+            chosen = static_cast<int>(i);
+            continue;
+        }
+        const Alternative& c = alts[static_cast<std::size_t>(chosen)];
+        if (clearly_more_distal(a.tip_hand, a.in_view, c.tip_hand, c.in_view, 0.0)) chosen = static_cast<int>(i);
     }
     if (chosen < 0) {
         throw EstimatorError("no 3D point is consistent with at least " +

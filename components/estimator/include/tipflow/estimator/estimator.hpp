@@ -42,14 +42,20 @@ inline bool clearly_more_distal(const Eigen::Vector3d& candidate, const Eigen::V
   return candidate.norm() > current.norm() + margin;
 }
 
-// tipflow, beyond the paper: between two estimates, one that stays in view
-// (Estimate::in_view >= kMinInView) beats one at the image's edge whatever
-// their distances; the forearm leaving the frame is more distal than a short
-// tool's tip. Otherwise as above.
-inline bool clearly_more_distal(const Estimate& candidate, const Estimate& current, double margin = kDistalMargin) {
-  const bool in = candidate.in_view >= kMinInView, cur_in = current.in_view >= kMinInView;
+// tipflow, beyond the paper: a tip that stays in view (in_view, the fraction
+// of frames it projects well inside the image, >= kMinInView) beats one at
+// the image's edge whatever their distances; the forearm leaving the frame is
+// more distal than a short tool's tip. Otherwise as above. The one rule for
+// the estimator's choice among its optima (margin 0) and between two
+// estimates.
+inline bool clearly_more_distal(const Eigen::Vector3d& candidate, double candidate_in_view,
+                                const Eigen::Vector3d& current, double current_in_view, double margin) {
+  const bool in = candidate_in_view >= kMinInView, cur_in = current_in_view >= kMinInView;
   if (in != cur_in) return in;
-  return clearly_more_distal(candidate.tip_hand, current.tip_hand, margin);
+  return clearly_more_distal(candidate, current, margin);
+}
+inline bool clearly_more_distal(const Estimate& candidate, const Estimate& current, double margin = kDistalMargin) {
+  return clearly_more_distal(candidate.tip_hand, candidate.in_view, current.tip_hand, current.in_view, margin);
 }
 
 // Validates a camera and a configuration; throws EstimatorError naming the field.
