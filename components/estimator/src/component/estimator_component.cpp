@@ -201,8 +201,8 @@ class EstimatorComponent : public Component {
       std::string why;
       if (const auto end = tool_end(camera_, edge_frames_, *main, end_correction_, &why)) {
         std::ostringstream note;
-        note << "tool end: the disc centre (" << main->tip_hand.transpose() << ") moved " << end->shift
-             << " m along the tool axis (" << end->axis.transpose() << ")";
+        note << "tool end: the disc centre (" << main->tip_hand.transpose() << ") moved (" << end->across.transpose()
+             << ") m across the tool and " << end->shift << " m along its axis (" << end->axis.transpose() << ")";
         main->tip_hand = end->end;
         main->warnings.push_back(note.str());
       } else {
