@@ -21,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "options.hpp"
+#include "tipflow/edge_motion/edge_motion.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
@@ -211,12 +212,16 @@ struct DetectOptions {
   bool progress = false;
 };
 
+// Robust multi-scale moves its final candidates to the tool's end.
+bool corrects_tool_end(const DetectOptions& o) {
+  return o.robust && o.detector == "tip_voter" && o.end_correction > 0;
+}
+
 // The edges reach the collector only where they are used: in every pass for
 // debug images (they show the last pass run), and in the last pass for the
 // tool-end correction.
 bool keeps_edges(const DetectOptions& o, int pass) {
-  return !o.debug_dir.empty() ||
-         (pass == o.passes && o.robust && o.detector == "tip_voter" && o.end_correction > 0);
+  return !o.debug_dir.empty() || (pass == o.passes && corrects_tool_end(o));
 }
 
 std::string quoted(const std::string& s) {
@@ -230,8 +235,10 @@ std::string quoted(const std::string& s) {
 // have to place the tip for the estimator.
 constexpr double kRMaxFraction = 0.1;
 constexpr double kPriorWidth = 640.0;  // --prior-radius and --prior-sigma are pixels of frames this wide
-constexpr int kSearchRadius = 7;  // edge motion's default block-matching search radius [px]
-constexpr int kMaxCoarse = 8;     // half-resolution search radius at most: +-23 px in all
+// Edge motion's default block-matching search radius [px], and the most
+// half-resolution search detect asks for on top of it: +-23 px in all.
+const int kSearchRadius = tipflow::edge_motion::Params{}.search_radius;
+constexpr int kMaxCoarse = 8;
 
 // The graph of one pass. Paper: no pose anywhere, one candidate. Robust: the
 // pose feeds the gate and the detector; pass 2 adds the fixed estimate.
@@ -318,8 +325,9 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   // recording): their settings took effect in the pass that recorded.
   if (replay)
     std::erase_if(lo.sets, [](const std::string& s) { return s.starts_with("camera.") || s.starts_with("edges."); });
-  const ResolvedGraph graph = resolve_graph(parse_graph(detect_graph(o, fitted_size(seq.camera.width, seq.camera.height, o.max_width).width, id, tip, keep_edges,
-                                                         sink.recording != nullptr, replay ? replay_id : std::string()), "detect-graph", lo), registry);
+  const std::string text = detect_graph(o, fitted.width, id, tip, keep_edges, sink.recording != nullptr,
+                                        replay ? replay_id : std::string());
+  const ResolvedGraph graph = resolve_graph(parse_graph(text, "detect-graph", lo), registry);
   RunOptions ro;
   ro.deterministic = true;
   Executor ex(graph, registry, ro);
@@ -567,15 +575,15 @@ DetectOptions options_from(const po::variables_map& vm) {
   return o;
 }
 
-// The block matching of edge motion searches a fixed +-7 px, and the voter's
-// radii are in pixels: a sequence whose tool moves much more per frame than
-// the paper's (a larger image, a faster arm) is detected on smaller frames.
-// The robot knows how its hand moved, so the motion is predicted before any
-// image is read: the median over frame pairs of the largest displacement of
-// the hand origin and six points 0.2 m from it (where a held tool's tip is).
-// Returns the width to detect at, 0 for full size.
-// Robust: the working width, and in `o.coarse_radius` the half-resolution
-// search that block matching needs, for the hand's predicted motion.
+// The block matching of edge motion searches +-7 px, and the voter's radii are
+// in pixels: a sequence whose tool moves much more per frame than the paper's
+// (a larger image, a faster arm) needs a wider search. The robot knows how its
+// hand moved, so the motion is predicted before any image is read: the median
+// over frame pairs of the largest displacement of the hand origin and six
+// points 0.2 m from it (where a held tool's tip is). Robust mode then sets
+// `o.coarse_radius`, the half-resolution search block matching needs, and
+// scales the frames down only when that would exceed kMaxCoarse. Returns the
+// width to detect at, 0 for full size.
 int working_width(const sio::Sequence& seq, DetectOptions& o) {
   int width = o.max_width;
   if (!o.robust || o.motion_px <= 0 || seq.frames.size() < 2) return width;
@@ -642,7 +650,7 @@ int detect(const po::variables_map& vm) {
     result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip, keeps_edges(o, pass), &pass1), pass1,
                    o.top_k, 10.0);
   }
-  if (o.robust && o.detector == "tip_voter" && o.end_correction > 0) {
+  if (corrects_tool_end(o)) {
     if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
