@@ -42,6 +42,24 @@ EdgeFrame cylinder_frame(const Camera& cam, const Eigen::Isometry3d& T, const Ei
   return f;
 }
 
+// cylinder_frame in every pose, the clutter from one random stream.
+std::vector<EdgeFrame> cylinder_frames(const Camera& cam, const std::vector<Eigen::Isometry3d>& poses,
+                                       const Eigen::Vector3d& end, const Eigen::Vector3d& axis, double R, int clutter,
+                                       unsigned seed, float strong_side = 1.0f) {
+  std::mt19937 rng(seed);
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : poses) frames.push_back(cylinder_frame(cam, T, end, axis, R, clutter, rng, strong_side));
+  return frames;
+}
+
+// The voter's estimate: a disc centre with its radius.
+Estimate disc(const Eigen::Vector3d& centre, double radius) {
+  Estimate e;
+  e.tip_hand = centre;
+  e.tip_radius = radius;
+  return e;
+}
+
 }  // namespace
 
 TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_end moves the disc centre to its end") {
@@ -50,20 +68,14 @@ TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_e
   for (const Eigen::Vector3d& axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, 0.9, 0.1).normalized()}) {
     const Eigen::Vector3d end = 0.2 * axis + Eigen::Vector3d(0.01, 0.0, 0.0);
     const Eigen::Vector3d centre = end - R * axis;  // where the voter's disc sits
-    std::mt19937 rng(3);
-    std::vector<EdgeFrame> frames;
-    for (const auto& T : synthetic::turning_hand_poses(120, 5, end))
-      frames.push_back(cylinder_frame(cam, T, end, axis, R, 10, rng));
+    const auto frames = cylinder_frames(cam, synthetic::turning_hand_poses(120, 5, end), end, axis, R, 10, 3);
     std::string why;
     const auto a = tool_axis(cam, frames, centre, R, &why);
     INFO(why);
     REQUIRE(a.has_value());
     CAPTURE(axis.transpose(), a->transpose());
     CHECK(std::acos(std::min(1.0, a->dot(axis))) < 12.0 * M_PI / 180.0);
-    Estimate e;
-    e.tip_hand = centre;
-    e.tip_radius = R;
-    const auto t = tool_end(cam, frames, e, 1.0, &why);
+    const auto t = tool_end(cam, frames, disc(centre, R), 1.0, &why);
     REQUIRE(t.has_value());
     CHECK((t->end - end).norm() < 0.003);
     CHECK(t->frames > 60);
@@ -112,9 +124,7 @@ TEST_CASE("centre_across puts a disc centre that leans across the tool back on i
   // One side of the outline has four times the other's edge weight (a lit
   // side), as on the bottle's neck, and the voter's centre sits 6 mm off the
   // axis, across it.
-  std::mt19937 rng(5);
-  std::vector<EdgeFrame> frames;
-  for (const auto& T : poses) frames.push_back(cylinder_frame(cam, T, end, axis, R, 10, rng, 4.0f));
+  const auto frames = cylinder_frames(cam, poses, end, axis, R, 10, 5, 4.0f);
   for (const Eigen::Vector3d& lean : {Eigen::Vector3d(0.006, 0, 0), Eigen::Vector3d(0, -0.006, 0)}) {
     const Eigen::Vector3d c = end - R * axis + lean;
     std::string why;
@@ -128,12 +138,9 @@ TEST_CASE("centre_across puts a disc centre that leans across the tool back on i
     // The lean is corrected except along the mean line of sight, which the
     // frames' spread of views fixes only weakly (the ridge keeps it small).
     CHECK((c + *d - (end - R * axis)).norm() < 0.6 * lean.norm());
-    Estimate e;
-    e.tip_hand = c;
-    e.tip_radius = R;
-    const auto t = tool_end(cam, frames, e, 1.0, &why, true);
+    const auto t = tool_end(cam, frames, disc(c, R), 1.0, &why, true);
     REQUIRE(t.has_value());
-    const auto plain = tool_end(cam, frames, e, 1.0, &why, false);
+    const auto plain = tool_end(cam, frames, disc(c, R), 1.0, &why, false);
     REQUIRE(plain.has_value());
     CHECK(plain->across.norm() == 0.0);
     CHECK((t->end - end).norm() < (plain->end - end).norm());
@@ -155,9 +162,7 @@ TEST_CASE("tool_end moves to where the outline ends, whatever the voter's radius
   const double R = 0.008;
   const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.0, 0.2);
   const auto poses = synthetic::turning_hand_poses(120, 9, end);
-  std::mt19937 rng(2);
-  std::vector<EdgeFrame> frames;
-  for (const auto& T : poses) frames.push_back(cylinder_frame(cam, T, end, axis, R, 0, rng));
+  const auto frames = cylinder_frames(cam, poses, end, axis, R, 0, 2);
   const Eigen::Vector3d centre = end - R * axis;
   int used = 0;
   const auto x = outline_extent(cam, frames, centre, axis, R, &used);
@@ -166,16 +171,13 @@ TEST_CASE("tool_end moves to where the outline ends, whatever the voter's radius
   CHECK(*x == Approx(R).margin(0.0015));
   // A radius 1.8x too large (a sharp tip detected at r_min): the move along
   // the axis follows the outline, not the radius.
-  Estimate e;
-  e.tip_hand = centre;
-  e.tip_radius = 1.8 * R;
   std::string why;
-  const auto t = tool_end(cam, frames, e, 1.0, &why, false);
+  const auto t = tool_end(cam, frames, disc(centre, 1.8 * R), 1.0, &why, false);
   REQUIRE(t.has_value());
   CHECK(t->extent_frames > 60);
   CHECK(std::abs(t->shift - R) < 0.002);
   CHECK((t->end - end).norm() < 0.003);
-  // No edges beyond the centre's neighbourhood: the radius is the fallback.
+  // No edges at all: no outline's end (tool_end then falls back to the radius).
   std::vector<EdgeFrame> empty;
   for (const auto& T : poses) empty.push_back(EdgeFrame{T, {}});
   CHECK_FALSE(outline_extent(cam, empty, centre, axis, R).has_value());

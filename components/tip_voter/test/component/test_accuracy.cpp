@@ -15,30 +15,6 @@
 using namespace tipflow::perception_test;
 namespace pe = tipflow::perception_eval;
 
-TEST_CASE("robust multi-scale: first candidate hits >= 80 % of visible frames, median scale 0.7-1.4 (broad tips)") {
-  const auto dir = temp_dir("accuracy");
-  for (const std::string tool : {"bottle", "cup", "brush"}) {
-    pe::SimSequenceSpec spec;
-    spec.tool = tool;
-    spec.seed = 11;
-    spec.frames = 150;
-    spec.duration_s = 11.0;
-    const auto seq = dir / tool;
-    pe::write_sim_sequence(seq, spec);
-    const auto csv = dir / (tool + ".csv");
-    const CliResult r = tipflow_cli("detect " + seq.string() + " --detector multiscale --out " + csv.string() +
-                                    " --progress off");
-    INFO(r.output);
-    REQUIRE(r.exit_code == 0);
-    const pe::Score s = pe::score_detections(seq, csv);
-    CAPTURE(tool, s.visible, s.first_hit_rate(), s.top5_hit_rate(), s.median_scale_ratio);
-    CHECK(s.visible > 100);
-    CHECK(s.first_hit_rate() >= 0.8);
-    CHECK(s.median_scale_ratio >= 0.7);
-    CHECK(s.median_scale_ratio <= 1.4);
-  }
-}
-
 namespace {
 
 // tipflow estimate on a detections file -> the distance of its tip_hand from
@@ -56,26 +32,56 @@ double estimate_error(const std::filesystem::path& seq, const std::filesystem::p
   return (sio::read_estimate(out).tip_hand - *truth).norm();
 }
 
+// A simulated sequence of `spec` written under dir/name, `tipflow detect`
+// run on it with `args`, and the detections scored against its truth.
+struct SimDetection {
+  std::filesystem::path seq, csv;
+  pe::Score score;
+};
+
+SimDetection detect_sim(const std::filesystem::path& dir, const std::string& name, const pe::SimSequenceSpec& spec,
+                        const std::string& args, std::string* output = nullptr) {
+  SimDetection d{dir / name, dir / (name + ".csv"), {}};
+  pe::write_sim_sequence(d.seq, spec);
+  const CliResult r =
+      tipflow_cli("detect " + d.seq.string() + " " + args + " --out " + d.csv.string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  if (output) *output = r.output;
+  d.score = pe::score_detections(d.seq, d.csv);
+  return d;
+}
+
+pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s) {
+  pe::SimSequenceSpec spec;
+  spec.tool = tool;
+  spec.seed = seed;
+  spec.frames = frames;
+  spec.duration_s = duration_s;
+  return spec;
+}
+
 }  // namespace
+
+TEST_CASE("robust multi-scale: first candidate hits >= 80 % of visible frames, median scale 0.7-1.4 (broad tips)") {
+  const auto dir = temp_dir("accuracy");
+  for (const std::string tool : {"bottle", "cup", "brush"}) {
+    const pe::Score s = detect_sim(dir, tool, sim_spec(tool, 11, 150, 11.0), "--detector multiscale").score;
+    CAPTURE(tool, s.visible, s.first_hit_rate(), s.top5_hit_rate(), s.median_scale_ratio);
+    CHECK(s.visible > 100);
+    CHECK(s.first_hit_rate() >= 0.8);
+    CHECK(s.median_scale_ratio >= 0.7);
+    CHECK(s.median_scale_ratio <= 1.4);
+  }
+}
+
 
 TEST_CASE("robust multi-scale on a sharp tip: first candidate hits >= 80 %, the estimate within 10 mm of the blade") {
   const auto dir = temp_dir("accuracy_sharp");
-  pe::SimSequenceSpec spec;
-  spec.tool = "screwdriver";
-  spec.seed = 11;
-  spec.frames = 150;
-  spec.duration_s = 11.0;
-  const auto seq = dir / "screwdriver";
-  pe::write_sim_sequence(seq, spec);
-  const auto csv = dir / "d.csv";
-  const CliResult r =
-      tipflow_cli("detect " + seq.string() + " --detector multiscale --out " + csv.string() + " --progress off");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const pe::Score s = pe::score_detections(seq, csv);
-  CAPTURE(s.visible, s.first_hit_rate(), s.top5_hit_rate());
-  CHECK(s.first_hit_rate() >= 0.8);
-  CHECK(estimate_error(seq, csv, dir / "e.yaml") < 0.010);
+  const auto d = detect_sim(dir, "screwdriver", sim_spec("screwdriver", 11, 150, 11.0), "--detector multiscale");
+  CAPTURE(d.score.visible, d.score.first_hit_rate(), d.score.top5_hit_rate());
+  CHECK(d.score.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(d.seq, d.csv, dir / "e.yaml") < 0.010);
 }
 
 TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 mm, the end correction is what gets it there") {
@@ -145,46 +151,25 @@ TEST_CASE("tipflow detect on a fast exploration (60 frames in 15 s) searches wid
   // half-resolution level keeps the tip at full size (scaling the frames
   // down instead gave 38 % first hits and 12 mm here).
   const auto dir = temp_dir("accuracy_fast");
-  pe::SimSequenceSpec spec;
-  spec.tool = "brush";
-  spec.seed = 6;
-  spec.frames = 60;
-  spec.duration_s = 15.0;
-  const auto seq = dir / "fast";
-  pe::write_sim_sequence(seq, spec);
-  const auto csv = dir / "fast.csv";
   // A --set for edge motion must reach pass 1, and not trip the later passes,
   // which replay pass 1's edges and have no edge-motion component.
-  const CliResult r =
-      tipflow_cli("detect " + seq.string() + " --set edges.search_radius=7 --out " + csv.string() + " --progress off");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Catch::Contains("block matching searches"));
-  const pe::Score s = pe::score_detections(seq, csv);
-  CAPTURE(s.first_hit_rate(), s.median_scale_ratio);
-  CHECK(s.first_hit_rate() >= 0.8);
-  CHECK(estimate_error(seq, csv, dir / "fast.yaml") < 0.010);
+  std::string output;
+  const auto d = detect_sim(dir, "fast", sim_spec("brush", 6, 60, 15.0), "--set edges.search_radius=7", &output);
+  CHECK_THAT(output, Catch::Contains("block matching searches"));
+  CAPTURE(d.score.first_hit_rate(), d.score.median_scale_ratio);
+  CHECK(d.score.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(d.seq, d.csv, dir / "fast.yaml") < 0.010);
 }
 
 TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: within 10 mm") {
   // The re-detection prior is given for 640 px wide frames; unscaled at
   // 320 px it let passes 2 and 3 drift onto the bottle's shoulder (13 mm).
   const auto dir = temp_dir("accuracy_qvga");
-  pe::SimSequenceSpec spec;
-  spec.tool = "bottle";
-  spec.seed = 9;
-  spec.frames = 60;
-  spec.duration_s = 4.0;
+  pe::SimSequenceSpec spec = sim_spec("bottle", 9, 60, 4.0);
   spec.width = 320;
   spec.height = 240;
-  const auto seq = dir / "qvga";
-  pe::write_sim_sequence(seq, spec);
-  const auto csv = dir / "qvga.csv";
-  const CliResult r = tipflow_cli("detect " + seq.string() + " --out " + csv.string() + " --progress off");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  const pe::Score s = pe::score_detections(seq, csv);
-  CAPTURE(s.first_hit_rate());
-  CHECK(s.first_hit_rate() >= 0.8);
-  CHECK(estimate_error(seq, csv, dir / "qvga.yaml") < 0.010);
+  const auto d = detect_sim(dir, "qvga", spec, "");
+  CAPTURE(d.score.first_hit_rate());
+  CHECK(d.score.first_hit_rate() >= 0.8);
+  CHECK(estimate_error(d.seq, d.csv, dir / "qvga.yaml") < 0.010);
 }
