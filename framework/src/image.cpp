@@ -35,7 +35,9 @@ void fill_image(msg::Image& image, const cv::Mat& pixels) {
 }
 
 double fit_scale(int width, int height) {
-  const double capacity = static_cast<double>(msg::Image().data().size());
+  // The IDL's bound, not msg::Image().data().size(): a temporary Image is a
+  // 3.6 MB object on the stack, zeroed, for one number.
+  const double capacity = static_cast<double>(TIPFLOW_IMAGE_MAX_BYTES);
   const double bytes = 3.0 * width * height;
   if (width <= 0 || height <= 0 || bytes <= capacity) return 1.0;
   double s = std::sqrt(capacity / bytes);
