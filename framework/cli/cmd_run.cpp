@@ -16,7 +16,6 @@
 #include "options.hpp"
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/transport/dds_bridge.hpp"
-#include "tipflow/transport/lockstep.hpp"
 #include "tipflow/transport/supervisor.hpp"
 
 namespace tipflow::cli {
@@ -100,7 +99,7 @@ int run_in_process(const ResolvedGraph& g, const RunOptions& opts) {
 }
 
 // Every process of the graph placed on this host, each run as `tipflow run ... --process NAME`.
-int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& host, bool host_given) {
+int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& host, bool host_given, bool lockstep) {
   std::vector<tr::ChildSpec> children;
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   for (const auto& p : tr::graph_processes(g.decl)) {
@@ -121,7 +120,7 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   std::vector<tr::ChildOutcome> out;
   {
     SignalWatcher signals([&] { stop.store(true); });
-    out = tr::supervise(children, stop, std::cerr);
+    out = tr::supervise(children, stop, std::cerr, 5.0, lockstep);
   }
   int code = 0;
   std::cerr << "tipflow run: supervised processes ended\n";
@@ -144,14 +143,8 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     std::cerr << "tipflow run [" << opts.process << "]: " << e.what() << "\n";
     return 2;
   }
-  // Lock-step: remote inputs come through receivers that wait for each message.
-  std::optional<ResolvedGraph> lockstep;
-  if (opts.deterministic) {
-    tr::register_receivers(Registry::global());
-    lockstep.emplace(resolve_graph(tr::lockstep_graph(g, opts.process), Registry::global()));
-    tr::set_lockstep_bridge(bridge.get());
-  }
-  Executor ex(lockstep ? *lockstep : g, Registry::global(), opts, bridge.get());
+  // Deterministic: the processes run in lock-step, passing the bridge's token.
+  Executor ex(g, Registry::global(), opts, bridge.get());
   RunResult r;
   bool signalled = false;
   {
@@ -161,7 +154,6 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     });
     if (!bridge->wait_for_peers(std::cerr)) {
       const std::string why = bridge->refusal();
-      tr::set_lockstep_bridge(nullptr);
       if (signals.fired()) return 0;
       if (why.empty()) return 4;
       std::cerr << "tipflow run [" << opts.process << "]: refused to run: " << why << "\n";
@@ -192,7 +184,6 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     watch.join();
     signalled = signals.fired();
   }
-  tr::set_lockstep_bridge(nullptr);
   if (const std::string why = bridge->refusal(); !why.empty()) {
     std::cerr << "tipflow run [" << opts.process << "]: " << why << "\n";
     bridge->linger_after_refusal(5.0);
@@ -253,7 +244,7 @@ static int cmd_run(const Args& args) {
   const auto procs = tr::graph_processes(g->decl);
   if (!vm.count("process")) {
     if (procs.size() <= 1 && (procs.empty() || procs[0].host.empty())) return run_in_process(*g, opts);
-    return run_supervised(args, *g, host, vm.count("host") > 0);
+    return run_supervised(args, *g, host, vm.count("host") > 0, opts.deterministic);
   }
   opts.process = vm["process"].as<std::string>();
   auto it = std::find_if(procs.begin(), procs.end(), [&](const ProcessDecl& p) { return p.name == opts.process; });

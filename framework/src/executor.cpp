@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <deque>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -34,10 +35,19 @@ struct InputPort {
   bool connected = false;
 };
 
+// Where one output's messages go, in the graph's connection order (the
+// order one process delivers them in, which lock-step keeps across processes).
+struct Route {
+  Node* node = nullptr;                   // a local input, or
+  int port = -1;
+  const ConnectionDecl* remote = nullptr;  // an edge into another process
+  std::uint32_t edge = 0;                 // index in the graph's connections
+  int process = -1;                       // the remote target's process index
+};
+
 struct OutputPort {
   const PortSpec* spec = nullptr;
-  std::vector<Target> targets;
-  std::vector<const ConnectionDecl*> remote;
+  std::vector<Route> routes;
 };
 
 struct SyncGroup {
@@ -131,7 +141,9 @@ struct Executor::Impl {
 
   std::mutex ready_m;
   std::condition_variable ready_cv;
-  std::deque<Node*> ready;
+  // (arrival number when queued, node): queued in that order, so the front
+  // is always the oldest; lock-step compares fronts across processes.
+  std::deque<std::pair<std::uint64_t, Node*>> ready;
   std::atomic<int> in_flight{0};
   std::atomic<std::uint64_t> arrivals{0};
 
@@ -146,6 +158,14 @@ struct Executor::Impl {
 
   std::int64_t sim_now = 0;
   Clock::time_point t0;
+
+  // Lock-step across processes (bridge->lockstep()).
+  std::vector<std::string> processes;     // graph order of first appearance
+  int me = -1;                            // this process's index
+  bool holding = false;                   // this process holds the token
+  StepToken token;                        // valid while holding
+  std::uint32_t publishes = 0;            // this turn's publish counter
+  std::map<std::uint32_t, Target> remote_in;  // edge index -> local input
   std::mutex log_m;
 
   Impl(const ResolvedGraph& g, const Registry& r, RunOptions o, EdgeBridge* b)
@@ -191,6 +211,11 @@ struct Executor::Impl {
       n->ctx = std::make_unique<NodeContext>(this, n.get());
       nodes.push_back(std::move(n));
     }
+    for (const auto& c : graph.decl.components)
+      if (std::find(processes.begin(), processes.end(), effective_process(c)) == processes.end())
+        processes.push_back(effective_process(c));
+    me = static_cast<int>(std::find(processes.begin(), processes.end(), opts.process.empty() ? "main" : opts.process) -
+                          processes.begin());
     for (const auto& e : graph.decl.connections) wire(e);
     for (auto& n : nodes)
       for (std::size_t i = 0; i < n->inputs.size(); ++i) {
@@ -215,14 +240,25 @@ struct Executor::Impl {
       in.policy = e.policy;
       if (!from && bridge) {
         has_remote_inputs = true;
-        bridge->attach(e, [this, to, ip](AnyMessage m) { deliver(to, ip, std::move(m)); });
+        if (bridge->lockstep()) remote_in[edge_index(e)] = {to, ip};
+        else bridge->attach(e, [this, to, ip](AnyMessage m) { deliver(to, ip, std::move(m)); });
       }
     }
     if (from) {
       auto& out = from->outputs[from->output_index(e.from.port)];
-      if (to) out.targets.push_back({to, to->input_index(e.to.port)});
-      else if (bridge) out.remote.push_back(&e);
+      if (to) out.routes.push_back({to, to->input_index(e.to.port), nullptr, edge_index(e), me});
+      else if (bridge) out.routes.push_back({nullptr, -1, &e, edge_index(e), process_index(e.to.component)});
     }
+  }
+
+  std::uint32_t edge_index(const ConnectionDecl& e) const {
+    return static_cast<std::uint32_t>(&e - graph.decl.connections.data());
+  }
+  int process_index(const std::string& component) const {
+    for (const auto& c : graph.decl.components)
+      if (c.name == component)
+        return static_cast<int>(std::find(processes.begin(), processes.end(), effective_process(c)) - processes.begin());
+    return -1;
   }
 
   std::int64_t now_ns() const {
@@ -297,18 +333,21 @@ struct Executor::Impl {
 
   static bool has_event(Node& n) { return select_event(n).kind != Event::None; }
 
-  void schedule_locked(Node& n) {
+  void schedule_locked(Node& n, std::uint64_t key) {
     if (n.scheduled || n.dead || !has_event(n)) return;
     n.scheduled = true;
     in_flight.fetch_add(1);
     {
       std::lock_guard lk(ready_m);
-      ready.push_back(&n);
+      ready.emplace_back(key, &n);
     }
     if (!opts.deterministic) ready_cv.notify_one();
   }
 
-  void deliver(Node* n, int port, AnyMessage m) {
+  void deliver(Node* n, int port, AnyMessage m) { deliver_as(n, port, std::move(m), arrivals.fetch_add(1)); }
+
+  // Delivers with a given arrival number (lock-step: the sender's).
+  void deliver_as(Node* n, int port, AnyMessage m, std::uint64_t arrival) {
     std::lock_guard lk(n->m);
     auto& in = n->inputs[port];
     if (!in.spec->trigger && in.group < 0) {
@@ -320,8 +359,8 @@ struct Executor::Impl {
       if (in.policy == QueuePolicy::DropNewest) return;
       in.queue.pop_front();
     }
-    in.queue.emplace_back(arrivals.fetch_add(1), std::move(m));
-    schedule_locked(*n);
+    in.queue.emplace_back(arrival, std::move(m));
+    schedule_locked(*n, arrival);
   }
 
   void publish(Node* n, std::string_view port, AnyMessage m) {
@@ -332,8 +371,21 @@ struct Executor::Impl {
       throw std::logic_error("component '" + n->name + "' published " + std::string(m.type) + " on output '" +
                              std::string(port) + "', declared as " + out.spec->type);
     ++n->stats.published;
-    for (const auto& t : out.targets) deliver(t.node, t.port, m);
-    for (const auto* e : out.remote) bridge->send(*e, m);
+    const std::uint32_t publish = publishes++;
+    for (const auto& r : out.routes) {
+      if (r.node) {
+        deliver(r.node, r.port, m);
+        continue;
+      }
+      // Lock-step: the receiving process delivers it with this arrival
+      // number when it reads the token; its next ready node is now at most that.
+      if (holding) {
+        const std::uint64_t seq = arrivals.fetch_add(1);
+        token.deliveries.push_back({r.edge, seq, publish});
+        token.ready_head[r.process] = std::min(token.ready_head[r.process], seq);
+      }
+      bridge->send(*r.remote, m);
+    }
   }
 
   // --- running a node ---------------------------------------------------
@@ -365,7 +417,7 @@ struct Executor::Impl {
     std::lock_guard lk(n.m);
     n.scheduled = false;
     in_flight.fetch_sub(1);
-    schedule_locked(n);
+    schedule_locked(n, arrivals.fetch_add(1));
   }
 
   static void consume(Node& n, int port) {
@@ -461,7 +513,7 @@ struct Executor::Impl {
     n.timer_pending = true;
     n.timer_arrival = arrivals.fetch_add(1);
     n.next_due += n.period_ns;
-    schedule_locked(n);
+    schedule_locked(n, n.timer_arrival);
   }
 
   Node* earliest_timer() {
@@ -490,7 +542,7 @@ struct Executor::Impl {
       {
         std::lock_guard lk(ready_m);
         if (!ready.empty()) {
-          next = ready.front();
+          next = ready.front().second;
           ready.pop_front();
         }
       }
@@ -509,6 +561,147 @@ struct Executor::Impl {
     }
   }
 
+  // Lock-step across processes (see StepToken): the one-process loop above,
+  // with the next step chosen from every process's entries in the token.
+  // Only the holder runs; the others apply the messages the holder sent
+  // them (in arrival order, with the sender's arrival numbers) and wait.
+  void run_lockstep() {
+    const std::int64_t end = opts.duration_s > 0 ? from_seconds(opts.duration_s) : kNever;
+    const std::size_t n_proc = processes.size();
+    std::uint64_t round = 0;  // the next round to read or to pass
+    holding = me == 0;        // the first process starts the census
+    if (holding) {
+      token = StepToken{};
+      token.known.assign(n_proc, false);
+      token.ready_head.assign(n_proc, UINT64_MAX);
+      token.timer_due.assign(n_proc, kNever);
+      token.timer_node.assign(n_proc, 0);
+    }
+    auto pass = [&](std::uint32_t to) {
+      token.round = round++;
+      token.holder = to;
+      token.seq = arrivals.load();
+      token.sim_now = sim_now;
+      token.from = processes[me];
+      bridge->pass_token(token);
+      holding = false;
+    };
+    auto end_all = [&](const std::string& reason, int code) {
+      token.stop = true;
+      token.reason = reason;
+      token.exit_code = code;
+      pass(static_cast<std::uint32_t>(me));
+      stop_run(reason, code);
+    };
+    while (true) {
+      if (!holding) {
+        StepToken t;
+        std::string why;
+        if (!bridge->next_token(round, t, why)) {
+          if (!stopping.load()) stop_run(why.empty() ? "the transport stopped" : why, why.empty() ? 0 : 4);
+          return;
+        }
+        ++round;
+        sim_now = std::max(sim_now, t.sim_now);
+        if (!apply_deliveries(t)) return;
+        if (t.stop) {
+          stop_run("process '" + t.from + "' ended the run: " + t.reason, t.exit_code);
+          return;
+        }
+        if (static_cast<int>(t.holder) != me) continue;
+        token = std::move(t);
+        token.deliveries.clear();
+        arrivals.store(token.seq);
+        sim_now = token.sim_now;
+        publishes = 0;
+        holding = true;
+      }
+      if (stopping.load()) {
+        // A component asked to stop or failed here, or a signal: every process ends.
+        std::string reason;
+        int code;
+        {
+          std::lock_guard lk(result_m);
+          reason = result.reason;
+          code = result.exit_code;
+        }
+        token.stop = true;
+        token.reason = reason;
+        token.exit_code = code;
+        pass(static_cast<std::uint32_t>(me));
+        return;
+      }
+      // This process's entries, exact while it holds the token.
+      {
+        std::lock_guard lk(ready_m);
+        token.ready_head[me] = ready.empty() ? UINT64_MAX : ready.front().first;
+      }
+      Node* t = earliest_timer();
+      token.timer_due[me] = t ? t->next_due : kNever;
+      token.timer_node[me] = t ? static_cast<std::uint32_t>(t->rc - graph.components.data()) : 0;
+      token.known[me] = true;
+      if (auto unknown = std::find(token.known.begin(), token.known.end(), false); unknown != token.known.end()) {
+        pass(static_cast<std::uint32_t>(unknown - token.known.begin()));
+        continue;
+      }
+      // The oldest ready node anywhere runs next...
+      const auto head = std::min_element(token.ready_head.begin(), token.ready_head.end());
+      if (*head != UINT64_MAX) {
+        const auto p = static_cast<std::uint32_t>(head - token.ready_head.begin());
+        if (static_cast<int>(p) != me) {
+          pass(p);
+          continue;
+        }
+        Node* next;
+        {
+          std::lock_guard lk(ready_m);
+          next = ready.front().second;
+          ready.pop_front();
+        }
+        run_one(*next);
+        continue;
+      }
+      // ... and when none is, the earliest timer (ties: the first component).
+      std::size_t best = n_proc;
+      for (std::size_t p = 0; p < n_proc; ++p) {
+        if (token.timer_due[p] == kNever) continue;
+        if (best == n_proc || token.timer_due[p] < token.timer_due[best] ||
+            (token.timer_due[p] == token.timer_due[best] && token.timer_node[p] < token.timer_node[best]))
+          best = p;
+      }
+      if (best == n_proc) return end_all("every source has ended and all messages are processed", 0);
+      if (token.timer_due[best] > end) {
+        sim_now = end;
+        return end_all("the run's duration has elapsed", 0);
+      }
+      if (static_cast<int>(best) != me) {
+        pass(static_cast<std::uint32_t>(best));
+        continue;
+      }
+      sim_now = std::max(sim_now, t->next_due);
+      fire_timer(*t);
+    }
+  }
+
+  // Delivers what the token's turn sent to this process; false (the run
+  // stopped) when a message cannot be had.
+  bool apply_deliveries(const StepToken& t) {
+    for (const auto& d : t.deliveries) {
+      auto it = remote_in.find(d.edge);
+      if (it == remote_in.end()) continue;
+      std::string why;
+      AnyMessage m = bridge->take(graph.decl.connections[d.edge], (t.round << 32) | d.publish, why);
+      if (!m) {
+        if (!stopping.load())
+          stop_run("lock-step: the message on the edge at " + to_string(graph.decl.connections[d.edge].where) +
+                       " did not arrive: " + why, 4);
+        return false;
+      }
+      deliver_as(it->second.node, it->second.port, std::move(m), d.seq);
+    }
+    return true;
+  }
+
   void worker() {
     while (true) {
       Node* n = nullptr;
@@ -516,7 +709,7 @@ struct Executor::Impl {
         std::unique_lock lk(ready_m);
         ready_cv.wait(lk, [&] { return stopping.load() || !ready.empty(); });
         if (stopping.load()) return;
-        n = ready.front();
+        n = ready.front().second;
         ready.pop_front();
       }
       run_one(*n);
@@ -617,7 +810,8 @@ struct Executor::Impl {
         if (!guarded(*n, "start()", [&] { n->component->start(*n->ctx); })) break;
     if (!stopping.load()) {
       setup_timers();
-      if (opts.deterministic) run_deterministic();
+      if (opts.deterministic && bridge && bridge->lockstep()) run_lockstep();
+      else if (opts.deterministic) run_deterministic();
       else run_threaded();
     }
     for (auto& n : nodes)
@@ -638,8 +832,7 @@ bool NodeContext::fired(std::string_view port) const {
 bool NodeContext::timer_fired() const { return node_->timer_fired; }
 bool NodeContext::connected(std::string_view port) const {
   if (int i = node_->input_index(port); i >= 0) return node_->inputs[i].connected;
-  if (int o = node_->output_index(port); o >= 0)
-    return !node_->outputs[o].targets.empty() || !node_->outputs[o].remote.empty();
+  if (int o = node_->output_index(port); o >= 0) return !node_->outputs[o].routes.empty();
   return false;
 }
 std::int64_t NodeContext::now_ns() const { return ex_->now_ns(); }

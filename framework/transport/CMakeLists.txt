@@ -20,7 +20,6 @@ add_library(tipflow_dds STATIC
   src/participant.cpp
   src/type_table.cpp
   src/dds_bridge.cpp
-  src/lockstep.cpp
   src/supervisor.cpp)
 target_include_directories(tipflow_dds PUBLIC include PRIVATE src ${TIPFLOW_CTL_GEN})
 target_link_libraries(tipflow_dds PUBLIC tipflow_framework tipflow_msgs_dds fastrtps fastcdr)

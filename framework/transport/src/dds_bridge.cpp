@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <ostream>
@@ -130,6 +131,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     bool ready = false;           // every local target attached
     bool draining = false;        // one thread takes and delivers at a time: the order holds
     bool again = false;           // data arrived while another thread was draining
+    // Lock-step: the listener takes every sample at once (so that a writer
+    // never waits on a full history) into `queued`; take() hands them out.
+    std::deque<AnyMessage> queued;     // guarded by Impl::m
+    std::uint64_t last_key = UINT64_MAX;  // the publish the last sample handed out belongs to
+    AnyMessage last;
   };
 
   DdsBridge* self;
@@ -150,6 +156,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::map<std::string, Topic*> topics;
   DataWriter* ctl_writer = nullptr;
   DataReader* ctl_reader = nullptr;
+  // Lock-step: the token topic, written and read by every process.
+  std::string token_topic;
+  DataWriter* token_writer = nullptr;
+  DataReader* token_reader = nullptr;
+  std::set<std::string> all_processes;
+  std::map<std::uint64_t, StepToken> tokens;   // read, not yet asked for; guarded by m
+  std::set<std::string> token_peers;           // processes whose token endpoints were discovered
+  std::string lost_peer;                       // a process that left during the run
 
   mutable std::mutex m;
   std::condition_variable cv;
@@ -167,9 +181,26 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     Impl* impl;
     void on_data_available(DataReader* r) override { impl->read_states(*r); }
   } ctl_listener;
+  struct QueueListener : public DataReaderListener {
+    Impl* impl;
+    Reader* rd;
+    void on_data_available(DataReader*) override { impl->enqueue(*rd); }
+  };
+  std::vector<std::unique_ptr<QueueListener>> queue_listeners;
+  struct TokenListener : public DataReaderListener {
+    Impl* impl;
+    void on_data_available(DataReader* r) override { impl->read_tokens(*r); }
+  } token_listener;
 
   Impl(DdsBridge* s, const ResolvedGraph& g, BridgeOptions o) : self(s), graph(g), opts(std::move(o)) {
     ctl_listener.impl = this;
+    token_listener.impl = this;
+    // Named before the participant exists: discovery may report the other
+    // processes' token endpoints as soon as it does.
+    if (opts.lockstep) {
+      token_topic = "tipflow/" + graph_wire_name(g.decl) + "/_step_token";
+      for (const auto& c : g.decl.components) all_processes.insert(process_of(c));
+    }
     user_data = "tipflow;graph=" + graph_wire_name(g.decl) + ";process=" + opts.process + ";host=" +
                 (opts.host.empty() ? "localhost" : opts.host) + ";pid=" + std::to_string(getpid());
   }
@@ -186,6 +217,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     pub = participant->create_publisher(PUBLISHER_QOS_DEFAULT);
     sub = participant->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
     create_control();
+    if (opts.lockstep) create_token_topic();
     for (const auto& e : graph.decl.connections) add_edge(e);
     std::vector<Seen> early;
     {
@@ -253,8 +285,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
         dl->rd = &r;
         l = dl.get();
         data_listeners.push_back(std::move(dl));
+      } else {
+        auto ql = std::make_unique<QueueListener>();
+        ql->impl = this;
+        ql->rd = &r;
+        l = ql.get();
+        queue_listeners.push_back(std::move(ql));
       }
-      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l, l ? StatusMask::data_available() : StatusMask::none());
+      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l, StatusMask::data_available());
       if (!r.r) throw TransportError("cannot create the DDS reader of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
     }
   }
@@ -326,6 +364,70 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     rq.history().depth = 1;
     ctl_reader = sub->create_datareader(t, rq, &ctl_listener, StatusMask::data_available());
     if (!t || !ctl_writer || !ctl_reader) throw TransportError("cannot create the control topic " + name);
+  }
+
+  // Reliable and lossless, every token to every process, including one that
+  // matches a moment late (transient-local keeps the history for it).
+  void create_token_topic() {
+    TypeSupport ts(new control::StepTokenPubSubType());
+    ts.register_type(participant);
+    Topic* t = participant->create_topic(token_topic, ts.get_type_name(), TOPIC_QOS_DEFAULT);
+    if (!t) throw TransportError("cannot create the lock-step topic " + token_topic);
+    auto lossless = [](auto& q) {
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.history().kind = KEEP_ALL_HISTORY_QOS;
+      q.resource_limits().max_samples = 256;
+      q.resource_limits().max_instances = 1;
+      q.resource_limits().max_samples_per_instance = 256;
+      q.data_sharing().off();
+    };
+    DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
+    lossless(wq);
+    wq.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(0.2);
+    wq.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+    wq.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    wq.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
+    token_writer = pub->create_datawriter(t, wq);
+    DataReaderQos rq = DATAREADER_QOS_DEFAULT;
+    lossless(rq);
+    rq.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    rq.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
+    token_reader = sub->create_datareader(t, rq, &token_listener, StatusMask::data_available());
+    if (!token_writer || !token_reader) throw TransportError("cannot create the lock-step topic " + token_topic);
+  }
+
+  void read_tokens(DataReader& r) {
+    control::StepToken c;
+    SampleInfo info;
+    while (ok(r.take_next_sample(&c, &info))) {
+      if (!info.valid_data) continue;
+      StepToken t;
+      t.round = c.round();
+      t.holder = c.holder();
+      t.seq = c.seq();
+      t.sim_now = c.sim_now();
+      t.known = c.known();
+      t.ready_head = c.ready_head();
+      t.timer_due.assign(c.timer_due().begin(), c.timer_due().end());
+      t.timer_node = c.timer_node();
+      for (const auto& d : c.deliveries()) t.deliveries.push_back({d.edge(), d.seq(), d.publish()});
+      t.stop = c.stop();
+      t.exit_code = c.exit_code();
+      t.reason = c.reason();
+      t.from = c.from();
+      std::lock_guard lk(m);
+      tokens.emplace(t.round, std::move(t));
+      cv.notify_all();
+    }
+  }
+
+  void enqueue(Reader& rd) {
+    while (AnyMessage msg = rd.ops->take(*rd.r)) {
+      std::lock_guard lk(m);
+      rd.queued.push_back(std::move(msg));
+      cv.notify_all();
+    }
   }
 
   void announce(std::uint32_t state) {
@@ -406,20 +508,55 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     cv.notify_all();
   }
 
+  void on_participant_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (info.status != S::REMOVED_PARTICIPANT && info.status != S::DROPPED_PARTICIPANT) return;
+    const std::string ud = to_string_ud(info.info.m_userData.data_vec());
+    if (field(ud, "graph") != graph_wire_name(graph.decl)) return;
+    std::lock_guard lk(m);
+    if (lost_peer.empty()) lost_peer = field(ud, "process");
+    cv.notify_all();
+  }
+
   void on_publisher_discovery(DomainParticipant*, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    note_token_peer(info.info.topicName().to_string(), to_string_ud(info.info.m_qos.m_userData.data_vec()));
     check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
                  to_string_ud(info.info.m_qos.m_userData.data_vec()), true);
   }
   void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+    note_token_peer(info.info.topicName().to_string(), to_string_ud(info.info.m_qos.m_userData.data_vec()));
     check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
                  to_string_ud(info.info.m_qos.m_userData.data_vec()), false);
+  }
+
+  void note_token_peer(const std::string& topic, const std::string& ud) {
+    if (token_topic.empty() || topic != token_topic) return;
+    std::lock_guard lk(m);
+    token_peers.insert(field(ud, "process"));
   }
 
   // What this process still waits for; empty when every edge has matched.
   std::vector<std::string> missing() {
     std::vector<std::string> out;
+    if (token_writer) {
+      PublicationMatchedStatus ws;
+      SubscriptionMatchedStatus rs;
+      token_writer->get_publication_matched_status(ws);
+      token_reader->get_subscription_matched_status(rs);
+      std::string unseen;
+      {
+        std::lock_guard lk(m);
+        for (const auto& p : all_processes)
+          if (p != opts.process && !token_peers.count(p)) unseen += (unseen.empty() ? "'" : ", '") + p + "'";
+      }
+      // The counts include this process's own writer and reader.
+      const int others = static_cast<int>(all_processes.size()) - 1;
+      if (!unseen.empty() || ws.current_count < others || rs.current_count < others)
+        out.push_back("process " + (unseen.empty() ? std::string("(all seen)") : unseen) + " (the lock-step token, " +
+                      token_topic + ")");
+    }
     for (auto& [name, w] : writers) {
       PublicationMatchedStatus st;
       w.w->get_publication_matched_status(st);
@@ -557,22 +694,80 @@ bool DdsBridge::upstreams_finished() const {
 
 bool DdsBridge::has_remote_inputs() const { return !impl_->readers.empty(); }
 
-std::optional<AnyMessage> DdsBridge::take_next(const std::string& topic) {
-  auto it = impl_->readers.find(topic);
-  if (it == impl_->readers.end()) throw TransportError("no DDS reader for topic " + topic);
-  auto& r = it->second;
-  while (true) {
-    // Read "finished" before taking: all that was sent before it is in the cache.
-    bool finished;
-    {
-      std::lock_guard lk(impl_->m);
-      auto st = impl_->states.find(r.peer);
-      finished = st != impl_->states.end() && st->second == control::STATE_FINISHED;
-    }
-    if (AnyMessage m = r.ops->take(*r.r)) return m;
-    if (finished || stop_.load()) return std::nullopt;
-    r.r->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.05));
+bool DdsBridge::lockstep() const { return impl_->opts.lockstep; }
+
+void DdsBridge::pass_token(const StepToken& t) {
+  control::StepToken c;
+  c.round(t.round);
+  c.holder(t.holder);
+  c.seq(t.seq);
+  c.sim_now(t.sim_now);
+  c.known(t.known);
+  c.ready_head(t.ready_head);
+  c.timer_due(std::vector<std::int64_t>(t.timer_due.begin(), t.timer_due.end()));
+  c.timer_node(t.timer_node);
+  for (const auto& d : t.deliveries) {
+    control::Delivery x;
+    x.edge(d.edge);
+    x.seq(d.seq);
+    x.publish(d.publish);
+    c.deliveries().push_back(x);
   }
+  c.stop(t.stop);
+  c.exit_code(t.exit_code);
+  c.reason(t.reason);
+  c.from(t.from);
+  // Lossless: waits (in steps of max_blocking_time) while a reader catches up.
+  while (!impl_->token_writer->write(&c))
+    if (stop_.load()) return;
+  // The last token must reach every process before this one goes away.
+  if (t.stop) impl_->token_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5.0));
+}
+
+bool DdsBridge::next_token(std::uint64_t round, StepToken& out, std::string& why) {
+  std::unique_lock lk(impl_->m);
+  while (true) {
+    while (!impl_->tokens.empty() && impl_->tokens.begin()->first < round) impl_->tokens.erase(impl_->tokens.begin());
+    if (auto it = impl_->tokens.find(round); it != impl_->tokens.end()) {
+      out = std::move(it->second);
+      impl_->tokens.erase(it);
+      return true;
+    }
+    if (stop_.load()) return false;
+    if (!impl_->lost_peer.empty()) {
+      why = "process '" + impl_->lost_peer + "' left during the lock-step run (round " + std::to_string(round) + ")";
+      return false;
+    }
+    if (!impl_->refusal.empty()) {
+      why = impl_->refusal;
+      return false;
+    }
+    impl_->cv.wait_for(lk, std::chrono::milliseconds(100));
+  }
+}
+
+AnyMessage DdsBridge::take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) {
+  auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
+  if (it == impl_->readers.end()) {
+    why = "no DDS reader for the edge at " + to_string(edge.where);
+    return {};
+  }
+  auto& r = it->second;
+  std::unique_lock lk(impl_->m);
+  // The edges of one publish that share this topic share its one sample.
+  if (r.last_key == publish_key) return r.last;
+  while (r.queued.empty()) {
+    if (stop_.load()) return {};
+    if (!impl_->lost_peer.empty()) {
+      why = "process '" + impl_->lost_peer + "' left";
+      return {};
+    }
+    impl_->cv.wait_for(lk, std::chrono::milliseconds(100));
+  }
+  r.last = std::move(r.queued.front());
+  r.queued.pop_front();
+  r.last_key = publish_key;
+  return r.last;
 }
 
 std::vector<RemoteEdgeInfo> DdsBridge::edges() const {

@@ -83,7 +83,7 @@ void stop_all(std::vector<Child>& children, std::ostream& log, double grace_s) {
 }  // namespace
 
 std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const std::atomic<bool>& stop, std::ostream& log,
-                                    double grace_s) {
+                                    double grace_s, bool lockstep) {
   std::vector<Child> children;
   for (const auto& s : specs) children.push_back(Child{&s});
   for (auto& c : children) c.pid = launch(*c.spec);
@@ -94,13 +94,22 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       stop_all(children, log, grace_s);
       break;
     }
-    bool any = false;
+    bool any = false, ended = false;
     for (auto& c : children) {
       if (c.done) continue;
       any = true;
       int st = 0;
       if (waitpid(c.pid, &st, WNOHANG) != c.pid) continue;
       c.code = exit_code(st);
+      if (lockstep && c.code != 0) {
+        c.done = true;
+        log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code
+            << "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others"
+            << std::endl;
+        stop_all(children, log, grace_s);
+        ended = true;
+        break;
+      }
       if (wants_restart(c) && !stop.load()) {
         ++c.restarts;
         log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << "; restarting it ("
@@ -111,7 +120,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
         if (c.code != 0) log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << std::endl;
       }
     }
-    if (!any) break;
+    if (!any || ended) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   std::vector<ChildOutcome> out;

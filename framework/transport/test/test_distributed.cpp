@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "netns.hpp"
 #include "tipflow/transport/dds_bridge.hpp"
@@ -84,6 +85,81 @@ TEST_CASE("split into three processes, a lock-step run records what the one-proc
   REQUIRE(code == 0);
   CHECK(recorded(out) == ref);
   CHECK(run.log().find("every peer has matched") != std::string::npos);
+}
+
+namespace {
+
+// "  name  type  N runs, M published" lines of a run's summary, sorted: what
+// each component did, whichever process printed it.
+std::vector<std::string> component_summary(const std::string& log) {
+  std::vector<std::string> out;
+  std::istringstream in(log);
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("  ", 0) == 0 && l.find(" runs, ") != std::string::npos) out.push_back(l);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+}  // namespace
+
+TEST_CASE("the simulated robot's demo split into three processes gives the one-process run's outputs, byte for byte") {
+  tt::Netns ns("simdemo");
+  const std::string one = tmp("demo_one"), three = tmp("demo_three");
+  fs::remove_all(one);
+  fs::remove_all(three);
+  const std::string common = " --deterministic --no-status --arg tool=brush";
+  tt::Background a(ns.exec(kBin + " run " + kGraphs + "sim_demo.yaml" + common + " --arg report=" + one),
+                   tmp("demo_one.log"));
+  const int ca = a.wait(300);
+  INFO(a.log());
+  REQUIRE(ca == 0);
+  tt::Background b(ns.exec(kBin + " run " + kGraphs + "sim_demo_distributed.yaml" + common + " --arg report=" + three),
+                   tmp("demo_three.log"));
+  const int cb = b.wait(300);
+  INFO(b.log());
+  REQUIRE(cb == 0);
+  // Three processes, each its share of the components, met in lock-step.
+  CHECK(b.log().find("tipflow run [perception]: every peer has matched") != std::string::npos);
+  CHECK(b.log().find("process 'control' ended the run: component 'behaviour' asked to stop") != std::string::npos);
+  // The report (estimate, its errors against the truth, the servo errors)
+  // and the plots are the same files.
+  const std::vector<std::string> files = {"report_brush.yaml", "fig11_brush.png", "servo_error_brush.png"};
+  for (const auto& f : files) {
+    INFO(f);
+    REQUIRE(fs::exists(fs::path(one) / f));
+    REQUIRE(fs::exists(fs::path(three) / f));
+    CHECK(file_bytes(fs::path(one) / f) == file_bytes(fs::path(three) / f));
+  }
+  CHECK(file_bytes(fs::path(one) / "report_brush.yaml").find("estimate_error_mm") != std::string::npos);
+  // Every component ran as often and published as much.
+  const auto s1 = component_summary(a.log()), s3 = component_summary(b.log());
+  CHECK(s1.size() == 8);
+  CHECK(s3 == s1);
+}
+
+TEST_CASE("a deterministic run whose process is killed stops the others, naming it, instead of hanging") {
+  tt::Netns ns("lockkill");
+  const std::string out = tmp("lockkill.txt");
+  fs::remove(out);
+  tt::Background run(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
+                             " --deterministic --arg count=100000000 --arg out=" + out),
+                     tmp("lockkill.log"));
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
+  pid_t mid = -1;
+  REQUIRE(tt::eventually([&] { return (mid = child_running(run.pid(), "mid")) > 0; }, 5));
+  kill(mid, SIGKILL);
+  const int code = run.wait(60);
+  INFO(run.log());
+  CHECK(code == 128 + SIGKILL);
+  // Its restart policy (on_failure) does not apply: a fresh process cannot rejoin the steps.
+  CHECK(run.log().find("process 'mid' ended with code 137; a deterministic (lock-step) run cannot take a restarted "
+                       "process back") != std::string::npos);
+  CHECK(run.log().find("restarting it") == std::string::npos);
 }
 
 TEST_CASE("two machines (network namespaces) discover each other by initial peers and run the chain") {

@@ -45,13 +45,63 @@ struct RunResult {
 
 // Hooks through which another transport feeds and drains the edges that
 // cross process boundaries (the DDS bridge implements it).
+//
+// A deterministic run split over processes is run in lock-step: the
+// processes pass one token (StepToken) among them and only its holder runs.
+// The token carries the graph-wide arrival counter, the simulated clock and
+// each process's next ready node and earliest timer, so the holder takes the
+// step that one process would take next, or hands the token to the process
+// that owns it. The processes together then run the one-process schedule,
+// step for step (docs/distributed.md, "Deterministic runs across processes").
+struct StepToken {
+  struct Delivery {
+    std::uint32_t edge = 0;     // index in the graph's connections
+    std::uint64_t seq = 0;      // arrival number
+    std::uint32_t publish = 0;  // edges of one publish on one topic share one sample
+  };
+  std::uint64_t round = 0;
+  std::uint32_t holder = 0;     // process index: order of first appearance in the graph
+  std::uint64_t seq = 0;
+  std::int64_t sim_now = 0;
+  std::vector<bool> known;                 // per process
+  std::vector<std::uint64_t> ready_head;   // per process; UINT64_MAX: nothing ready
+  std::vector<std::int64_t> timer_due;     // per process; INT64_MAX: no timer
+  std::vector<std::uint32_t> timer_node;   // per process: component index in the graph
+  std::vector<Delivery> deliveries;        // sent during the turn just ended
+  bool stop = false;
+  int exit_code = 0;
+  std::string reason;
+  std::string from;
+};
+
 class EdgeBridge {
  public:
   virtual ~EdgeBridge() = default;
   // A local output feeds a remote input: called for each message published.
   virtual void send(const ConnectionDecl& edge, const AnyMessage& m) = 0;
   // A remote output feeds a local input: the bridge calls `deliver`.
+  // Not called in lock-step runs, whose inputs are taken with take().
   virtual void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) = 0;
+
+  // --- lock-step (deterministic runs across processes) ---
+  virtual bool lockstep() const { return false; }
+  // Sends the token to every process of the graph.
+  virtual void pass_token(const StepToken&) {}
+  // Waits for the token of `round` (earlier rounds are skipped). False when
+  // the bridge was stopped or a peer is gone, with the reason in `why`.
+  virtual bool next_token(std::uint64_t round, StepToken& out, std::string& why) {
+    (void)round, (void)out;
+    why = "this transport has no lock-step";
+    return false;
+  }
+  // The next message on the topic of `edge` (a remote input), waiting for
+  // it; empty on stop or when the writer is gone (reason in `why`). Edges
+  // of one publish (same `publish_key`) on one topic share one message.
+  virtual AnyMessage take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) {
+    (void)edge, (void)publish_key;
+    why = "this transport has no lock-step";
+    return {};
+  }
 };
 
 class Executor {

@@ -22,8 +22,8 @@ struct BridgeOptions {
   std::string process;   // this process
   std::string host;      // this host's name in the graph ("" = local)
   TransportConfig config;
-  // Lock-step (deterministic) edges: reliable, keep-all, lossless; inputs
-  // are taken one message at a time by the injected receiver components.
+  // Lock-step (deterministic) runs: reliable, keep-all, lossless edges, and
+  // the token that the processes pass among them (StepToken).
   bool lockstep = false;
 };
 
@@ -66,9 +66,11 @@ class DdsBridge final : public EdgeBridge {
   bool upstreams_finished() const;
   bool has_remote_inputs() const;
 
-  // Lock-step input: the next message on `topic`, waiting for it; nullopt
-  // once its writer's process finished and all was taken, or on stop.
-  std::optional<AnyMessage> take_next(const std::string& topic);
+  // Lock-step (see EdgeBridge).
+  bool lockstep() const override;
+  void pass_token(const StepToken& t) override;
+  bool next_token(std::uint64_t round, StepToken& out, std::string& why) override;
+  AnyMessage take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) override;
 
   std::vector<RemoteEdgeInfo> edges() const;
 

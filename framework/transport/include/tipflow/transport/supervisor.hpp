@@ -25,8 +25,10 @@ struct ChildOutcome {
 };
 
 // Runs the children until all have ended for good or `stop` becomes true
-// (then stops them). Returns each child's outcome.
+// (then stops them). Returns each child's outcome. In a `lockstep`
+// (deterministic) run no process is restarted: the others are at a step
+// that a fresh process cannot rejoin, so one that fails stops them all.
 std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& children, const std::atomic<bool>& stop,
-                                    std::ostream& log, double grace_s = 5.0);
+                                    std::ostream& log, double grace_s = 5.0, bool lockstep = false);
 
 }  // namespace tipflow::transport
