@@ -43,6 +43,7 @@ struct Route {
   const ConnectionDecl* remote = nullptr;  // an edge into another process
   std::uint32_t edge = 0;                 // index in the graph's connections
   int process = -1;                       // the remote target's process index
+  bool wakes = true;                      // the remote input can make its component ready (not latched)
 };
 
 struct OutputPort {
@@ -247,8 +248,16 @@ struct Executor::Impl {
     if (from) {
       auto& out = from->outputs[from->output_index(e.from.port)];
       if (to) out.routes.push_back({to, to->input_index(e.to.port), nullptr, edge_index(e), me});
-      else if (bridge) out.routes.push_back({nullptr, -1, &e, edge_index(e), process_index(e.to.component)});
+      else if (bridge)
+        out.routes.push_back({nullptr, -1, &e, edge_index(e), process_index(e.to.component), input_wakes(e.to)});
     }
+  }
+
+  bool input_wakes(const Endpoint& to) const {
+    if (const ResolvedComponent* rc = graph.find(to.component))
+      for (const auto& p : rc->type->spec.ports())
+        if (p.is_input && p.name == to.port) return p.trigger || !p.sync_group.empty();
+    return true;
   }
 
   std::uint32_t edge_index(const ConnectionDecl& e) const {
@@ -266,12 +275,14 @@ struct Executor::Impl {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count();
   }
 
+  // One write per line, so that the lines of processes sharing a terminal do not interleave.
   void log(const Node* n, std::string_view level, std::string_view text) {
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "[%.3fs] ", to_seconds(now_ns()));
+    std::string line = (opts.status_line ? "\r\033[K" : "") + std::string(stamp) + (n ? n->name : "tipflow") + ": ";
+    line.append(level).append(text).push_back('\n');
     std::lock_guard lk(log_m);
-    if (opts.status_line) std::cerr << "\r\033[K";
-    std::cerr << "[" << std::fixed;
-    std::cerr.precision(3);
-    std::cerr << to_seconds(now_ns()) << "s] " << (n ? n->name : std::string("tipflow")) << ": " << level << text << "\n";
+    std::cerr << line << std::flush;
   }
 
   // --- delivery and scheduling ----------------------------------------
@@ -382,7 +393,7 @@ struct Executor::Impl {
       if (holding) {
         const std::uint64_t seq = arrivals.fetch_add(1);
         token.deliveries.push_back({r.edge, seq, publish});
-        token.ready_head[r.process] = std::min(token.ready_head[r.process], seq);
+        if (r.wakes) token.ready_head[r.process] = std::min(token.ready_head[r.process], seq);
       }
       bridge->send(*r.remote, m);
     }
@@ -577,7 +588,19 @@ struct Executor::Impl {
       token.timer_due.assign(n_proc, kNever);
       token.timer_node.assign(n_proc, 0);
     }
+    std::uint64_t passes = 0, steps = 0;
+    // Said once at the end: what lock-step cost this process.
+    struct Tally {
+      Impl* ex;
+      const std::uint64_t& passes;
+      const std::uint64_t& steps;
+      ~Tally() {
+        ex->log(nullptr, "", "lock-step, process '" + ex->processes[ex->me] + "': " + std::to_string(steps) + " steps run here, the token passed on " +
+                                 std::to_string(passes) + " times");
+      }
+    } tally{this, passes, steps};
     auto pass = [&](std::uint32_t to) {
+      ++passes;
       token.round = round++;
       token.holder = to;
       token.seq = arrivals.load();
@@ -659,6 +682,7 @@ struct Executor::Impl {
           ready.pop_front();
         }
         run_one(*next);
+        ++steps;
         continue;
       }
       // ... and when none is, the earliest timer (ties: the first component).
@@ -680,6 +704,7 @@ struct Executor::Impl {
       }
       sim_now = std::max(sim_now, t->next_due);
       fire_timer(*t);
+      ++steps;
     }
   }
 

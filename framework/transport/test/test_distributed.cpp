@@ -142,6 +142,37 @@ TEST_CASE("the simulated robot's demo split into three processes gives the one-p
   CHECK(s3 == s1);
 }
 
+TEST_CASE("the demo on two machines (network namespaces), camera and detection on one, the rest on the other, gives the one-process run's outputs") {
+  tt::Netns alpha("demoa"), beta("demob");
+  tt::link_pair(alpha, beta);
+  const std::string one = tmp("hosts_one"), two = tmp("hosts_two");
+  fs::remove_all(one);
+  fs::remove_all(two);
+  const std::string common = " --deterministic --no-status --arg tool=screwdriver";
+  tt::Background ref(beta.exec(kBin + " run " + kGraphs + "sim_demo.yaml" + common + " --arg report=" + one),
+                     tmp("hosts_one.log"));
+  const int cr = ref.wait(300);
+  INFO(ref.log());
+  REQUIRE(cr == 0);
+  const std::string graph = kBin + " run " + kGraphs + "sim_demo_two_hosts.yaml" + common + " --arg report=" + two;
+  tt::Background b(beta.exec(graph + " --host beta"), tmp("hosts_two_b.log"));
+  tt::Background a(alpha.exec(graph + " --host alpha"), tmp("hosts_two_a.log"));
+  const int ca = a.wait(300), cb = b.wait(300);
+  INFO(a.log() << "\n---\n" << b.log());
+  REQUIRE(ca == 0);
+  REQUIRE(cb == 0);
+  CHECK(a.log().find("tipflow run [perception]: every peer has matched") != std::string::npos);
+  CHECK(b.log().find("tipflow run [hal]: every peer has matched") != std::string::npos);
+  for (const std::string f : {"report_screwdriver.yaml", "fig11_screwdriver.png", "servo_error_screwdriver.png"}) {
+    INFO(f);
+    REQUIRE(fs::exists(fs::path(two) / f));
+    CHECK(file_bytes(fs::path(one) / f) == file_bytes(fs::path(two) / f));
+  }
+  auto s2 = component_summary(a.log() + b.log());
+  std::sort(s2.begin(), s2.end());
+  CHECK(s2 == component_summary(ref.log()));
+}
+
 TEST_CASE("a deterministic run whose process is killed stops the others, naming it, instead of hanging") {
   tt::Netns ns("lockkill");
   const std::string out = tmp("lockkill.txt");

@@ -1,0 +1,93 @@
+tipflow: 1
+name: sim_demo_two_hosts
+description: >
+  graphs/sim_demo_distributed.yaml placed on two machines: camera and
+  detection on host alpha; estimation, control, behaviour and the SEA HAL on
+  host beta, discovering each other by initial peers. Run
+  `tipflow run graphs/sim_demo_two_hosts.yaml --host alpha` on one machine and
+  `... --host beta` on the other (the tests use two network namespaces with
+  these addresses; on real machines put theirs under transport.hosts and
+  transport.initial_peers). The paper's experiment on the simulated Domo
+  (Kemp & Edsinger 2006, §6), as in graphs/sim_demo.yaml.
+args:
+  tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or marker"}
+  report: {default: out/sim_demo, doc: directory for the report and plots}
+  seed: {default: 1, doc: seed of the sensor noise}
+  calib_deg: {default: 0.0, doc: "kinematic calibration error of the reported hand pose: constant bias (deg); the truth stays exact"}
+  jitter_deg: {default: 0.0, doc: per-frame jitter of the reported hand pose (deg)}
+settings:
+  on_error: stop
+components:
+  hal:
+    process: hal
+    type: sea_hal
+    doc: the simulated Domo arm, 1 kHz SEA control
+  camera:
+    process: perception
+    type: camera
+    params: {backend: sim, tool: "${tool}", rate_hz: 13.4, seed: "${seed}",
+             pose_bias_deg: "${calib_deg}", pose_jitter_deg: "${jitter_deg}"}
+  edges:
+    process: perception
+    type: edge_motion
+    doc: with the hand pose connected, the kinematic gate (robust mode) weighs edges by rigid hand motion
+    params: {gate: true}
+  tip:
+    process: perception
+    type: tip_voter
+    doc: swap with --set tip.type=edge_max_detector
+    params: {top_k: 5}
+  tip_alt:
+    process: perception
+    type: edge_max_detector
+    doc: "tipflow: the 2005 detector alongside; the estimator keeps its estimate when clearly more distal (a sharp tip)"
+    params: {top_k: 5}
+  estimator:
+    process: control
+    type: estimator
+    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
+  controller:
+    process: control
+    type: controller
+  behaviour:
+    process: control
+    type: tool_use_behaviour
+    params:
+      label: "${tool}"
+      report_dir: "${report}"
+      target_u: 319.5
+      target_v: 239.5
+      target_theta: -1.5708   # tool upright in the image, as at home: Jacobian-transpose control is local (§5)
+      target_hold: 5.0
+      target_circle_px: 40.0
+      target_period: 8.0
+      servo_duration: 12.0
+connections:
+  - hal.state -> behaviour.joint_state
+  - hal.state -> controller.joint_state
+  - behaviour.command -> hal.command
+  - controller.command -> behaviour.servo_command
+  - behaviour.target -> controller.target
+  - hal.hand_pose -> camera.hand_pose
+  - camera.image -> edges.image
+  - camera.pose -> edges.hand_pose
+  - edges.edges -> tip.edges
+  - camera.pose -> tip.pose
+  - tip.detection -> estimator.detection
+  - edges.edges -> tip_alt.edges
+  - camera.pose -> tip_alt.pose
+  - tip_alt.detection -> estimator.detection_alt
+  - edges.edges -> estimator.edges
+  - camera.pose -> estimator.hand_pose
+  - estimator.estimate -> controller.estimate
+  - estimator.estimate -> behaviour.estimate
+  - camera.truth -> behaviour.truth
+processes:
+  perception: {host: alpha, restart: on_failure, max_restarts: 2}
+  control: {host: beta, restart: on_failure, max_restarts: 2}
+  hal: {host: beta, restart: never}
+transport:
+  discovery: initial_peers
+  hosts: {alpha: 198.18.0.1, beta: 198.18.0.2}
+  initial_peers: [198.18.0.1, 198.18.0.2]
+  peer_timeout: 60
