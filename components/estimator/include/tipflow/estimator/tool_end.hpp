@@ -83,18 +83,6 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true);
 
-// The move across unit `axis` that puts the disc centre c on the tool's axis
-// line. The voter's disc leans toward the side of the tool with the stronger
-// edges and the estimate of its centre slides along the line of sight, while
-// a turned tool's two sides stay symmetric about its axis. In each frame where
-// the axis is not foreshortened, the edges near c that run along the projected
-// axis are split into two sides; the midline halfway between their outer
-// weighted quartiles is the axis's image (its offset from c's projection m_i). The move
-// d across the axis then satisfies n_i^T J_i d = m_i (n_i the image normal of
-// the axis), solved robustly over the frames with a weak ridge. Nullopt, with
-// `why`, when fewer than a quarter of the frames (or fewer than 5) show both
-// sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
-// number of frames that showed both sides.
 // How far beyond c, along unit `axis` in {H} [m], the tool's outline ends:
 // in each frame where the axis is not foreshortened, the farthest edge along
 // the projected axis within half a tip radius of it (up to 3 radii beyond c),
@@ -107,6 +95,18 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
                                      const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
                                      int* used = nullptr);
 
+// The move across unit `axis` that puts the disc centre c on the tool's axis
+// line. The voter's disc leans toward the side of the tool with the stronger
+// edges and the estimate of its centre slides along the line of sight, while
+// a turned tool's two sides stay symmetric about its axis. In each frame where
+// the axis is not foreshortened, the edges near c that run along the projected
+// axis are split into two sides; the midline halfway between their outer
+// weighted quartiles is the axis's image (its offset from c's projection m_i). The move
+// d across the axis then satisfies n_i^T J_i d = m_i (n_i the image normal of
+// the axis), solved robustly over the frames with a weak ridge. Nullopt, with
+// `why`, when fewer than a quarter of the frames (or fewer than 5) show both
+// sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
+// number of frames that showed both sides.
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                              const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
                                              int* used = nullptr, std::string* why = nullptr);
