@@ -16,13 +16,14 @@ add_library(tipflow_estimator STATIC
   src/projection.cpp
   src/online.cpp
   src/tool_end.cpp
+  src/rim.cpp
   src/estimate_file.cpp)
 target_include_directories(tipflow_estimator PUBLIC include PRIVATE src)
 target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen tipflow_sequence_io PRIVATE ${TIPFLOW_NLOPT_TARGET})
 
 tipflow_add_test(NAME tipflow_estimator_tests
   SOURCES test/synthetic.cpp test/test_estimator.cpp test/test_multi.cpp test/test_online.cpp
-          test/test_prior.cpp test/test_tool_end.cpp
+          test/test_prior.cpp test/test_tool_end.cpp test/test_rim.cpp
   LIBS tipflow_estimator)
 target_include_directories(tipflow_estimator_tests PRIVATE src test)
 

@@ -23,6 +23,7 @@
 #include "options.hpp"
 #include "tipflow/edge_motion/edge_motion.hpp"
 #include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/rim.hpp"
 #include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
@@ -204,7 +205,7 @@ struct DetectOptions {
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
   double border = 0.02;  // robust: of the frame's larger side
-  bool fuse_edge_max = true, end_centring = true;
+  bool fuse_edge_max = true, end_centring = true, end_rim = true;
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
   int coarse_radius = 0;   // set by working_width: edge motion's coarse_search_radius
@@ -382,10 +383,12 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
 
 // The voter's maximum is the centre of the disc that fits the tool's end,
 // about a tip radius inside it (estimator/tool_end.hpp): estimate that centre,
-// fit the tool's axis to the final pass's edges, and move every frame's
+// fit the tool's axis to the final pass's edges (or, with `rim`, the end's
+// rim when they show no axis: estimator/rim.hpp), and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
 // left alone, with a note, when that cannot be done.
-void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, bool centring, Sink& s) {
+void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, bool centring, bool rim,
+                         Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
@@ -398,7 +401,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
     frames.push_back(std::move(f));
   }
   std::string why;
-  const auto end = est::tool_end(cam, frames, e, factor, &why, centring);
+  const auto end = est::correct_end(cam, frames, e, factor, centring, rim, &why);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
     return;
@@ -409,7 +412,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
     Eigen::Isometry3d T;
     T.matrix() = seq.frames[frame].T_cam_hand;
     try {
-      shift[frame] = est::predict(cam, T, end->end) - est::predict(cam, T, end->disc_centre);
+      shift[frame] = est::predict(cam, T, end->to) - est::predict(cam, T, end->from);
     } catch (const est::EstimatorError&) {
       std::cerr << "tipflow detect: note: no tool-end correction: the end is behind the camera in frame " << frame
                 << "\n";
@@ -422,14 +425,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
         k.u += it->second.x();
         k.v += it->second.y();
       }
-  if (centring && !end->centre_note.empty())
-    std::cerr << "tipflow detect: note: no move across the tool: " << end->centre_note << "\n";
-  std::cerr << "tipflow detect: tool end: disc centre [" << end->disc_centre.transpose() << "] m + ["
-            << end->across.transpose() << "] m across the tool (" << end->centred_frames << " frames show both sides) + "
-            << end->shift << " m along its axis [" << end->axis.transpose() << "] (" << end->frames << " frames agree; "
-            << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
-                                       : std::string("the radius, no outline's end seen"))
-            << ") -> [" << end->end.transpose() << "] m\n";
+  std::cerr << "tipflow detect: tool end: " << end->note << "\n";
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -513,6 +509,10 @@ void add_detect_options(po::options_description& desc) {
       "end-centring", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: first move them across the tool onto its axis line, the midline "
       "of its two sides (on or off)")(
+      "end-rim", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
+      "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "
+      "(on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
@@ -565,6 +565,9 @@ DetectOptions options_from(const po::variables_map& vm) {
   const std::string centring = vm["end-centring"].as<std::string>();
   if (centring != "on" && centring != "off") throw std::invalid_argument("--end-centring is on or off");
   o.end_centring = centring == "on";
+  const std::string rim = vm["end-rim"].as<std::string>();
+  if (rim != "on" && rim != "off") throw std::invalid_argument("--end-rim is on or off");
+  o.end_rim = rim == "on";
   if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -651,7 +654,7 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, result);
+    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, o.end_rim, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

@@ -9,6 +9,7 @@
 #include "tipflow/estimator/estimate_file.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/robot_body.hpp"
+#include "tipflow/estimator/rim.hpp"
 #include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/pose.hpp"
@@ -81,6 +82,10 @@ class EstimatorComponent : public Component {
             "this many times the outline's extent beyond it (tip radii where unseen), to its end (tool_end.hpp); "
             "0 = off")
         .range(0.0, 3.0);
+    s.param("end_rim", true,
+            "batch, with end_correction: when the edges show no axis along the tool (a broad end whose rim outvotes "
+            "its sides, as a cup's), move to the centre of the end's rim instead, a circle fitted in the hand frame "
+            "(rim.hpp)");
     s.param("alt_margin", kDistalMargin, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
   }
@@ -96,6 +101,7 @@ class EstimatorComponent : public Component {
     out_ = p.get<std::string>("out");
     alt_margin_ = p.get<double>("alt_margin");
     end_correction_ = p.get<double>("end_correction");
+    end_rim_ = p.get<bool>("end_rim");
     camera_ = camera;
     config_ = config;
     if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
@@ -199,12 +205,10 @@ class EstimatorComponent : public Component {
       main = std::move(alt);  // edge-max's points lie on the tool's outline, not inside its end
     } else if (main && !edge_frames_.empty()) {
       std::string why;
-      if (const auto end = tool_end(camera_, edge_frames_, *main, end_correction_, &why)) {
-        std::ostringstream note;
-        note << "tool end: the disc centre (" << main->tip_hand.transpose() << ") moved (" << end->across.transpose()
-             << ") m across the tool and " << end->shift << " m along its axis (" << end->axis.transpose() << ")";
-        main->tip_hand = end->end;
-        main->warnings.push_back(note.str());
+      const double rim_radius = first_candidate_radius(camera_, batch_, main->tip_hand);
+      if (const auto end = correct_end(camera_, edge_frames_, *main, end_correction_, true, end_rim_, &why, rim_radius)) {
+        main->tip_hand = end->to;
+        main->warnings.push_back("tool end: " + end->note);
       } else {
         ctx.info("no tool-end correction: " + why);
       }
@@ -237,6 +241,7 @@ class EstimatorComponent : public Component {
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
   double alt_margin_ = kDistalMargin, end_correction_ = 0.0;
+  bool end_rim_ = true;
   std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;

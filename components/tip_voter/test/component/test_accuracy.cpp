@@ -173,3 +173,20 @@ TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: w
   CHECK(d.score.first_hit_rate() >= 0.8);
   CHECK(estimate_error(d.seq, d.csv, dir / "qvga.yaml") < 0.010);
 }
+
+TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circle puts the tip within 5 mm") {
+  // The voter's disc sits on the cup's body and its rim and print outvote
+  // its sides; the rim is a circle in the hand frame that every frame shows.
+  const auto dir = temp_dir("accuracy_cup");
+  std::string output;
+  const auto d = detect_sim(dir, "cup", sim_spec("cup", 31, 100, 7.5), "", &output);
+  CHECK(output.find("the end's rim instead") != std::string::npos);
+  const double with = estimate_error(d.seq, d.csv, dir / "cup.yaml");
+  const CliResult off = tipflow_cli("detect " + d.seq.string() + " --end-rim off --out " + (dir / "off.csv").string() +
+                                    " --progress off");
+  REQUIRE(off.exit_code == 0);
+  const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
+  CAPTURE(with, without);
+  CHECK(with < 0.005);
+  CHECK(without > 0.02);
+}

@@ -1,0 +1,81 @@
+#pragma once
+
+// The end of a broad tool as a circle in the hand frame: a cup's or a
+// bottle's rim. Beyond the paper (tipflow's robust mode).
+//
+// The multi-scale voter finds a broad end's scale, but the disc it centres
+// there sits where the rim, the print and the sides vote together, which on a
+// wide cup is on its body, and the rim's and the print's edges outvote the
+// sides, so no axis comes out of the images either (tool_end declines). What a
+// broad end does show in every frame is its rim: one rigid circle in {H}
+// whose image is an ellipse that the edges trace, whichever way the tool is
+// turned. The fit looks for the circle (centre, normal, radius near the
+// voter's) whose images lie on the frames' strong edges, and of the circles
+// found along the tool it keeps the one farthest from the hand: the rim, not
+// a printed band. Its centre is the tip the paper's cup is measured at.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "tipflow/estimator/tool_end.hpp"
+#include "tipflow/estimator/types.hpp"
+
+namespace tipflow::estimator {
+
+struct Rim {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // {H} [m]
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); // unit, away from the hand
+  double radius = 0.0;                               // [m]
+  double cost = 0.0;        // rim_cost: 0 on the edges, 1 off them
+  double on_edges = 0.0;    // fraction of its image points within the truncation distance
+  int frames = 0;           // frames it was fitted on
+};
+
+// Fits the rim near an estimate of the voter's disc centre `c` (with its
+// radius `radius` [m]): a circle whose centre lies within 1.5 radii of c,
+// whose normal is within 45 degrees of the ray from the hand through c and
+// whose radius is 0.6-1.4 times `radius`, minimising rim_cost by Nelder-Mead
+// (NLopt) from 27 starts, coarse to fine. The rim's edges need only cover
+// part of it (a cup's far lip hides behind the near one from below); a
+// printed band nearer the hand fits as well, so of the circles within 25 %
+// of the best cost the farthest from the hand is kept. Nullopt, with the
+// reason in `why`, when fewer than 10 frames have strong edges or no circle
+// has 30 % of its image points on edges.
+std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
+                           double radius, std::string* why = nullptr);
+
+// What fit_rim minimises: over the frames and 32 points of the circle's
+// image, the squared distance to the nearest strong edge that runs along the
+// image there (within 30 degrees), truncated at 8 % of the radius in pixels
+// (at least 2 px) and divided by that square, so 0 is on the edges and 1 off
+// them; and the fraction of points on an edge. "Strong" is at least 0.3 of
+// the 95th-percentile weight of the edges within 3 radii of the centre.
+std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius);
+
+// The voter's radius at c: the median over the frames of the first
+// candidate's scale at c's depth [m]; 0 when no candidate has a scale. The
+// estimate's own tip_radius comes from the candidates that explain it, which
+// need not be the voter's best (a small one near the point can explain it).
+double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,
+                              const Eigen::Vector3d& c);
+
+// The move from an estimate of the voter's disc centre to the tool's end:
+// tool_end's, and when that finds no axis along the tool and `rim` is set,
+// to the centre of the end's rim (fit_rim, from `rim_radius` when positive,
+// else the estimate's tip_radius). `note` says which, with the figures.
+// Nullopt, with the reasons in `why`, when neither applies.
+struct EndCorrection {
+  Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
+  Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
+  std::string note;
+  std::optional<ToolEnd> end;  // when tool_end made it
+  std::optional<Rim> rim;      // when the rim did
+};
+std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                         const Estimate& estimate, double factor = 1.0, bool centre = true,
+                                         bool rim = true, std::string* why = nullptr, double rim_radius = 0.0);
+
+}  // namespace tipflow::estimator

@@ -1,0 +1,354 @@
+// The rim of a broad tool's end (see rim.hpp).
+#include "tipflow/estimator/rim.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <nlopt.hpp>
+
+namespace tipflow::estimator {
+namespace {
+
+constexpr int kRimPoints = 32;        // image points per circle
+constexpr int kMaxFrames = 80;        // frames the fit uses, spread over the sequence
+constexpr double kStrongEdge = 0.3;   // of a frame's 95th-percentile edge weight: weaker ones are clutter
+constexpr double kTruncation = 0.08;  // [radii in pixels] distance beyond which a point counts as off the edges
+constexpr double kMinTruncation = 2.0;   // [px]
+constexpr double kMinRadius = 0.6, kMaxRadius = 1.4;  // of the voter's radius
+constexpr double kMinOnEdges = 0.3;   // a rim lies on the edges in at least this share of its points
+constexpr double kDistalSlack = 1.25; // a circle farther out is kept when its cost is within this of the best
+constexpr double kWindow = 3.0;       // [radii in pixels] around the disc centre, the edges that set "strong"
+constexpr double kCoarse = 4.0;       // the first fits truncate this many times farther: a wider basin
+constexpr double kMaxTurn = 0.5;      // |sin| of the angle between an edge and the circle's image there
+constexpr double kSearch = 1.5;       // [radii] how far from the disc centre the rim's centre may lie
+constexpr double kTilt = 1.0;         // [rad, as a tangent] the rim's normal from the hand's ray at most (45 deg)
+constexpr double kStartTilt = 0.36;   // [tangent] the coarse starts' tilts about the ray (20 deg)
+constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
+
+// Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
+// queries: a query within distance tau uses the smallest cell of at least
+// tau, so that the fine stages of the fit look at few edges per point.
+class EdgeGrid {
+ public:
+  // "Strong" is relative to the edges within `window` px of `near` (where
+  // the tool's end is), so that clutter elsewhere does not set the bar.
+  EdgeGrid(const EdgeFrame& f, const Eigen::Vector2d& near, double window, std::vector<double> cells) {
+    std::vector<float> w;
+    for (const auto& e : f.edges)
+      if (e.weight > 0 && std::hypot(e.x - near.x(), e.y - near.y()) < window) w.push_back(e.weight);
+    if (w.empty()) return;
+    const auto q = w.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(w.size() - 1));
+    std::nth_element(w.begin(), q, w.end());
+    const double threshold = kStrongEdge * *q;
+    std::sort(cells.begin(), cells.end());
+    std::vector<Edge> strong;
+    Eigen::Vector2d lo(1e30, 1e30), hi(-1e30, -1e30);
+    for (const auto& e : f.edges) {
+      if (e.weight < threshold) continue;
+      strong.push_back({Eigen::Vector2d(e.x, e.y), Eigen::Vector2d(std::cos(e.theta), std::sin(e.theta))});
+      lo = lo.cwiseMin(strong.back().at);
+      hi = hi.cwiseMax(strong.back().at);
+    }
+    count_ = strong.size();
+    if (strong.empty()) return;
+    // Each level: a dense grid over the edges' bounding box, its cells' edges
+    // stored contiguously (offsets into one array).
+    for (const double cell : cells) {
+      Level l;
+      l.cell = cell;
+      l.origin = lo;
+      l.nx = static_cast<int>((hi.x() - lo.x()) / cell) + 1;
+      l.ny = static_cast<int>((hi.y() - lo.y()) / cell) + 1;
+      std::vector<int> counts(static_cast<std::size_t>(l.nx) * l.ny + 1, 0);
+      for (const auto& e : strong) ++counts[l.index(e.at) + 1];
+      for (std::size_t i = 1; i < counts.size(); ++i) counts[i] += counts[i - 1];
+      l.start = counts;
+      l.edges.resize(strong.size());
+      for (const auto& e : strong) l.edges[static_cast<std::size_t>(counts[l.index(e.at)]++)] = e;
+      levels_.push_back(std::move(l));
+    }
+  }
+  // Squared distance to the nearest strong edge that runs along unit
+  // tangent t (within kMaxTurn); tau^2 or more when none is within tau.
+  double d2(const Eigen::Vector2d& p, const Eigen::Vector2d& t, double tau) const {
+    if (levels_.empty()) return tau * tau;
+    const Level* l = &levels_.back();
+    for (const auto& x : levels_)
+      if (x.cell >= tau) {
+        l = &x;
+        break;
+      }
+    double best = std::max(tau, l->cell) * std::max(tau, l->cell);
+    const int cx = static_cast<int>(std::floor((p.x() - l->origin.x()) / l->cell));
+    const int cy = static_cast<int>(std::floor((p.y() - l->origin.y()) / l->cell));
+    for (int y = std::max(0, cy - 1); y <= std::min(l->ny - 1, cy + 1); ++y)
+      for (int x = std::max(0, cx - 1); x <= std::min(l->nx - 1, cx + 1); ++x) {
+        const std::size_t c = static_cast<std::size_t>(y) * l->nx + x;
+        for (int i = l->start[c]; i < l->start[c + 1]; ++i) {
+          const Edge& e = l->edges[static_cast<std::size_t>(i)];
+          if (std::abs(e.dir.x() * t.y() - e.dir.y() * t.x()) < kMaxTurn) best = std::min(best, (e.at - p).squaredNorm());
+        }
+      }
+    return best;
+  }
+  bool empty() const { return count_ == 0; }
+
+ private:
+  struct Edge {
+    Eigen::Vector2d at, dir;  // position, unit direction along the edge
+  };
+  struct Level {
+    double cell = 1;
+    Eigen::Vector2d origin;
+    int nx = 0, ny = 0;
+    std::vector<int> start;  // cell c's edges are edges[start[c], start[c + 1])
+    std::vector<Edge> edges;
+    std::size_t index(const Eigen::Vector2d& p) const {
+      const int x = std::clamp(static_cast<int>((p.x() - origin.x()) / cell), 0, nx - 1);
+      const int y = std::clamp(static_cast<int>((p.y() - origin.y()) / cell), 0, ny - 1);
+      return static_cast<std::size_t>(y) * nx + x;
+    }
+  };
+  std::vector<Level> levels_;
+  std::size_t count_ = 0;
+};
+
+Eigen::Vector2d pixel(const Camera& camera, const Eigen::Vector3d& p) {
+  return {camera.K(0, 0) * p.x() / p.z() + camera.K(0, 2), camera.K(1, 1) * p.y() / p.z() + camera.K(1, 2)};
+}
+
+struct FrameData {
+  const EdgeFrame* f;
+  EdgeGrid grid;
+};
+
+Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) {
+  const Eigen::Vector3d t = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  return n.cross(t).normalized();
+}
+
+// Mean truncated, normalised squared distance, and the share of points on edges.
+std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameData>& data, double trunc_px_per_m,
+                                  const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
+  const Eigen::Vector3d n = normal.normalized();
+  const Eigen::Vector3d u = any_perpendicular(n), w = n.cross(u);
+  const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
+  double sum = 0, on = 0;
+  int count = 0;
+  for (const auto& d : data) {
+    const Eigen::Vector3d pc = d.f->T_cam_hand * centre;
+    if (pc.z() < 0.02) continue;
+    const double tau = std::max(kMinTruncation, trunc_px_per_m * radius * fx / pc.z());
+    for (int k = 0; k < kRimPoints; ++k) {
+      const double phi = 2.0 * M_PI * k / kRimPoints;
+      const Eigen::Vector3d p = d.f->T_cam_hand * (centre + radius * (std::cos(phi) * u + std::sin(phi) * w));
+      const Eigen::Vector3d dp = d.f->T_cam_hand.linear() * (-std::sin(phi) * u + std::cos(phi) * w);
+      if (p.z() < 0.02) continue;
+      const Eigen::Vector2d px(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy);
+      Eigen::Vector2d t(fx * (dp.x() - p.x() * dp.z() / p.z()) / p.z(), fy * (dp.y() - p.y() * dp.z() / p.z()) / p.z());
+      if (t.norm() < 1e-9) continue;
+      const double e2 = std::min(d.grid.d2(px, t.normalized(), tau), tau * tau);
+      sum += e2 / (tau * tau);
+      on += e2 < tau * tau;
+      ++count;
+    }
+  }
+  if (count == 0) return {1.0, 0.0};
+  return {sum / count, on / count};
+}
+
+}  // namespace
+
+std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
+  std::vector<FrameData> data;
+  for (const auto& f : frames) {
+    const Eigen::Vector3d pc = f.T_cam_hand * centre;
+    if (pc.z() < 0.02) continue;
+    const double r_px = radius * camera.K(0, 0) / pc.z();
+    data.push_back({&f, EdgeGrid(f, pixel(camera, pc), kWindow * r_px, {std::max(kMinTruncation, kTruncation * r_px)})});
+  }
+  return cost_of(camera, data, kTruncation, centre, normal, radius);
+}
+
+std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
+                           double radius, std::string* why) {
+  auto say = [&](const std::string& s) {
+    if (why) *why = s;
+  };
+  if (!(radius > 0) || c.norm() < 1e-6) {
+    say("no radius or no distance from the hand to start from");
+    return std::nullopt;
+  }
+  std::vector<FrameData> data;
+  const std::size_t stride = std::max<std::size_t>(1, frames.size() / kMaxFrames);
+  for (std::size_t i = 0; i < frames.size(); i += stride) {
+    const Eigen::Vector3d pc = frames[i].T_cam_hand * c;
+    if (pc.z() < 0.02) continue;
+    const double r_px = radius * camera.K(0, 0) / pc.z();
+    // One level per truncation scale of the fit, with room for the circle
+    // to grow and come nearer.
+    std::vector<double> cells;
+    for (const double scale : {1.0, 2.0, kCoarse})
+      cells.push_back(std::max(kMinTruncation, 1.25 * scale * kTruncation * kMaxRadius * r_px));
+    FrameData d{&frames[i], EdgeGrid(frames[i], pixel(camera, pc), kWindow * r_px, cells)};
+    if (!d.grid.empty()) data.push_back(std::move(d));
+  }
+  if (data.size() < 10) {
+    say("only " + std::to_string(data.size()) + " frames have strong edges");
+    return std::nullopt;
+  }
+  // The tool points away from the hand: the rim's normal starts along the
+  // ray from the hand frame's origin through c, the circle somewhere along it.
+  const Eigen::Vector3d n0 = c.normalized();
+  const Eigen::Vector3d e1 = any_perpendicular(n0), e2 = n0.cross(e1);
+  auto unpack = [&](const std::vector<double>& x, Eigen::Vector3d& centre, Eigen::Vector3d& normal, double& r) {
+    centre = Eigen::Vector3d(x[0], x[1], x[2]);
+    normal = (n0 + x[3] * e1 + x[4] * e2).normalized();
+    r = radius * std::exp(x[5]);
+  };
+  const double box = kSearch * radius;
+  const std::vector<double> lo = {c.x() - box, c.y() - box, c.z() - box, -kTilt, -kTilt, std::log(kMinRadius)};
+  const std::vector<double> hi = {c.x() + box, c.y() + box, c.z() + box, kTilt, kTilt, std::log(kMaxRadius)};
+  // Nelder-Mead (NLopt) on the truncated cost, from x, on `on` frames, at
+  // truncation scales `scales` in turn; returns the cost at the end.
+  auto descend = [&](std::vector<double>& x, const std::vector<FrameData>& on, std::initializer_list<double> scales,
+                     int evals) {
+    struct Ctx {
+      const Camera* cam;
+      const std::vector<FrameData>* data;
+      decltype(unpack)* un;
+      double trunc;
+    } ctx{&camera, &on, &unpack, 0.0};
+    nlopt::opt opt(nlopt::LN_NELDERMEAD, 6);
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    opt.set_xtol_rel(1e-4);
+    opt.set_maxeval(evals);
+    opt.set_min_objective(
+        [](const std::vector<double>& v, std::vector<double>&, void* p) -> double {
+          auto* k = static_cast<Ctx*>(p);
+          Eigen::Vector3d centre, normal;
+          double r;
+          (*k->un)(v, centre, normal, r);
+          return cost_of(*k->cam, *k->data, k->trunc, centre, normal, r).first;
+        },
+        &ctx);
+    double f = 1.0;
+    for (const double scale : scales) {
+      ctx.trunc = scale * kTruncation;
+      opt.set_initial_step(std::vector<double>{0.1 * scale * radius, 0.1 * scale * radius, 0.1 * scale * radius,
+                                               0.05 * scale, 0.05 * scale, 0.03 * scale});
+      try {
+        opt.optimize(x, f);
+      } catch (const std::exception&) {
+        // roundoff or the evaluation limit: x holds the best point so far
+      }
+    }
+    return f;
+  };
+  // Coarse: many starts (normals tilted about n0, centres along it) on a
+  // third of the frames, truncated wide, where the cost is not flat.
+  std::vector<FrameData> few;
+  for (std::size_t i = 0; i < data.size(); i += 3) few.push_back(data[i]);
+  std::vector<std::pair<double, std::vector<double>>> starts;
+  const double a = kStartTilt, h = kStartTilt / std::sqrt(2.0);
+  for (const auto& [tx, ty] : std::vector<std::pair<double, double>>{
+           {0, 0}, {a, 0}, {-a, 0}, {0, a}, {0, -a}, {h, h}, {h, -h}, {-h, h}, {-h, -h}})
+    for (const double t : {0.0, 0.5, 1.0}) {
+      const Eigen::Vector3d s0 = c + t * radius * n0;
+      std::vector<double> x = {s0.x(), s0.y(), s0.z(), tx, ty, 0.0};
+      for (int i = 0; i < 3; ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+      const double f = descend(x, few, {kCoarse}, kCoarseEvals);
+      starts.emplace_back(f, std::move(x));
+    }
+  std::sort(starts.begin(), starts.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+  // Fine: the best few on every frame, truncated ever tighter.
+  std::vector<Rim> found;
+  double best_on = 0;
+  for (std::size_t k = 0; k < std::min<std::size_t>(kFineStarts, starts.size()); ++k) {
+    std::vector<double> x = starts[k].second;
+    descend(x, data, {2.0, 1.0}, kFineEvals);
+    Rim r;
+    unpack(x, r.centre, r.normal, r.radius);
+    std::tie(r.cost, r.on_edges) = cost_of(camera, data, kTruncation, r.centre, r.normal, r.radius);
+    r.frames = static_cast<int>(data.size());
+    best_on = std::max(best_on, r.on_edges);
+    if (r.on_edges >= kMinOnEdges) found.push_back(r);
+  }
+  if (found.empty()) {
+    say("no circle of about the tip's radius lies on the edges: at best " +
+        std::to_string(static_cast<int>(std::lround(100 * best_on))) + " % of its points, under " +
+        std::to_string(static_cast<int>(std::lround(100 * kMinOnEdges))) + " %");
+    return std::nullopt;
+  }
+  const double best = std::min_element(found.begin(), found.end(), [](const Rim& a, const Rim& b) {
+                        return a.cost < b.cost;
+                      })->cost;
+  // Of the circles that fit about as well, the one farthest from the hand.
+  const Rim* pick = nullptr;
+  for (const auto& r : found)
+    if (r.cost <= kDistalSlack * best && (!pick || r.centre.dot(n0) > pick->centre.dot(n0))) pick = &r;
+  return *pick;
+}
+
+double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,
+                              const Eigen::Vector3d& c) {
+  std::vector<double> radii;
+  const double focal = 0.5 * (camera.K(0, 0) + camera.K(1, 1));
+  for (const auto& o : observations) {
+    if (o.candidates.empty() || !(o.candidates.front().scale > 0)) continue;
+    const double z = (o.T_cam_hand * c).z();
+    if (z > 0.02) radii.push_back(o.candidates.front().scale * z / focal);
+  }
+  if (radii.empty()) return 0.0;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  return radii[radii.size() / 2];
+}
+
+std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                         const Estimate& estimate, double factor, bool centre, bool rim,
+                                         std::string* why, double rim_radius) {
+  std::string end_why;
+  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, centre)) {
+    EndCorrection c;
+    c.from = end->disc_centre;
+    c.to = end->end;
+    std::ostringstream note;
+    note << "disc centre [" << c.from.transpose() << "] m + [" << end->across.transpose() << "] m across the tool ("
+         << end->centred_frames << " frames show both sides) + " << end->shift << " m along its axis ["
+         << end->axis.transpose() << "] (" << end->frames << " frames agree; "
+         << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
+                                    : std::string("the radius, no outline's end seen"))
+         << ") -> [" << c.to.transpose() << "] m";
+    if (centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
+    c.note = note.str();
+    c.end = std::move(end);
+    return c;
+  }
+  // Without an axis along the tool, a broad end may still show its rim.
+  const bool no_axis = estimate.tip_radius > 0 && estimate.tip_hand.norm() > 1e-6 && factor > 0;
+  if (!rim || !no_axis) {
+    if (why) *why = end_why;
+    return std::nullopt;
+  }
+  std::string rim_why;
+  auto r = fit_rim(camera, frames, estimate.tip_hand, rim_radius > 0 ? rim_radius : estimate.tip_radius, &rim_why);
+  if (!r) {
+    if (why) *why = end_why + "; no rim either: " + rim_why;
+    return std::nullopt;
+  }
+  EndCorrection c;
+  c.from = estimate.tip_hand;
+  c.to = r->centre;
+  std::ostringstream note;
+  note << end_why << "; the end's rim instead: a circle of radius " << r->radius * 1000 << " mm about [" << r->normal.transpose()
+       << "] lies on the edges at " << static_cast<int>(std::lround(100 * r->on_edges)) << " % of its points over "
+       << r->frames << " frames; disc centre [" << c.from.transpose() << "] m -> its centre [" << c.to.transpose()
+       << "] m";
+  c.note = note.str();
+  c.rim = std::move(r);
+  return c;
+}
+
+}  // namespace tipflow::estimator

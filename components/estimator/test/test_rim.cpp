@@ -1,0 +1,134 @@
+// The rim of a broad end: a cup-like tool's rim and a printed band nearer the
+// hand, both circles, seen from a turning hand, with clutter.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "synthetic.hpp"
+#include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/rim.hpp"
+
+using namespace tipflow::estimator;
+
+namespace {
+
+const Eigen::Vector3d kAxis = Eigen::Vector3d::UnitZ();
+const Eigen::Vector3d kRim{0.0, 0.0, 0.12};   // the rim's centre: the tip
+const Eigen::Vector3d kBand{0.0, 0.0, 0.08};  // a printed band's edge, nearer the hand
+constexpr double kR = 0.04;
+
+// Edges every ~1.5 px along the images of the circles (centre, radius) about
+// kAxis, running along them, plus `clutter` random edges around the rim.
+std::vector<EdgeFrame> circle_frames(const Camera& cam, const std::vector<Eigen::Isometry3d>& poses,
+                                     const std::vector<Eigen::Vector3d>& centres, int clutter, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<EdgeFrame> frames;
+  const Eigen::Vector3d u = Eigen::Vector3d::UnitX(), w = Eigen::Vector3d::UnitY();
+  for (const auto& T : poses) {
+    EdgeFrame f;
+    f.T_cam_hand = T;
+    for (const auto& c : centres)
+      for (int k = 0; k < 180; ++k) {
+        const double phi = 2 * M_PI * k / 180, dphi = 1e-3;
+        const Eigen::Vector2d p = predict(cam, T, c + kR * (std::cos(phi) * u + std::sin(phi) * w));
+        const Eigen::Vector2d q = predict(cam, T, c + kR * (std::cos(phi + dphi) * u + std::sin(phi + dphi) * w));
+        const Eigen::Vector2d t = q - p;
+        f.edges.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
+                           static_cast<float>(std::atan2(t.y(), t.x())), 1.0f});
+      }
+    const Eigen::Vector2d o = predict(cam, T, kRim);
+    std::uniform_real_distribution<double> spread(-120, 120), ang(-M_PI, M_PI);
+    for (int k = 0; k < clutter; ++k)
+      f.edges.push_back({static_cast<float>(o.x() + spread(rng)), static_cast<float>(o.y() + spread(rng)),
+                         static_cast<float>(ang(rng)), 1.0f});
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+// Where the voter's disc sits on a wide cup: on the body, off the axis.
+const Eigen::Vector3d kDisc{-0.015, 0.01, 0.09};
+
+Estimate disc(double radius) {
+  Estimate e;
+  e.tip_hand = kDisc;
+  e.tip_radius = radius;
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("fit_rim finds the rim's circle in the hand frame, the farthest of two from the hand, through clutter") {
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(40, 11, kRim);
+  const auto frames = circle_frames(cam, poses, {kRim, kBand}, 150, 4);
+  std::string why;
+  const auto rim = fit_rim(cam, frames, kDisc, 1.1 * kR, &why);
+  INFO(why);
+  REQUIRE(rim.has_value());
+  CAPTURE(rim->centre.transpose(), rim->normal.transpose(), rim->radius, rim->cost, rim->on_edges);
+  CHECK((rim->centre - kRim).norm() < 0.002);
+  CHECK(std::abs(rim->normal.dot(kAxis)) > std::cos(5.0 * M_PI / 180.0));
+  CHECK(std::abs(rim->radius - kR) < 0.002);
+  CHECK(rim->on_edges > 0.8);
+  // Its cost is the cost there; a circle 1 cm along the axis is off the edges.
+  CHECK(rim_cost(cam, frames, kRim, kAxis, kR).first < 0.2);
+  CHECK(rim_cost(cam, frames, kRim + 0.01 * kAxis, kAxis, kR).first > 0.6);
+}
+
+TEST_CASE("fit_rim takes the band when there is no rim, and finds nothing in clutter alone") {
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(40, 12, kRim);
+  std::string why;
+  const auto band = fit_rim(cam, circle_frames(cam, poses, {kBand}, 150, 5), kDisc, kR, &why);
+  INFO(why);
+  REQUIRE(band.has_value());
+  CHECK((band->centre - kBand).norm() < 0.002);
+  const auto none = fit_rim(cam, circle_frames(cam, poses, {}, 200, 6), kDisc, kR, &why);
+  CHECK_FALSE(none.has_value());
+  CHECK(why.find("lies on the edges") != std::string::npos);
+  // The radius bounds the circle: one a third of the rim's size is not fitted to it.
+  const auto small = fit_rim(cam, circle_frames(cam, poses, {kRim}, 0, 7), kDisc, kR / 3, &why);
+  if (small) CHECK((small->centre - kRim).norm() > 0.005);
+}
+
+TEST_CASE("correct_end moves to the rim's centre only when the images show no axis along the tool, and when asked") {
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(40, 13, kRim);
+  const auto frames = circle_frames(cam, poses, {kRim, kBand}, 60, 8);
+  std::string why;
+  const auto with = correct_end(cam, frames, disc(kR), 1.0, true, true, &why);
+  INFO(why);
+  REQUIRE(with.has_value());
+  CHECK_FALSE(with->end.has_value());  // tool_end declined: the circles' edges run across the tool
+  REQUIRE(with->rim.has_value());
+  CHECK((with->to - kRim).norm() < 0.002);
+  CHECK(with->from == kDisc);
+  CHECK(with->note.find("rim") != std::string::npos);
+  const auto without = correct_end(cam, frames, disc(kR), 1.0, true, false, &why);
+  CHECK_FALSE(without.has_value());
+  // A given rim radius overrides the estimate's (the voter's first candidates may be larger than its inliers).
+  const auto tiny = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, kR);
+  REQUIRE(tiny.has_value());
+  CHECK((tiny->to - kRim).norm() < 0.002);
+}
+
+TEST_CASE("first_candidate_radius is the median first candidate's scale at the point's depth") {
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(21, 14, kRim);
+  std::vector<Observation> obs;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    Observation o;
+    o.T_cam_hand = poses[i];
+    const double z = (poses[i] * kRim).z();
+    Candidate first;
+    first.scale = (i % 3 == 0 ? 0.5 : 1.0) * kR * 525.0 / z;  // a third of them half as large
+    Candidate second;
+    second.scale = 3.0;
+    o.candidates = {first, second};
+    obs.push_back(o);
+  }
+  CHECK(first_candidate_radius(cam, obs, kRim) == Approx(kR).epsilon(1e-6));
+  CHECK(first_candidate_radius(cam, {}, kRim) == 0.0);
+}
