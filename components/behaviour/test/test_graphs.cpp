@@ -72,3 +72,23 @@ TEST_CASE("sim_demo runs through all its phases and reports") {
   CHECK(fs::exists(report / "fig11_bottle.png"));
   CHECK(fs::exists(report / "servo_error_bottle.png"));
 }
+
+TEST_CASE("sim_demo on the cup: the live estimator finds the rim and puts the tip within 5 mm") {
+  // The live voter's first candidates on the cup sit at r_min, so the
+  // estimator tries the rim from its ladder of radii (rim_radii); without the
+  // rim the estimate is the voter's disc on the cup's body, 48 mm off.
+  const fs::path report = fs::temp_directory_path() / "tipflow_sim_demo_cup";
+  fs::remove_all(report);
+  LoadOptions o;
+  o.args = {"tool=cup", "report=" + report.string()};
+  o.sets = {"behaviour.servo_duration=1", "behaviour.target_circle_px=0"};
+  const RunResult r = run("sim_demo.yaml", o);
+  INFO(r.reason);
+  REQUIRE(r.exit_code == 0);
+  const YAML::Node with = YAML::LoadFile((report / "report_cup.yaml").string());
+  CHECK(with["estimate_error_mm"].as<double>() < 5.0);
+  o.sets.push_back("estimator.end_rim=false");
+  REQUIRE(run("sim_demo.yaml", o).exit_code == 0);
+  const YAML::Node without = YAML::LoadFile((report / "report_cup.yaml").string());
+  CHECK(without["estimate_error_mm"].as<double>() > 20.0);
+}

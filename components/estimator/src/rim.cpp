@@ -2,7 +2,9 @@
 #include "tipflow/estimator/rim.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <future>
 #include <sstream>
 #include <nlopt.hpp>
 
@@ -135,14 +137,21 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameD
   const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
   double sum = 0, on = 0;
   int count = 0;
+  // The circle's points' angles, once.
+  static const auto kAngles = [] {
+    std::array<std::pair<double, double>, kRimPoints> a{};
+    for (int k = 0; k < kRimPoints; ++k) a[k] = {std::cos(2.0 * M_PI * k / kRimPoints), std::sin(2.0 * M_PI * k / kRimPoints)};
+    return a;
+  }();
   for (const auto& d : data) {
     const Eigen::Vector3d pc = d.f->T_cam_hand * centre;
     if (pc.z() < 0.02) continue;
     const double tau = std::max(kMinTruncation, trunc_px_per_m * radius * fx / pc.z());
-    for (int k = 0; k < kRimPoints; ++k) {
-      const double phi = 2.0 * M_PI * k / kRimPoints;
-      const Eigen::Vector3d p = d.f->T_cam_hand * (centre + radius * (std::cos(phi) * u + std::sin(phi) * w));
-      const Eigen::Vector3d dp = d.f->T_cam_hand.linear() * (-std::sin(phi) * u + std::cos(phi) * w);
+    // In the camera frame: the circle's in-plane axes, scaled by its radius.
+    const Eigen::Vector3d ru = radius * (d.f->T_cam_hand.linear() * u), rw = radius * (d.f->T_cam_hand.linear() * w);
+    for (const auto& [co, si] : kAngles) {
+      const Eigen::Vector3d p = pc + co * ru + si * rw;
+      const Eigen::Vector3d dp = -si * ru + co * rw;  // the tangent, up to the radius
       if (p.z() < 0.02) continue;
       const Eigen::Vector2d px(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy);
       Eigen::Vector2d t(fx * (dp.x() - p.x() * dp.z() / p.z()) / p.z(), fy * (dp.y() - p.y() * dp.z() / p.z()) / p.z());
@@ -308,7 +317,7 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
 
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                          const Estimate& estimate, double factor, bool centre, bool rim,
-                                         std::string* why, double rim_radius) {
+                                         std::string* why, const std::vector<double>& rim_radii) {
   std::string end_why;
   if (auto end = tool_end(camera, frames, estimate, factor, &end_why, centre)) {
     EndCorrection c;
@@ -332,8 +341,27 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (why) *why = end_why;
     return std::nullopt;
   }
+  // Each radius to start from; the circle that fits best.
+  std::vector<double> radii;
+  for (const double r : rim_radii)
+    if (r > 0) radii.push_back(r);
+  if (radii.empty()) radii.push_back(estimate.tip_radius);
+  // The fits are independent: one thread each.
+  std::vector<std::future<std::pair<std::optional<Rim>, std::string>>> fits;
+  for (const double radius : radii)
+    fits.push_back(std::async(std::launch::async, [&, radius] {
+      std::string w;
+      auto fit = fit_rim(camera, frames, estimate.tip_hand, radius, &w);
+      return std::make_pair(std::move(fit), w);
+    }));
   std::string rim_why;
-  auto r = fit_rim(camera, frames, estimate.tip_hand, rim_radius > 0 ? rim_radius : estimate.tip_radius, &rim_why);
+  std::optional<Rim> r;
+  for (std::size_t i = 0; i < radii.size(); ++i) {
+    auto [fit, w] = fits[i].get();
+    const double radius = radii[i];
+    if (fit && (!r || fit->cost < r->cost)) r = std::move(fit);
+    if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());
+  }
   if (!r) {
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;

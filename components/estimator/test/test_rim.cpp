@@ -108,10 +108,15 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   CHECK(with->note.find("rim") != std::string::npos);
   const auto without = correct_end(cam, frames, disc(kR), 1.0, true, false, &why);
   CHECK_FALSE(without.has_value());
-  // A given rim radius overrides the estimate's (the voter's first candidates may be larger than its inliers).
-  const auto tiny = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, kR);
-  REQUIRE(tiny.has_value());
-  CHECK((tiny->to - kRim).norm() < 0.002);
+  // Given radii override the estimate's (the voter's first candidates may be
+  // larger than its inliers, or its scale no guide at all): the best fit wins.
+  const auto tiny = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, {0.003, 0.0});
+  CHECK_FALSE(tiny.has_value());
+  const auto ladder = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, {0.003, 0.01, 0.02, 0.04, 0.08});
+  INFO(why);
+  REQUIRE(ladder.has_value());
+  CHECK((ladder->to - kRim).norm() < 0.002);
+  CHECK(std::abs(ladder->rim->radius - kR) < 0.002);
 }
 
 TEST_CASE("first_candidate_radius is the median first candidate's scale at the point's depth") {

@@ -86,6 +86,9 @@ class EstimatorComponent : public Component {
             "batch, with end_correction: when the edges show no axis along the tool (a broad end whose rim outvotes "
             "its sides, as a cup's), move to the centre of the end's rim instead, a circle fitted in the hand frame "
             "(rim.hpp)");
+    s.param("rim_radii", std::vector<double>{0.01, 0.02, 0.04, 0.08},
+            "batch, with end_rim: radii [m] the rim is also fitted from, besides the voter's first candidates' "
+            "(each start covers 0.6-1.4 times its radius; the best fit wins)");
     s.param("alt_margin", kDistalMargin, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
   }
@@ -102,6 +105,9 @@ class EstimatorComponent : public Component {
     alt_margin_ = p.get<double>("alt_margin");
     end_correction_ = p.get<double>("end_correction");
     end_rim_ = p.get<bool>("end_rim");
+    rim_radii_ = p.get<std::vector<double>>("rim_radii");
+    for (const double r : rim_radii_)
+      if (!(r > 0)) throw std::invalid_argument("rim_radii: every radius must be positive [m]");
     camera_ = camera;
     config_ = config;
     if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
@@ -205,8 +211,11 @@ class EstimatorComponent : public Component {
       main = std::move(alt);  // edge-max's points lie on the tool's outline, not inside its end
     } else if (main && !edge_frames_.empty()) {
       std::string why;
-      const double rim_radius = first_candidate_radius(camera_, batch_, main->tip_hand);
-      if (const auto end = correct_end(camera_, edge_frames_, *main, end_correction_, true, end_rim_, &why, rim_radius)) {
+      // The live voter's scale may be no guide (its first candidates at
+      // r_min): the rim is also tried from each of rim_radii.
+      std::vector<double> radii = rim_radii_;
+      radii.insert(radii.begin(), first_candidate_radius(camera_, batch_, main->tip_hand));
+      if (const auto end = correct_end(camera_, edge_frames_, *main, end_correction_, true, end_rim_, &why, radii)) {
         main->tip_hand = end->to;
         main->warnings.push_back("tool end: " + end->note);
       } else {
@@ -242,6 +251,7 @@ class EstimatorComponent : public Component {
   std::vector<Observation> batch_, batch_alt_;
   double alt_margin_ = kDistalMargin, end_correction_ = 0.0;
   bool end_rim_ = true;
+  std::vector<double> rim_radii_;
   std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;

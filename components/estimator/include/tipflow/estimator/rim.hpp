@@ -64,9 +64,10 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
 
 // The move from an estimate of the voter's disc centre to the tool's end:
 // tool_end's, and when that finds no axis along the tool and `rim` is set,
-// to the centre of the end's rim (fit_rim, from `rim_radius` when positive,
-// else the estimate's tip_radius). `note` says which, with the figures.
-// Nullopt, with the reasons in `why`, when neither applies.
+// to the centre of the end's rim (fit_rim, from each positive radius of
+// `rim_radii`, keeping the best fit; from the estimate's tip_radius when there
+// is none). `note` says which, with the figures. Nullopt, with the reasons in
+// `why`, when neither applies.
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
@@ -76,6 +77,7 @@ struct EndCorrection {
 };
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                          const Estimate& estimate, double factor = 1.0, bool centre = true,
-                                         bool rim = true, std::string* why = nullptr, double rim_radius = 0.0);
+                                         bool rim = true, std::string* why = nullptr,
+                                         const std::vector<double>& rim_radii = {});
 
 }  // namespace tipflow::estimator
