@@ -24,6 +24,7 @@
 #include "tipflow/edge_motion/edge_motion.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/rim.hpp"
+#include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
@@ -206,6 +207,7 @@ struct DetectOptions {
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
   double border = 0.02;  // robust: of the frame's larger side
   bool fuse_edge_max = true, end_centring = true, end_rim = true;
+  est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
   int coarse_radius = 0;   // set by working_width: edge motion's coarse_search_radius
@@ -362,7 +364,7 @@ est::Camera camera_of(const sio::Sequence& seq) { return {seq.camera.K, seq.came
 // Pass 1's candidates -> the estimator (paper §3.2), which prefers the most
 // distal well-supported optimum; nullopt (with the reason) if it cannot.
 std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass1,
-                                      const std::optional<Eigen::Vector3d>& previous) {
+                                      const std::optional<Eigen::Vector3d>& previous, const est::Config& config) {
   std::vector<est::Observation> obs;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
     est::Observation o;
@@ -374,7 +376,7 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
   try {
     std::vector<Eigen::Vector3d> starts;
     if (previous) starts.push_back(*previous);
-    return est::estimate_tip(camera_of(seq), obs, {}, starts);
+    return est::estimate_tip(camera_of(seq), obs, config, starts);
   } catch (const est::EstimatorError& e) {
     std::cerr << "tipflow detect: note: no estimate (" << e.what() << "); keeping the last pass's candidates\n";
     return std::nullopt;
@@ -457,7 +459,8 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
   DetectOptions alt = o;
   alt.detector = "edge_max_detector";
   const auto edge_max =
-      estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt, false, &pass1), std::nullopt);
+      estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt, false, &pass1), std::nullopt,
+               o.estimate);
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
@@ -516,6 +519,10 @@ void add_detect_options(po::options_description& desc) {
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
+      "robot-yaml", po::value<std::string>(),
+      "robust: robot file whose hand-frame body volumes (fist, forearm) join the prior of the estimates that "
+      "guide re-detection (eq 2), as for `tipflow estimate --robot-yaml`. Default: none - a sequence may come "
+      "from another robot")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -554,6 +561,12 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end_correction = vm["end-correction"].as<double>();
   o.border = vm["border"].as<double>();
+  if (vm.count("robot-yaml")) {
+    const est::RobotBody body = est::read_robot_body(vm["robot-yaml"].as<std::string>());
+    o.estimate.body = body.hand;
+    for (const auto& name : body.skipped)
+      std::cerr << "tipflow detect: note: body volume '" << name << "' is not in the hand frame; left out\n";
+  }
   if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
   o.max_width = vm["max-width"].as<int>();
   if (o.max_width < 0 || (o.max_width > 0 && o.max_width < 64)) throw std::invalid_argument("--max-width is 0 or at least 64");
@@ -644,7 +657,7 @@ int detect(const po::variables_map& vm) {
   // Each further pass re-detects near the tip that the previous pass's candidates
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
-    auto next = estimate(seq, result, tip);
+    auto next = estimate(seq, result, tip, o.estimate);
     if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, pass1, next);
     if (!next) break;
     tip = next->tip_hand;
@@ -654,7 +667,7 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, o.end_rim, result);
+    if (const auto last = estimate(seq, result, tip, o.estimate)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, o.end_rim, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

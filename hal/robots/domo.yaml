@@ -56,6 +56,7 @@ sea:
 # be inside the robot. frame: hand ({H}) or world ({W}).
 body:
   - {name: fist, frame: hand, shape: box, center: [0, 0, 0], half_extents: [0.045, 0.045, 0.045]}
-  - {name: forearm, frame: hand, shape: capsule, a: [-0.06, 0, 0], b: [-0.31, 0, 0], radius: 0.04}
+  # The simulated sleeve is up to 46 mm from the forearm's axis: the capsule encloses it.
+  - {name: forearm, frame: hand, shape: capsule, a: [-0.06, 0, 0], b: [-0.31, 0, 0], radius: 0.05}
   - {name: torso, frame: world, shape: box, center: [0, 0, 0.25], half_extents: [0.15, 0.125, 0.25]}
   - {name: head, frame: world, shape: sphere, center: [0, 0, 0.62], radius: 0.11}

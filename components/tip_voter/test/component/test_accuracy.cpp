@@ -20,8 +20,9 @@ namespace {
 // tipflow estimate on a detections file -> the distance of its tip_hand from
 // the sequence's truth [m] (the test reads the truth; the commands never do).
 double estimate_error(const std::filesystem::path& seq, const std::filesystem::path& csv,
-                      const std::filesystem::path& out) {
-  const CliResult r = tipflow_cli("estimate " + seq.string() + " --detections " + csv.string() + " --out " + out.string());
+                      const std::filesystem::path& out, const std::string& args = "") {
+  const CliResult r =
+      tipflow_cli("estimate " + seq.string() + " --detections " + csv.string() + " --out " + out.string() + args);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   namespace sio = tipflow::sequence_io;
@@ -189,4 +190,30 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   CAPTURE(with, without);
   CHECK(with < 0.005);
   CHECK(without > 0.02);
+}
+
+TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
+  // A 320x240 cup whose first estimate is a disc on the forearm (221 mm off):
+  // the robot file's forearm capsule rules it out, in detect's guiding
+  // estimates and in the final one (eq 2's prior).
+  const auto dir = temp_dir("accuracy_body");
+  pe::SimSequenceSpec spec = sim_spec("cup", 8, 60, 4.0);
+  spec.width = 320;
+  spec.height = 240;
+  const auto d = detect_sim(dir, "cup", spec, "");
+  const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
+  const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
+  const CliResult r = tipflow_cli("detect " + d.seq.string() + robot + " --out " + (dir / "body.csv").string() +
+                                  " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.output.find("body volume 'torso' is not in the hand frame") != std::string::npos);
+  const double with = estimate_error(d.seq, dir / "body.csv", dir / "body.yaml", robot);
+  CAPTURE(with, without);
+  CHECK(without > 0.1);
+  CHECK(with < 0.005);
+  const CliResult bad = tipflow_cli("detect " + d.seq.string() + " --robot-yaml " + (dir / "none.yaml").string() +
+                                    " --out " + (dir / "x.csv").string() + " --progress off");
+  CHECK(bad.exit_code != 0);
+  CHECK(bad.output.find("none.yaml") != std::string::npos);
 }
