@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <iomanip>
+#include <sstream>
 #include <mutex>
 #include <thread>
 
@@ -57,17 +58,21 @@ class SignalWatcher {
   std::thread thread_;
 };
 
+// Built whole and written at once: the processes of a split run share one
+// stderr, and a summary written piecemeal interleaves with theirs.
 void print_summary(const RunResult& r, const std::string& process) {
-  std::cerr << "tipflow run" << (process.empty() ? "" : " [" + process + "]") << ": " << r.reason << " (graph time "
-            << std::fixed << std::setprecision(2) << r.sim_time_s << " s)\n";
+  std::ostringstream out;
+  out << "tipflow run" << (process.empty() ? "" : " [" + process + "]") << ": " << r.reason << " (graph time "
+      << std::fixed << std::setprecision(2) << r.sim_time_s << " s)\n";
   for (const auto& s : r.stats) {
-    std::cerr << "  " << std::left << std::setw(16) << s.name << std::setw(20) << s.type << s.activations << " runs, "
-              << s.published << " published";
-    if (s.dropped) std::cerr << ", " << s.dropped << " dropped";
-    if (s.failures) std::cerr << ", " << s.failures << " failures";
-    if (s.restarts) std::cerr << ", " << s.restarts << " restarts";
-    std::cerr << "\n";
+    out << "  " << std::left << std::setw(16) << s.name << std::setw(20) << s.type << s.activations << " runs, "
+        << s.published << " published";
+    if (s.dropped) out << ", " << s.dropped << " dropped";
+    if (s.failures) out << ", " << s.failures << " failures";
+    if (s.restarts) out << ", " << s.restarts << " restarts";
+    out << "\n";
   }
+  std::cerr << out.str() << std::flush;
 }
 
 bool print_graph_error(const GraphError& e) {
@@ -140,7 +145,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   try {
     bridge = std::make_unique<tr::DdsBridge>(g, bo);
   } catch (const tr::TransportError& e) {
-    std::cerr << "tipflow run [" << opts.process << "]: " << e.what() << "\n";
+    std::cerr << "tipflow run [" + opts.process + "]: " + e.what() + "\n";
     return 2;
   }
   // Deterministic: the processes run in lock-step, passing the bridge's token.
@@ -156,11 +161,12 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
       const std::string why = bridge->refusal();
       if (signals.fired()) return 0;
       if (why.empty()) return 4;
-      std::cerr << "tipflow run [" << opts.process << "]: refused to run: " << why << "\n";
+      std::cerr << "tipflow run [" + opts.process + "]: refused to run: " + why + "\n";
       bridge->linger_after_refusal(5.0);
       return 3;
     }
-    std::cerr << "tipflow run [" << opts.process << "]: every peer has matched; running\n";
+    // One write per line here and below: the processes share one stderr.
+    std::cerr << "tipflow run [" + opts.process + "]: every peer has matched; running\n";
     // A live process fed from others ends when they have all finished; a
     // peer that turns up with a mismatched type stops it.
     std::mutex wm;
@@ -185,7 +191,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     signalled = signals.fired();
   }
   if (const std::string why = bridge->refusal(); !why.empty()) {
-    std::cerr << "tipflow run [" << opts.process << "]: " << why << "\n";
+    std::cerr << "tipflow run [" + opts.process + "]: " + why + "\n";
     bridge->linger_after_refusal(5.0);
     r.exit_code = 3;
   }

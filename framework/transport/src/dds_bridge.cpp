@@ -16,6 +16,7 @@
 #include <mutex>
 #include <ostream>
 #include <set>
+#include <sstream>
 
 #include "participant.hpp"
 #include "tipflow_controlPubSubTypes.h"
@@ -628,7 +629,7 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
   std::unique_lock lk(impl_->m);
   while (true) {
     if (!impl_->refusal.empty()) {
-      log << "tipflow: " << impl_->refusal << "\n";
+      log << "tipflow: " + impl_->refusal + "\n" << std::flush;
       return false;
     }
     if (stop_.load()) return false;
@@ -639,15 +640,17 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
     const auto now = Clock::now();
     const double waited = std::chrono::duration<double>(now - t0).count();
     if (impl_->opts.config.peer_timeout_s > 0 && waited > impl_->opts.config.peer_timeout_s) {
-      log << "tipflow: process '" << impl_->opts.process << "': gave up after " << waited << " s waiting for";
-      for (const auto& s : miss) log << "\n  " << s;
-      log << "\n";
+      std::ostringstream out;  // one write: the processes share one stderr
+      out << "tipflow: process '" << impl_->opts.process << "': gave up after " << waited << " s waiting for";
+      for (const auto& s : miss) out << "\n  " << s;
+      log << out.str() + "\n" << std::flush;
       return false;
     }
     if (now >= next_report) {
-      log << "tipflow: process '" << impl_->opts.process << "' is waiting for its peers:";
-      for (const auto& s : miss) log << "\n  " << s;
-      log << std::endl;
+      std::ostringstream out;
+      out << "tipflow: process '" << impl_->opts.process << "' is waiting for its peers:";
+      for (const auto& s : miss) out << "\n  " << s;
+      log << out.str() + "\n" << std::flush;
       next_report = now + std::chrono::seconds(5);
     }
     impl_->cv.wait_for(lk, std::chrono::milliseconds(20));

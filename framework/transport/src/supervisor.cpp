@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstring>
 #include <ostream>
+#include <sstream>
 #include <thread>
 
 #include "tipflow/transport/config.hpp"
@@ -42,6 +43,15 @@ pid_t launch(const ChildSpec& s) {
   return pid;
 }
 
+// One line in one write: the children write to the same stream.
+void say(std::ostream& log, const std::string& line) { log << line + "\n" << std::flush; }
+
+std::string number(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
 
 bool wants_restart(const Child& c) {
@@ -71,7 +81,8 @@ void stop_all(std::vector<Child>& children, std::ostream& log, double grace_s) {
     if (!killed && Clock::now() > deadline) {
       for (auto& c : children)
         if (!c.done) {
-          log << "tipflow: process '" << c.spec->process.name << "' did not stop within " << grace_s << " s; killing it\n";
+          say(log, "tipflow: process '" + c.spec->process.name + "' did not stop within " + number(grace_s) +
+                       " s; killing it");
           kill(c.pid, SIGKILL);
         }
       killed = true;
@@ -103,21 +114,22 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       c.code = exit_code(st);
       if (lockstep && c.code != 0) {
         c.done = true;
-        log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code
-            << "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others"
-            << std::endl;
+        say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code) +
+                     "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
         stop_all(children, log, grace_s);
         ended = true;
         break;
       }
       if (wants_restart(c) && !stop.load()) {
         ++c.restarts;
-        log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << "; restarting it ("
-            << c.restarts << " of " << c.spec->process.max_restarts << ")" << std::endl;
+        say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code) +
+                     "; restarting it (" + std::to_string(c.restarts) + " of " +
+                     std::to_string(c.spec->process.max_restarts) + ")");
         c.pid = launch(*c.spec);
       } else {
         c.done = true;
-        if (c.code != 0) log << "tipflow: process '" << c.spec->process.name << "' ended with code " << c.code << std::endl;
+        if (c.code != 0)
+          say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code));
       }
     }
     if (!any || ended) break;
