@@ -15,7 +15,7 @@ TEST_CASE("read_robot_body: domo's hand volumes are read, world ones skipped by 
   CHECK(body.hand[0].half_extents.isApprox(Eigen::Vector3d::Constant(0.045)));
   CHECK(body.hand[1].shape == BodyVolume::Shape::Capsule);
   CHECK(body.hand[1].b.isApprox(Eigen::Vector3d(-0.31, 0, 0)));
-  CHECK(body.hand[1].radius == 0.04);
+  CHECK(body.hand[1].radius == 0.05);  // encloses the rendered sleeve (46 mm)
   CHECK(body.skipped == std::vector<std::string>{"torso", "head"});
 }
 
