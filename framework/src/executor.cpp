@@ -382,7 +382,9 @@ struct Executor::Impl {
       throw std::logic_error("component '" + n->name + "' published " + std::string(m.type) + " on output '" +
                              std::string(port) + "', declared as " + out.spec->type);
     ++n->stats.published;
-    const std::uint32_t publish = publishes++;
+    // Lock-step numbers the holder's publishes: the edges of one publish on
+    // one topic share one sample. (Threaded runs never hold the token.)
+    const std::uint32_t publish = holding ? publishes++ : 0;
     for (const auto& r : out.routes) {
       if (r.node) {
         deliver(r.node, r.port, m);
@@ -428,7 +430,9 @@ struct Executor::Impl {
     std::lock_guard lk(n.m);
     n.scheduled = false;
     in_flight.fetch_sub(1);
-    schedule_locked(n, arrivals.fetch_add(1));
+    // Only lock-step compares queue positions across processes; elsewhere the
+    // ready queue's order is its key and no arrival number is spent.
+    schedule_locked(n, holding ? arrivals.fetch_add(1) : 0);
   }
 
   static void consume(Node& n, int port) {
@@ -577,6 +581,13 @@ struct Executor::Impl {
   // Only the holder runs; the others apply the messages the holder sent
   // them (in arrival order, with the sender's arrival numbers) and wait.
   void run_lockstep() {
+    std::uint64_t passes = 0, steps = 0;
+    lockstep_loop(passes, steps);
+    log(nullptr, "", "lock-step, process '" + processes[me] + "': " + std::to_string(steps) +
+                         " steps run here, the token passed on " + std::to_string(passes) + " times");
+  }
+
+  void lockstep_loop(std::uint64_t& passes, std::uint64_t& steps) {
     const std::int64_t end = opts.duration_s > 0 ? from_seconds(opts.duration_s) : kNever;
     const std::size_t n_proc = processes.size();
     std::uint64_t round = 0;  // the next round to read or to pass
@@ -588,17 +599,6 @@ struct Executor::Impl {
       token.timer_due.assign(n_proc, kNever);
       token.timer_node.assign(n_proc, 0);
     }
-    std::uint64_t passes = 0, steps = 0;
-    // Said once at the end: what lock-step cost this process.
-    struct Tally {
-      Impl* ex;
-      const std::uint64_t& passes;
-      const std::uint64_t& steps;
-      ~Tally() {
-        ex->log(nullptr, "", "lock-step, process '" + ex->processes[ex->me] + "': " + std::to_string(steps) + " steps run here, the token passed on " +
-                                 std::to_string(passes) + " times");
-      }
-    } tally{this, passes, steps};
     auto pass = [&](std::uint32_t to) {
       ++passes;
       token.round = round++;
@@ -609,11 +609,15 @@ struct Executor::Impl {
       bridge->pass_token(token);
       holding = false;
     };
-    auto end_all = [&](const std::string& reason, int code) {
+    // The last token: every process ends, with this reason.
+    auto pass_stop = [&](const std::string& reason, int code) {
       token.stop = true;
       token.reason = reason;
       token.exit_code = code;
       pass(static_cast<std::uint32_t>(me));
+    };
+    auto end_all = [&](const std::string& reason, int code) {
+      pass_stop(reason, code);
       stop_run(reason, code);
     };
     while (true) {
@@ -641,18 +645,11 @@ struct Executor::Impl {
       }
       if (stopping.load()) {
         // A component asked to stop or failed here, or a signal: every process ends.
-        std::string reason;
-        int code;
-        {
-          std::lock_guard lk(result_m);
-          reason = result.reason;
-          code = result.exit_code;
-        }
-        token.stop = true;
-        token.reason = reason;
-        token.exit_code = code;
-        pass(static_cast<std::uint32_t>(me));
-        return;
+        std::unique_lock lk(result_m);
+        const std::string reason = result.reason;
+        const int code = result.exit_code;
+        lk.unlock();  // not held across the token's write
+        return pass_stop(reason, code);
       }
       // This process's entries, exact while it holds the token.
       {
