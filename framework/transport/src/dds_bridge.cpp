@@ -154,6 +154,9 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // create(), read-only afterwards.
   std::map<const ConnectionDecl*, Writer*> writer_of_edge;
   std::map<std::string, Reader> readers;
+  // Likewise the reader each of the graph's edges into this process takes
+  // from: take() runs for every lock-step message.
+  std::map<const ConnectionDecl*, Reader*> reader_of_edge;
   std::map<std::string, Topic*> topics;
   DataWriter* ctl_writer = nullptr;
   DataReader* ctl_reader = nullptr;
@@ -172,22 +175,21 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::string refused_process;
   std::map<std::string, std::uint32_t> states;  // process -> control::STATE_*
 
+  // New data on a reader: delivered to its local targets (drain), or, in
+  // lock-step, queued for take() (enqueue).
   struct DataListener : public DataReaderListener {
     Impl* impl;
     Reader* rd;
-    void on_data_available(DataReader*) override { impl->drain(*rd); }
+    void on_data_available(DataReader*) override {
+      if (impl->opts.lockstep) impl->enqueue(*rd);
+      else impl->drain(*rd);
+    }
   };
   std::vector<std::unique_ptr<DataListener>> data_listeners;
   struct CtlListener : public DataReaderListener {
     Impl* impl;
     void on_data_available(DataReader* r) override { impl->read_states(*r); }
   } ctl_listener;
-  struct QueueListener : public DataReaderListener {
-    Impl* impl;
-    Reader* rd;
-    void on_data_available(DataReader*) override { impl->enqueue(*rd); }
-  };
-  std::vector<std::unique_ptr<QueueListener>> queue_listeners;
   struct TokenListener : public DataReaderListener {
     Impl* impl;
     void on_data_available(DataReader* r) override { impl->read_tokens(*r); }
@@ -276,24 +278,15 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       auto [it, fresh] = readers.try_emplace(name);
       Reader& r = it->second;
       ++r.local_targets;
+      reader_of_edge[&e] = &r;
       if (!fresh) return;
       r.peer = pf;
       Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
-      DataReaderListener* l = nullptr;
-      if (!opts.lockstep) {
-        auto dl = std::make_unique<DataListener>();
-        dl->impl = this;
-        dl->rd = &r;
-        l = dl.get();
-        data_listeners.push_back(std::move(dl));
-      } else {
-        auto ql = std::make_unique<QueueListener>();
-        ql->impl = this;
-        ql->rd = &r;
-        l = ql.get();
-        queue_listeners.push_back(std::move(ql));
-      }
-      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l, StatusMask::data_available());
+      auto l = std::make_unique<DataListener>();
+      l->impl = this;
+      l->rd = &r;
+      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l.get(), StatusMask::data_available());
+      data_listeners.push_back(std::move(l));
       if (!r.r) throw TransportError("cannot create the DDS reader of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
     }
   }
@@ -750,12 +743,12 @@ bool DdsBridge::next_token(std::uint64_t round, StepToken& out, std::string& why
 }
 
 AnyMessage DdsBridge::take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) {
-  auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
-  if (it == impl_->readers.end()) {
+  const auto it = impl_->reader_of_edge.find(&edge);
+  if (it == impl_->reader_of_edge.end()) {
     why = "no DDS reader for the edge at " + to_string(edge.where);
     return {};
   }
-  auto& r = it->second;
+  auto& r = *it->second;
   std::unique_lock lk(impl_->m);
   // The edges of one publish that share this topic share its one sample.
   if (r.last_key == publish_key) return r.last;

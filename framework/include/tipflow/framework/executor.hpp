@@ -94,8 +94,9 @@ class EdgeBridge {
     why = "this transport has no lock-step";
     return false;
   }
-  // The next message on the topic of `edge` (a remote input), waiting for
-  // it; empty on stop or when the writer is gone (reason in `why`). Edges
+  // The next message on the topic of `edge` (a remote input; one of the
+  // graph's own connections, found by its address), waiting for it; empty on
+  // stop or when the writer is gone (reason in `why`). Edges
   // of one publish (same `publish_key`) on one topic share one message.
   virtual AnyMessage take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) {
     (void)edge, (void)publish_key;
