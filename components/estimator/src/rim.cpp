@@ -1,6 +1,8 @@
 // The rim of a broad tool's end (see rim.hpp).
 #include "tipflow/estimator/rim.hpp"
 
+#include "tipflow/estimator/estimator.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -115,22 +117,22 @@ class EdgeGrid {
   std::size_t count_ = 0;
 };
 
-Eigen::Vector2d pixel(const Camera& camera, const Eigen::Vector3d& p) {
-  return {camera.K(0, 0) * p.x() / p.z() + camera.K(0, 2), camera.K(1, 1) * p.y() / p.z() + camera.K(1, 2)};
-}
-
 struct FrameData {
   const EdgeFrame* f;
   EdgeGrid grid;
 };
 
+// A unit vector perpendicular to unit n. (Eigen's unitOrthogonal() picks
+// another one: the same circles, sampled at other points, which moved the
+// cups' estimates by up to 0.3 mm; this one is what was measured.)
 Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) {
   const Eigen::Vector3d t = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   return n.cross(t).normalized();
 }
 
-// Mean truncated, normalised squared distance, and the share of points on edges.
-std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameData>& data, double trunc_px_per_m,
+// Mean truncated, normalised squared distance, and the share of points on
+// edges; the truncation is `trunc_radii` times the radius in pixels.
+std::pair<double, double> cost_of(const Camera& camera, const std::vector<const FrameData*>& data, double trunc_radii,
                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
   const Eigen::Vector3d n = normal.normalized();
   const Eigen::Vector3d u = any_perpendicular(n), w = n.cross(u);
@@ -143,12 +145,12 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameD
     for (int k = 0; k < kRimPoints; ++k) a[k] = {std::cos(2.0 * M_PI * k / kRimPoints), std::sin(2.0 * M_PI * k / kRimPoints)};
     return a;
   }();
-  for (const auto& d : data) {
-    const Eigen::Vector3d pc = d.f->T_cam_hand * centre;
+  for (const FrameData* d : data) {
+    const Eigen::Vector3d pc = d->f->T_cam_hand * centre;
     if (pc.z() < 0.02) continue;
-    const double tau = std::max(kMinTruncation, trunc_px_per_m * radius * fx / pc.z());
+    const double tau = std::max(kMinTruncation, trunc_radii * radius * fx / pc.z());
     // In the camera frame: the circle's in-plane axes, scaled by its radius.
-    const Eigen::Vector3d ru = radius * (d.f->T_cam_hand.linear() * u), rw = radius * (d.f->T_cam_hand.linear() * w);
+    const Eigen::Vector3d ru = radius * (d->f->T_cam_hand.linear() * u), rw = radius * (d->f->T_cam_hand.linear() * w);
     for (const auto& [co, si] : kAngles) {
       const Eigen::Vector3d p = pc + co * ru + si * rw;
       const Eigen::Vector3d dp = -si * ru + co * rw;  // the tangent, up to the radius
@@ -156,7 +158,7 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameD
       const Eigen::Vector2d px(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy);
       Eigen::Vector2d t(fx * (dp.x() - p.x() * dp.z() / p.z()) / p.z(), fy * (dp.y() - p.y() * dp.z() / p.z()) / p.z());
       if (t.norm() < 1e-9) continue;
-      const double e2 = std::min(d.grid.d2(px, t.normalized(), tau), tau * tau);
+      const double e2 = std::min(d->grid.d2(px, t.normalized(), tau), tau * tau);
       sum += e2 / (tau * tau);
       on += e2 < tau * tau;
       ++count;
@@ -164,6 +166,13 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<FrameD
   }
   if (count == 0) return {1.0, 0.0};
   return {sum / count, on / count};
+}
+
+// Pointers to every k-th of `data`, from the first.
+std::vector<const FrameData*> every(const std::vector<FrameData>& data, std::size_t k) {
+  std::vector<const FrameData*> out;
+  for (std::size_t i = 0; i < data.size(); i += k) out.push_back(&data[i]);
+  return out;
 }
 
 }  // namespace
@@ -175,9 +184,10 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
     const Eigen::Vector3d pc = f.T_cam_hand * centre;
     if (pc.z() < 0.02) continue;
     const double r_px = radius * camera.K(0, 0) / pc.z();
-    data.push_back({&f, EdgeGrid(f, pixel(camera, pc), kWindow * r_px, {std::max(kMinTruncation, kTruncation * r_px)})});
+    data.push_back({&f, EdgeGrid(f, predict(camera, f.T_cam_hand, centre), kWindow * r_px,
+                                 {std::max(kMinTruncation, kTruncation * r_px)})});
   }
-  return cost_of(camera, data, kTruncation, centre, normal, radius);
+  return cost_of(camera, every(data, 1), kTruncation, centre, normal, radius);
 }
 
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
@@ -200,7 +210,7 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
     std::vector<double> cells;
     for (const double scale : {1.0, 2.0, kCoarse})
       cells.push_back(std::max(kMinTruncation, 1.25 * scale * kTruncation * kMaxRadius * r_px));
-    FrameData d{&frames[i], EdgeGrid(frames[i], pixel(camera, pc), kWindow * r_px, cells)};
+    FrameData d{&frames[i], EdgeGrid(frames[i], predict(camera, frames[i].T_cam_hand, c), kWindow * r_px, cells)};
     if (!d.grid.empty()) data.push_back(std::move(d));
   }
   if (data.size() < 10) {
@@ -221,11 +231,11 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   const std::vector<double> hi = {c.x() + box, c.y() + box, c.z() + box, kTilt, kTilt, std::log(kMaxRadius)};
   // Nelder-Mead (NLopt) on the truncated cost, from x, on `on` frames, at
   // truncation scales `scales` in turn; returns the cost at the end.
-  auto descend = [&](std::vector<double>& x, const std::vector<FrameData>& on, std::initializer_list<double> scales,
-                     int evals) {
+  auto descend = [&](std::vector<double>& x, const std::vector<const FrameData*>& on,
+                     std::initializer_list<double> scales, int evals) {
     struct Ctx {
       const Camera* cam;
-      const std::vector<FrameData>* data;
+      const std::vector<const FrameData*>* data;
       decltype(unpack)* un;
       double trunc;
     } ctx{&camera, &on, &unpack, 0.0};
@@ -258,8 +268,7 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   };
   // Coarse: many starts (normals tilted about n0, centres along it) on a
   // third of the frames, truncated wide, where the cost is not flat.
-  std::vector<FrameData> few;
-  for (std::size_t i = 0; i < data.size(); i += 3) few.push_back(data[i]);
+  const auto all = every(data, 1), few = every(data, 3);
   std::vector<std::pair<double, std::vector<double>>> starts;
   const double a = kStartTilt, h = kStartTilt / std::sqrt(2.0);
   for (const auto& [tx, ty] : std::vector<std::pair<double, double>>{
@@ -277,10 +286,10 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   double best_on = 0;
   for (std::size_t k = 0; k < std::min<std::size_t>(kFineStarts, starts.size()); ++k) {
     std::vector<double> x = starts[k].second;
-    descend(x, data, {2.0, 1.0}, kFineEvals);
+    descend(x, all, {2.0, 1.0}, kFineEvals);
     Rim r;
     unpack(x, r.centre, r.normal, r.radius);
-    std::tie(r.cost, r.on_edges) = cost_of(camera, data, kTruncation, r.centre, r.normal, r.radius);
+    std::tie(r.cost, r.on_edges) = cost_of(camera, all, kTruncation, r.centre, r.normal, r.radius);
     r.frames = static_cast<int>(data.size());
     best_on = std::max(best_on, r.on_edges);
     if (r.on_edges >= kMinOnEdges) found.push_back(r);
@@ -335,9 +344,11 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     c.end = std::move(end);
     return c;
   }
-  // Without an axis along the tool, a broad end may still show its rim.
-  const bool no_axis = estimate.tip_radius > 0 && estimate.tip_hand.norm() > 1e-6 && factor > 0;
-  if (!rim || !no_axis) {
+  // Without an axis along the tool, a broad end may still show its rim;
+  // unless tool_end declined for want of something to move (its own first
+  // checks: a radius, a distance from the hand, a factor).
+  const bool movable = estimate.tip_radius > 0 && estimate.tip_hand.norm() > 1e-6 && factor > 0;
+  if (!rim || !movable) {
     if (why) *why = end_why;
     return std::nullopt;
   }
