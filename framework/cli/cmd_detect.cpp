@@ -24,7 +24,6 @@
 #include "tipflow/edge_motion/edge_motion.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/rim.hpp"
-#include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
@@ -519,10 +518,6 @@ void add_detect_options(po::options_description& desc) {
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
       "more distal tip (on or off)")(
-      "robot-yaml", po::value<std::string>(),
-      "robust: robot file whose hand-frame body volumes (fist, forearm) join the prior of the estimates that "
-      "guide re-detection (eq 2), as for `tipflow estimate --robot-yaml`. Default: none - a sequence may come "
-      "from another robot")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -561,26 +556,15 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end_correction = vm["end-correction"].as<double>();
   o.border = vm["border"].as<double>();
-  if (vm.count("robot-yaml")) {
-    const est::RobotBody body = est::read_robot_body(vm["robot-yaml"].as<std::string>());
-    o.estimate.body = body.hand;
-    for (const auto& name : body.skipped)
-      std::cerr << "tipflow detect: note: body volume '" << name << "' is not in the hand frame; left out\n";
-  }
   if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
+  o.estimate.body = robot_hand_body(vm, "detect");
   o.max_width = vm["max-width"].as<int>();
   if (o.max_width < 0 || (o.max_width > 0 && o.max_width < 64)) throw std::invalid_argument("--max-width is 0 or at least 64");
   o.motion_px = vm["motion-px"].as<double>();
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
-  const std::string fuse = vm["fuse-edge-max"].as<std::string>();
-  if (fuse != "on" && fuse != "off") throw std::invalid_argument("--fuse-edge-max is on or off");
-  o.fuse_edge_max = fuse == "on";
-  const std::string centring = vm["end-centring"].as<std::string>();
-  if (centring != "on" && centring != "off") throw std::invalid_argument("--end-centring is on or off");
-  o.end_centring = centring == "on";
-  const std::string rim = vm["end-rim"].as<std::string>();
-  if (rim != "on" && rim != "off") throw std::invalid_argument("--end-rim is on or off");
-  o.end_rim = rim == "on";
+  o.fuse_edge_max = on_off(vm, "fuse-edge-max");
+  o.end_centring = on_off(vm, "end-centring");
+  o.end_rim = on_off(vm, "end-rim");
   if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -683,6 +667,7 @@ int detect(const po::variables_map& vm) {
 static int cmd_detect(const Args& args) {
   po::options_description desc("tipflow detect options");
   add_detect_options(desc);
+  add_robot_option(desc, "the robust mode's estimates that guide re-detection");
   po::positional_options_description pos;
   pos.add("sequence", 1);
   po::variables_map vm;

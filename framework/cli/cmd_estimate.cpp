@@ -6,7 +6,6 @@
 #include "options.hpp"
 #include "tipflow/estimator/estimate_file.hpp"
 #include "tipflow/estimator/estimator.hpp"
-#include "tipflow/estimator/robot_body.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
 
 namespace tipflow::cli {
@@ -14,14 +13,6 @@ namespace {
 
 namespace est = tipflow::estimator;
 namespace sio = tipflow::sequence_io;
-
-std::string domo_yaml_hint() {
-#ifdef TIPFLOW_HAL_ROBOTS_DIR
-  return std::string(" (Domo's: ") + TIPFLOW_HAL_ROBOTS_DIR + "/domo.yaml)";
-#else
-  return "";
-#endif
-}
 
 void add_estimate_options(po::options_description& desc) {
   desc.add_options()("help,h", "show this help")("sequence", po::value<std::string>()->required(),
@@ -35,11 +26,8 @@ void add_estimate_options(po::options_description& desc) {
       "false-prob,m", po::value<double>()->default_value(0.3), "mixing parameter m, P(false detection) (eq 1)")(
       "max-distance", po::value<double>()->default_value(1.0), "prior: tip at most this far from the hand [m] (eq 2)")(
       "max-candidates", po::value<int>()->default_value(5), "candidates used per frame")(
-      "min-detections", po::value<int>()->default_value(5), "frames with detections needed")(
-      "robot-yaml", po::value<std::string>(),
-      ("robot file whose hand-frame body volumes join the prior (eq 2)" + domo_yaml_hint() +
-       ". Default: none - a sequence may come from another robot, whose hand the volumes would not fit")
-          .c_str());
+      "min-detections", po::value<int>()->default_value(5), "frames with detections needed");
+  add_robot_option(desc, "the estimate");
 }
 
 est::Config config_from(const po::variables_map& vm) {
@@ -50,12 +38,7 @@ est::Config config_from(const po::variables_map& vm) {
   c.max_distance_from_hand = vm["max-distance"].as<double>();
   c.max_candidates_per_frame = vm["max-candidates"].as<int>();
   c.min_detections = vm["min-detections"].as<int>();
-  if (vm.count("robot-yaml")) {
-    const est::RobotBody body = est::read_robot_body(vm["robot-yaml"].as<std::string>());
-    c.body = body.hand;
-    for (const auto& name : body.skipped)
-      std::cerr << "tipflow estimate: note: body volume '" << name << "' is not in the hand frame; left out\n";
-  }
+  c.body = robot_hand_body(vm, "estimate");
   return c;
 }
 

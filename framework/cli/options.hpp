@@ -8,6 +8,7 @@
 #include "commands.hpp"
 #include <optional>
 
+#include "tipflow/estimator/types.hpp"
 #include "tipflow/framework/graph.hpp"
 #include "tipflow/framework/registry.hpp"
 
@@ -29,5 +30,17 @@ Registry& load_registry(const po::variables_map& vm);
 // (nullopt when it is invalid).
 void add_graph_options(po::options_description& desc);
 std::optional<ResolvedGraph> load_checked(const po::variables_map& vm);
+
+// The value of an on|off option; std::invalid_argument naming it otherwise.
+bool on_off(const po::variables_map& vm, const std::string& name);
+
+// --robot-yaml, for the offline commands: the robot file whose hand-frame
+// body volumes join the estimator's prior (eq 2). `whose` says which
+// estimates' prior. Without it no body is assumed: a sequence may come from
+// another robot.
+void add_robot_option(po::options_description& desc, const std::string& whose);
+// Its hand-frame volumes, empty without the option; the volumes in other
+// frames are named on stderr, by `command`, as left out.
+std::vector<estimator::BodyVolume> robot_hand_body(const po::variables_map& vm, const std::string& command);
 
 }  // namespace tipflow::cli
