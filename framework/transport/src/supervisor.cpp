@@ -98,46 +98,46 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
   std::vector<Child> children;
   for (const auto& s : specs) children.push_back(Child{&s});
   for (auto& c : children) c.pid = launch(*c.spec);
+  const auto outcomes = [&] {
+    std::vector<ChildOutcome> out;
+    for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts});
+    return out;
+  };
   // Poll the children: a short period keeps restarts prompt without a
   // SIGCHLD handler competing with the caller's signal handling.
   while (true) {
     if (stop.load()) {
       stop_all(children, log, grace_s);
-      break;
+      return outcomes();
     }
-    bool any = false, ended = false;
+    bool any = false;
     for (auto& c : children) {
       if (c.done) continue;
       any = true;
       int st = 0;
       if (waitpid(c.pid, &st, WNOHANG) != c.pid) continue;
       c.code = exit_code(st);
-      if (lockstep && c.code != 0) {
-        c.done = true;
-        say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code) +
-                     "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
-        stop_all(children, log, grace_s);
-        ended = true;
-        break;
-      }
-      if (wants_restart(c) && !stop.load()) {
+      const std::string ended = "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code);
+      if (!lockstep && wants_restart(c) && !stop.load()) {
         ++c.restarts;
-        say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code) +
-                     "; restarting it (" + std::to_string(c.restarts) + " of " +
+        say(log, ended + "; restarting it (" + std::to_string(c.restarts) + " of " +
                      std::to_string(c.spec->process.max_restarts) + ")");
         c.pid = launch(*c.spec);
-      } else {
-        c.done = true;
-        if (c.code != 0)
-          say(log, "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code));
+        continue;
       }
+      c.done = true;
+      if (c.code == 0) continue;
+      if (!lockstep) {
+        say(log, ended);
+        continue;
+      }
+      say(log, ended + "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
+      stop_all(children, log, grace_s);
+      return outcomes();
     }
-    if (!any || ended) break;
+    if (!any) return outcomes();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  std::vector<ChildOutcome> out;
-  for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts});
-  return out;
 }
 
 }  // namespace tipflow::transport
