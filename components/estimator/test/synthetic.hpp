@@ -26,4 +26,13 @@ std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d&
 
 inline const Eigen::Vector3d kTip{0.01, -0.005, 0.25};
 
+// The multi-scale voter's estimate as the end corrections take it: a disc
+// centre in {H} with its radius [m].
+inline Estimate disc(const Eigen::Vector3d& centre, double radius) {
+  Estimate e;
+  e.tip_hand = centre;
+  e.tip_radius = radius;
+  return e;
+}
+
 }  // namespace tipflow::estimator::synthetic

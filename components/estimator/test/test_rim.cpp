@@ -50,13 +50,6 @@ std::vector<EdgeFrame> circle_frames(const Camera& cam, const std::vector<Eigen:
 // Where the voter's disc sits on a wide cup: on the body, off the axis.
 const Eigen::Vector3d kDisc{-0.015, 0.01, 0.09};
 
-Estimate disc(double radius) {
-  Estimate e;
-  e.tip_hand = kDisc;
-  e.tip_radius = radius;
-  return e;
-}
-
 }  // namespace
 
 TEST_CASE("fit_rim finds the rim's circle in the hand frame, the farthest of two from the hand, through clutter") {
@@ -98,7 +91,7 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   const auto poses = synthetic::turning_hand_poses(40, 13, kRim);
   const auto frames = circle_frames(cam, poses, {kRim, kBand}, 60, 8);
   std::string why;
-  const auto with = correct_end(cam, frames, disc(kR), 1.0, true, true, &why);
+  const auto with = correct_end(cam, frames, synthetic::disc(kDisc, kR), 1.0, true, true, &why);
   INFO(why);
   REQUIRE(with.has_value());
   CHECK_FALSE(with->end.has_value());  // tool_end declined: the circles' edges run across the tool
@@ -106,13 +99,13 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   CHECK((with->to - kRim).norm() < 0.002);
   CHECK(with->from == kDisc);
   CHECK(with->note.find("rim") != std::string::npos);
-  const auto without = correct_end(cam, frames, disc(kR), 1.0, true, false, &why);
+  const auto without = correct_end(cam, frames, synthetic::disc(kDisc, kR), 1.0, true, false, &why);
   CHECK_FALSE(without.has_value());
   // Given radii override the estimate's (the voter's first candidates may be
   // larger than its inliers, or its scale no guide at all): the best fit wins.
-  const auto tiny = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, {0.003, 0.0});
+  const auto tiny = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), 1.0, true, true, &why, {0.003, 0.0});
   CHECK_FALSE(tiny.has_value());
-  const auto ladder = correct_end(cam, frames, disc(0.003), 1.0, true, true, &why, {0.003, 0.01, 0.02, 0.04, 0.08});
+  const auto ladder = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), 1.0, true, true, &why, {0.003, 0.01, 0.02, 0.04, 0.08});
   INFO(why);
   REQUIRE(ladder.has_value());
   CHECK((ladder->to - kRim).norm() < 0.002);

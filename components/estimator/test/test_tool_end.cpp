@@ -52,13 +52,7 @@ std::vector<EdgeFrame> cylinder_frames(const Camera& cam, const std::vector<Eige
   return frames;
 }
 
-// The voter's estimate: a disc centre with its radius.
-Estimate disc(const Eigen::Vector3d& centre, double radius) {
-  Estimate e;
-  e.tip_hand = centre;
-  e.tip_radius = radius;
-  return e;
-}
+using synthetic::disc;
 
 }  // namespace
 

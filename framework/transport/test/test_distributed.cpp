@@ -105,20 +105,46 @@ std::string file_bytes(const fs::path& p) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+const std::string kDemoArgs = " --deterministic --no-status";
+
+// graphs/sim_demo.yaml in one process in `ns`, for `tool`, its report in `dir`; its log.
+std::string demo_in_one_process(const tt::Netns& ns, const std::string& tool, const std::string& dir) {
+  fs::remove_all(dir);
+  tt::Background run(ns.exec(kBin + " run " + kGraphs + "sim_demo.yaml" + kDemoArgs + " --arg tool=" + tool +
+                             " --arg report=" + dir),
+                     dir + ".log");
+  const int code = run.wait(300);
+  INFO(run.log());
+  REQUIRE(code == 0);
+  return run.log();
+}
+
+// A split run of the demo did what the one-process run did: the report (the
+// estimate, its errors against the truth, the servo errors) and the plots
+// are the same files, and every component ran as often and published as much.
+void check_same_demo(const std::string& tool, const std::string& one, const std::string& one_log,
+                     const std::string& split, const std::string& split_log) {
+  for (const std::string& f : {"report_" + tool + ".yaml", "fig11_" + tool + ".png", "servo_error_" + tool + ".png"}) {
+    INFO(f);
+    REQUIRE(fs::exists(fs::path(one) / f));
+    REQUIRE(fs::exists(fs::path(split) / f));
+    CHECK(file_bytes(fs::path(one) / f) == file_bytes(fs::path(split) / f));
+  }
+  CHECK(file_bytes(fs::path(one) / ("report_" + tool + ".yaml")).find("estimate_error_mm") != std::string::npos);
+  const auto s1 = component_summary(one_log);
+  CHECK(s1.size() == 8);
+  CHECK(component_summary(split_log) == s1);
+}
+
 }  // namespace
 
 TEST_CASE("the simulated robot's demo split into three processes gives the one-process run's outputs, byte for byte") {
   tt::Netns ns("simdemo");
   const std::string one = tmp("demo_one"), three = tmp("demo_three");
-  fs::remove_all(one);
+  const std::string one_log = demo_in_one_process(ns, "brush", one);
   fs::remove_all(three);
-  const std::string common = " --deterministic --no-status --arg tool=brush";
-  tt::Background a(ns.exec(kBin + " run " + kGraphs + "sim_demo.yaml" + common + " --arg report=" + one),
-                   tmp("demo_one.log"));
-  const int ca = a.wait(300);
-  INFO(a.log());
-  REQUIRE(ca == 0);
-  tt::Background b(ns.exec(kBin + " run " + kGraphs + "sim_demo_distributed.yaml" + common + " --arg report=" + three),
+  tt::Background b(ns.exec(kBin + " run " + kGraphs + "sim_demo_distributed.yaml" + kDemoArgs +
+                           " --arg tool=brush --arg report=" + three),
                    tmp("demo_three.log"));
   const int cb = b.wait(300);
   INFO(b.log());
@@ -126,35 +152,17 @@ TEST_CASE("the simulated robot's demo split into three processes gives the one-p
   // Three processes, each its share of the components, met in lock-step.
   CHECK(b.log().find("tipflow run [perception]: every peer has matched") != std::string::npos);
   CHECK(b.log().find("process 'control' ended the run: component 'behaviour' asked to stop") != std::string::npos);
-  // The report (estimate, its errors against the truth, the servo errors)
-  // and the plots are the same files.
-  const std::vector<std::string> files = {"report_brush.yaml", "fig11_brush.png", "servo_error_brush.png"};
-  for (const auto& f : files) {
-    INFO(f);
-    REQUIRE(fs::exists(fs::path(one) / f));
-    REQUIRE(fs::exists(fs::path(three) / f));
-    CHECK(file_bytes(fs::path(one) / f) == file_bytes(fs::path(three) / f));
-  }
-  CHECK(file_bytes(fs::path(one) / "report_brush.yaml").find("estimate_error_mm") != std::string::npos);
-  // Every component ran as often and published as much.
-  const auto s1 = component_summary(a.log()), s3 = component_summary(b.log());
-  CHECK(s1.size() == 8);
-  CHECK(s3 == s1);
+  check_same_demo("brush", one, one_log, three, b.log());
 }
 
 TEST_CASE("the demo on two machines (network namespaces), camera and detection on one, the rest on the other, gives the one-process run's outputs") {
   tt::Netns alpha("demoa"), beta("demob");
   tt::link_pair(alpha, beta);
   const std::string one = tmp("hosts_one"), two = tmp("hosts_two");
-  fs::remove_all(one);
+  const std::string one_log = demo_in_one_process(beta, "screwdriver", one);
   fs::remove_all(two);
-  const std::string common = " --deterministic --no-status --arg tool=screwdriver";
-  tt::Background ref(beta.exec(kBin + " run " + kGraphs + "sim_demo.yaml" + common + " --arg report=" + one),
-                     tmp("hosts_one.log"));
-  const int cr = ref.wait(300);
-  INFO(ref.log());
-  REQUIRE(cr == 0);
-  const std::string graph = kBin + " run " + kGraphs + "sim_demo_two_hosts.yaml" + common + " --arg report=" + two;
+  const std::string graph = kBin + " run " + kGraphs + "sim_demo_two_hosts.yaml" + kDemoArgs +
+                            " --arg tool=screwdriver --arg report=" + two;
   tt::Background b(beta.exec(graph + " --host beta"), tmp("hosts_two_b.log"));
   tt::Background a(alpha.exec(graph + " --host alpha"), tmp("hosts_two_a.log"));
   const int ca = a.wait(300), cb = b.wait(300);
@@ -163,14 +171,7 @@ TEST_CASE("the demo on two machines (network namespaces), camera and detection o
   REQUIRE(cb == 0);
   CHECK(a.log().find("tipflow run [perception]: every peer has matched") != std::string::npos);
   CHECK(b.log().find("tipflow run [hal]: every peer has matched") != std::string::npos);
-  for (const std::string f : {"report_screwdriver.yaml", "fig11_screwdriver.png", "servo_error_screwdriver.png"}) {
-    INFO(f);
-    REQUIRE(fs::exists(fs::path(two) / f));
-    CHECK(file_bytes(fs::path(one) / f) == file_bytes(fs::path(two) / f));
-  }
-  auto s2 = component_summary(a.log() + b.log());
-  std::sort(s2.begin(), s2.end());
-  CHECK(s2 == component_summary(ref.log()));
+  check_same_demo("screwdriver", one, one_log, two, a.log() + b.log());
 }
 
 TEST_CASE("a deterministic run whose process is killed stops the others, naming it, instead of hanging") {

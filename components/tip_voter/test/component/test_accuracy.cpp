@@ -53,12 +53,15 @@ SimDetection detect_sim(const std::filesystem::path& dir, const std::string& nam
   return d;
 }
 
-pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s) {
+pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s,
+                             int width = 640, int height = 480) {
   pe::SimSequenceSpec spec;
   spec.tool = tool;
   spec.seed = seed;
   spec.frames = frames;
   spec.duration_s = duration_s;
+  spec.width = width;
+  spec.height = height;
   return spec;
 }
 
@@ -166,10 +169,7 @@ TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: w
   // The re-detection prior is given for 640 px wide frames; unscaled at
   // 320 px it let passes 2 and 3 drift onto the bottle's shoulder (13 mm).
   const auto dir = temp_dir("accuracy_qvga");
-  pe::SimSequenceSpec spec = sim_spec("bottle", 9, 60, 4.0);
-  spec.width = 320;
-  spec.height = 240;
-  const auto d = detect_sim(dir, "qvga", spec, "");
+  const auto d = detect_sim(dir, "qvga", sim_spec("bottle", 9, 60, 4.0, 320, 240), "");
   CAPTURE(d.score.first_hit_rate());
   CHECK(d.score.first_hit_rate() >= 0.8);
   CHECK(estimate_error(d.seq, d.csv, dir / "qvga.yaml") < 0.010);
@@ -197,10 +197,7 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   // the robot file's forearm capsule rules it out, in detect's guiding
   // estimates and in the final one (eq 2's prior).
   const auto dir = temp_dir("accuracy_body");
-  pe::SimSequenceSpec spec = sim_spec("cup", 8, 60, 4.0);
-  spec.width = 320;
-  spec.height = 240;
-  const auto d = detect_sim(dir, "cup", spec, "");
+  const auto d = detect_sim(dir, "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "");
   const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
   const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
   const CliResult r = tipflow_cli("detect " + d.seq.string() + robot + " --out " + (dir / "body.csv").string() +
