@@ -205,7 +205,7 @@ struct DetectOptions {
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
   double border = 0.02;  // robust: of the frame's larger side
-  bool fuse_edge_max = true, end_centring = true, end_rim = true;
+  bool fuse_edge_max = true, end_centring = true, end_fit = true, end_rim = true;
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
@@ -388,8 +388,7 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
 // rim when they show no axis: estimator/rim.hpp), and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
 // left alone, with a note, when that cannot be done.
-void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, double factor, bool centring, bool rim,
-                         Sink& s) {
+void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options, Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
@@ -402,7 +401,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, doubl
     frames.push_back(std::move(f));
   }
   std::string why;
-  const auto end = est::correct_end(cam, frames, e, factor, centring, rim, &why);
+  const auto end = est::correct_end(cam, frames, e, options, &why);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
     return;
@@ -511,6 +510,10 @@ void add_detect_options(po::options_description& desc) {
       "end-centring", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: first move them across the tool onto its axis line, the midline "
       "of its two sides (on or off)")(
+      "end-fit", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-correction: then refine the end from every frame at once: where each "
+      "frame's outline ends and where its sides' midline lies, with a flat end face's reach and the axis's tilt "
+      "toward the camera (estimator/tool_end.hpp, fit_end; on or off)")(
       "end-rim", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
       "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "
@@ -564,6 +567,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   o.fuse_edge_max = on_off(vm, "fuse-edge-max");
   o.end_centring = on_off(vm, "end-centring");
+  o.end_fit = on_off(vm, "end-fit");
   o.end_rim = on_off(vm, "end-rim");
   if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
@@ -651,7 +655,14 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip, o.estimate)) correct_to_tool_end(seq, *last, o.end_correction, o.end_centring, o.end_rim, result);
+    if (const auto last = estimate(seq, result, tip, o.estimate)) {
+      est::EndOptions end;
+      end.factor = o.end_correction;
+      end.centre = o.end_centring;
+      end.fit = o.end_fit;
+      end.rim = o.end_rim;
+      correct_to_tool_end(seq, *last, end, result);
+    }
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

@@ -325,10 +325,10 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
 }
 
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                         const Estimate& estimate, double factor, bool centre, bool rim,
-                                         std::string* why, const std::vector<double>& rim_radii) {
+                                         const Estimate& estimate, const EndOptions& options, std::string* why) {
+  const double factor = options.factor;
   std::string end_why;
-  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, centre)) {
+  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit)) {
     EndCorrection c;
     c.from = end->disc_centre;
     c.to = end->end;
@@ -338,8 +338,15 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
          << end->axis.transpose() << "] (" << end->frames << " frames agree; "
          << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
                                     : std::string("the radius, no outline's end seen"))
-         << ") -> [" << c.to.transpose() << "] m";
-    if (centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
+         << ")";
+    if (end->fit)
+      note << " -> [" << end->median_end.transpose() << "] m; fitted to every frame ("
+           << end->fit->along_frames << " show the outline's end, " << end->fit->across_frames
+           << " both sides): an end face of radius " << end->fit->face_radius * 1000 << " mm, the axis tilted "
+           << end->fit->tilt_deg << " deg toward the line of sight";
+    note << " -> [" << c.to.transpose() << "] m";
+    if (options.centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
+    if (options.fit && !end->fit) note << "; no fit to every frame: " << end->fit_note;
     c.note = note.str();
     c.end = std::move(end);
     return c;
@@ -348,13 +355,13 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // unless tool_end declined for want of something to move (its own first
   // checks: a radius, a distance from the hand, a factor).
   const bool movable = estimate.tip_radius > 0 && estimate.tip_hand.norm() > 1e-6 && factor > 0;
-  if (!rim || !movable) {
+  if (!options.rim || !movable) {
     if (why) *why = end_why;
     return std::nullopt;
   }
   // Each radius to start from; the circle that fits best.
   std::vector<double> radii;
-  for (const double r : rim_radii)
+  for (const double r : options.rim_radii)
     if (r > 0) radii.push_back(r);
   if (radii.empty()) radii.push_back(estimate.tip_radius);
   // The fits are independent: one thread each.

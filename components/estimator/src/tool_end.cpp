@@ -23,6 +23,12 @@ constexpr double kExtentWeight = 0.5;    // of the band's strongest edge: weaker
 constexpr double kExtentSearch = 3.0;    // [tip radii] beyond c, the farthest the outline's end is looked for
 constexpr double kMaxExtent = 2.0;       // [tip radii] the move along the axis at most (times the factor)
 constexpr double kMinForeshortening = 0.33;  // of the axis's full image length: below, a frame shows no sides
+constexpr int kGaussNewtonSteps = 3;     // re-linearisations of fit_end's projections
+constexpr double kEndRidge = 1e-4;       // of the frames' summed information, on fit_end's unknowns
+constexpr double kMaxTilt = 30.0;        // [deg] fit_end's search for the axis's tilt toward the line of sight
+constexpr double kTiltChiSquare = 6.63;  // chi-square(1) at 1 %: a tilt must explain the frames this much better
+constexpr double kMinNoiseCost = 0.125;  // 0.5 sigma^2 for sigma = 0.5 px: fit_end's least noise per frame
+constexpr double kMaxFitMove = 2.0;      // [tip radii] fit_end's end from the median's, at most
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -197,7 +203,254 @@ double weighted_quantile(std::vector<std::pair<double, double>>& v, double q) {
   return v.back().first;
 }
 
+// Frame f seen at p with the tool's axis a: the view, the axis's image
+// direction there (unnormalised, |J a|) and its unit direction and normal.
+// Nullopt behind the camera or where the axis is foreshortened.
+struct AxisView {
+  View v;
+  Eigen::Vector2d ja, d, n;
+};
+
+std::optional<AxisView> axis_view(const Camera& camera, const EdgeFrame& f, const Eigen::Vector3d& p,
+                                  const Eigen::Vector3d& a, double radius) {
+  const auto v = view_at(camera, f, p, radius);
+  if (!v) return std::nullopt;
+  const auto ja = axis_direction(*v, a);
+  if (!ja) return std::nullopt;
+  AxisView x{*v, *ja, ja->normalized(), {}};
+  x.n = Eigen::Vector2d(-x.d.y(), x.d.x());
+  return x;
+}
+
+// How far beyond p's pixel, along the projected axis, this frame's outline
+// ends [px]: the farthest edge within half a tip radius of the axis's image
+// (from half a radius behind p to kExtentSearch radii beyond), among the
+// edges of at least kExtentWeight of the strongest there. Nullopt without
+// edges in that band.
+std::optional<double> far_edge(const AxisView& x, const EdgeFrame& f) {
+  const double r_px = x.v.r_px;
+  double strongest = 0;
+  std::vector<std::pair<double, double>> band;  // (along, weight)
+  for (const auto& m : f.edges) {
+    const Eigen::Vector2d e(m.x - x.v.px.x(), m.y - x.v.px.y());
+    const double along = x.d.dot(e);
+    if (!(m.weight > 0) || std::abs(x.n.dot(e)) > 0.5 * r_px || along < -0.5 * r_px || along > kExtentSearch * r_px)
+      continue;
+    band.emplace_back(along, m.weight);
+    strongest = std::max(strongest, static_cast<double>(m.weight));
+  }
+  if (band.empty()) return std::nullopt;
+  // Every band has an edge of at least half its strongest weight: itself.
+  double far = -std::numeric_limits<double>::infinity();
+  for (const auto& [along, w] : band)
+    if (w >= kExtentWeight * strongest) far = std::max(far, along);
+  return far;
+}
+
+// Where this frame puts the axis's image across itself, from p's pixel
+// along the normal [px]: the midline of the tool's two sides near p. The
+// sides are the edges within the window that run along the projected axis
+// (within 15 degrees), behind p. Nullopt when the frame does not show two
+// sides about a tool's width apart.
+std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double behind_radii = -1) {
+  const double r_px = x.v.r_px;
+  const double window = std::max(8.0, 3.0 * r_px);
+  const double behind = behind_radii > 0 ? behind_radii * r_px : window;
+  const double phi = std::atan2(x.d.y(), x.d.x());
+  std::vector<std::pair<double, double>> side, left, right;
+  for (const auto& m : f.edges) {
+    const Eigen::Vector2d e(m.x - x.v.px.x(), m.y - x.v.px.y());
+    if (!(m.weight > 0) || e.norm() > window) continue;
+    const double along = x.d.dot(e);
+    if (along > r_px || along < -behind) continue;
+    if (std::abs(std::sin(m.theta - phi)) > 0.26) continue;
+    side.emplace_back(x.n.dot(e), m.weight);
+  }
+  // Two sides, one each way of the midline: alternate between splitting
+  // them at the midline and putting the midline halfway between their
+  // outer weighted quartiles (quantiles, not means, so that a side with
+  // stronger contrast does not pull the midline; outer ones, so that
+  // texture running along the tool inside its outline counts less).
+  if (side.empty()) return std::nullopt;
+  double mid = 0, width = 0;
+  for (int it = 0; it < 4; ++it) {
+    left.clear();
+    right.clear();
+    double wl = 0, wr = 0;
+    for (const auto& s : side) {
+      if (s.first < mid) left.push_back(s), wl += s.second;
+      else right.push_back(s), wr += s.second;
+    }
+    if (std::min(wl, wr) < 0.15 * (wl + wr)) return std::nullopt;
+    const double l = weighted_quantile(left, 1.0 - kSideQuantile), r = weighted_quantile(right, kSideQuantile);
+    mid = 0.5 * (l + r);
+    width = r - l;
+  }
+  // Sides about a tool's width apart (the end's diameter, to twice it where
+  // the tool widens behind its end).
+  if (width < 0.8 * r_px || width > 5.0 * r_px) return std::nullopt;
+  return mid;
+}
+
+// One frame's measurement for fit_end: how far from the reference's pixel,
+// along `dir`, the frame puts the outline's end (along the axis) or the
+// sides' midline (across it).
+struct EndObservation {
+  const EdgeFrame* frame = nullptr;
+  Eigen::Vector2d dir;
+  double value = 0;  // [px]
+  bool along = false;
+};
+
+Eigen::Vector2d pixel_of(const Camera& camera, const Eigen::Isometry3d& T, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d q = T * p;
+  return {camera.K(0, 0) * q.x() / q.z() + camera.K(0, 2), camera.K(1, 1) * q.y() / q.z() + camera.K(1, 2)};
+}
+
+struct EndSolution {
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // from the reference, {H} [m]
+  double face = 0;                                  // [m]
+  double cost = std::numeric_limits<double>::infinity();
+};
+
+// The end's move from `ref` and the face radius R >= 0 for one axis a:
+//   along:  far_i = d_i . (x_i(ref + delta) - x_i(ref)) + R |(I - a a^T) J_i^T d_i|
+//   across: mid_i = n_i . (x_i(ref + delta) - x_i(ref))
+// (x_i the projection in frame i, J_i its Jacobian). The second term is the
+// face's reach beyond its centre along the projected axis: a disc of radius
+// R across a reaches R |(I - a a^T) J^T d| pixels, about R |sin tilt| f / z.
+// Gauss-Newton, re-linearised kGaussNewtonSteps times, each solved by Huber
+// IRLS; a negative R is clamped to zero and the rest solved again. A weak
+// ridge keeps directions that no frame measures (across the tool, when no
+// frame shows both sides) where they were. Four unknowns and a few hundred
+// rows: Eigen's LDLT, no optimiser library needed.
+EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& obs, const Eigen::Vector3d& ref,
+                      const Eigen::Vector3d& a, bool with_face, double radius) {
+  using Row = Eigen::Matrix<double, 1, 4>;
+  const Eigen::Matrix3d across_a = Eigen::Matrix3d::Identity() - a * a.transpose();
+  std::vector<Row> rows(obs.size());
+  std::vector<double> offset(obs.size());  // model = row . y + offset
+  Eigen::Vector4d y = Eigen::Vector4d::Zero();
+  bool face_free = with_face;
+  EndSolution s;
+  for (int step = 0; step < kGaussNewtonSteps; ++step) {
+    const Eigen::Vector3d at = ref + y.head<3>();
+    double information = 0;
+    for (std::size_t k = 0; k < obs.size(); ++k) {
+      const auto v = view_at(camera, *obs[k].frame, at, radius);
+      if (!v) return s;  // behind a camera: no solution
+      const Eigen::Vector2d& dir = obs[k].dir;
+      rows[k].head<3>() = dir.transpose() * v->J;
+      rows[k](3) = obs[k].along ? (across_a * v->J.transpose() * dir).norm() : 0.0;
+      offset[k] = dir.dot(v->px - pixel_of(camera, obs[k].frame->T_cam_hand, ref)) - rows[k].head<3>().dot(y.head<3>());
+      information += rows[k].head<3>().squaredNorm();
+    }
+    const double ridge = kEndRidge * information;
+    for (int it = 0; it < 10; ++it) {
+      Eigen::Matrix4d H = ridge * Eigen::Matrix4d::Identity();
+      Eigen::Vector4d g = Eigen::Vector4d::Zero();
+      double cost = 0;
+      for (std::size_t k = 0; k < obs.size(); ++k) {
+        const double target = obs[k].value - offset[k];
+        const double e = rows[k].dot(y) - target, ae = std::abs(e);
+        const double w = ae <= kCentreHuber ? 1.0 : kCentreHuber / ae;
+        cost += ae <= kCentreHuber ? 0.5 * e * e : kCentreHuber * (ae - 0.5 * kCentreHuber);
+        H += w * rows[k].transpose() * rows[k];
+        g += w * rows[k].transpose() * target;
+      }
+      s.cost = cost;
+      if (!face_free) {
+        H.row(3).setZero();
+        H.col(3).setZero();
+        H(3, 3) = 1;
+        g(3) = 0;
+      }
+      y = H.ldlt().solve(g);
+      if (face_free && y(3) < 0) face_free = false, y(3) = 0;
+    }
+  }
+  s.delta = y.head<3>();
+  s.face = y(3);
+  return s;
+}
+
 }  // namespace
+
+namespace {
+
+// One round of fit_end: the frames measured along and across axis `a`.
+std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                    const Eigen::Vector3d& end, const Eigen::Vector3d& a, double radius,
+                                    std::string* why) {
+  std::vector<EndObservation> obs;
+  EndFit out;
+  Eigen::Vector3d sight = Eigen::Vector3d::Zero();
+  for (const auto& f : frames) {
+    const auto x = axis_view(camera, f, end, a, radius);
+    if (!x) continue;
+    sight += (f.T_cam_hand.linear().transpose() * x->v.p).normalized();
+    if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, *far, true}), ++out.along_frames;
+    if (const auto mid = midline(*x, f)) obs.push_back({&f, x->n, *mid, false}), ++out.across_frames;
+  }
+  if (out.along_frames < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
+    say(why, "only " + std::to_string(out.along_frames) + " frames show where the outline ends");
+    return std::nullopt;
+  }
+  // The tilt turns the axis toward the mean line of sight, the direction its
+  // image hardly shows.
+  Eigen::Vector3d u = sight - sight.dot(a) * a;
+  if (u.norm() < 1e-9) {
+    say(why, "the axis lies along the line of sight");
+    return std::nullopt;
+  }
+  u.normalize();
+  const EndSolution untilted = solve_end(camera, obs, end, a, true, radius);
+  if (!std::isfinite(untilted.cost)) {
+    say(why, "the end moved behind a camera");
+    return std::nullopt;
+  }
+  EndSolution best = untilted;
+  Eigen::Vector3d best_axis = a;
+  double best_tilt = 0;
+  for (double deg = -kMaxTilt; deg <= kMaxTilt + 1e-9; deg += 1.0) {
+    if (std::abs(deg) < 1e-9) continue;
+    const double b = deg * M_PI / 180.0;
+    const Eigen::Vector3d t = (std::cos(b) * a + std::sin(b) * u).normalized();
+    if (const EndSolution s = solve_end(camera, obs, end, t, true, radius); s.cost < best.cost)
+      best = s, best_axis = t, best_tilt = deg;
+  }
+  // The tilt is one more unknown: kept only where it explains the frames
+  // significantly better than the axis from tool_axis (a chi-square test
+  // at 1 %, the noise level from the untilted fit's residuals, at least
+  // kMinNoiseCost: edges are not located better than that).
+  const double n = static_cast<double>(obs.size());
+  const double noise = std::max(untilted.cost / n, kMinNoiseCost);  // per frame: 0.5 sigma^2
+  if ((untilted.cost - best.cost) / noise < kTiltChiSquare)
+    best = untilted, best_axis = a, best_tilt = 0;
+  out.end = end + best.delta;
+  out.axis = best_axis;
+  out.face_radius = best.face;
+  out.tilt_deg = best_tilt;
+  return out;
+}
+
+}  // namespace
+
+std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
+                              const Eigen::Vector3d& axis, double radius, std::string* why) {
+  const Eigen::Vector3d a = axis.normalized();
+  auto fit = fit_end_round(camera, frames, end, a, radius, why);
+  // A tilted axis changes what each frame measures (the band along the
+  // axis, the sides' direction): measure again along it, from the same end.
+  if (fit && fit->tilt_deg != 0.0) {
+    std::string again_why;
+    const auto again = fit_end_round(camera, frames, end, fit->axis, radius, &again_why);
+    const auto angle = [&](const EndFit& f) { return std::acos(std::clamp(f.axis.dot(a), -1.0, 1.0)) * 180.0 / M_PI; };
+    if (again && angle(*again) <= kMaxTilt) fit = again;
+    fit->tilt_deg = angle(*fit);
+  }
+  return fit;
+}
 
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                              const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
@@ -208,57 +461,13 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
   B.col(1) = a.cross(B.col(0));
   std::vector<Eigen::RowVector2d> rows;
   std::vector<double> mids;
-  std::vector<std::pair<double, double>> left, right;
   for (const auto& f : frames) {
-    const auto v = view_at(camera, f, c, radius);
-    if (!v) continue;
-    const auto ja = axis_direction(*v, a);
-    if (!ja) continue;
-    const auto& J = v->J;
-    const auto& px = v->px;
-    const double r_px = v->r_px;
-    const double window = std::max(8.0, 3.0 * r_px);
-    const Eigen::Vector2d d = ja->normalized(), n(-d.y(), d.x());
-    const double phi = std::atan2(d.y(), d.x());
-    // The tool's sides near its end: edges within the window, running along
-    // the projected axis (within 15 degrees), behind the end.
-    std::vector<std::pair<double, double>> side;
-    for (const auto& m : f.edges) {
-      const Eigen::Vector2d x(m.x - px.x(), m.y - px.y());
-      if (!(m.weight > 0) || x.norm() > window) continue;
-      const double along = d.dot(x);
-      if (along > r_px || along < -window) continue;
-      if (std::abs(std::sin(m.theta - phi)) > 0.26) continue;
-      side.emplace_back(n.dot(x), m.weight);
-    }
-    // Two sides, one each way of the midline: alternate between splitting
-    // them at the midline and putting the midline halfway between their
-    // outer weighted quartiles (quantiles, not means, so that a side with
-    // stronger contrast does not pull the midline; outer ones, so that
-    // texture running along the tool inside its outline counts less).
-    double mid = 0, width = 0;
-    bool ok = !side.empty();
-    for (int it = 0; ok && it < 4; ++it) {
-      left.clear();
-      right.clear();
-      double wl = 0, wr = 0;
-      for (const auto& s : side) {
-        if (s.first < mid) left.push_back(s), wl += s.second;
-        else right.push_back(s), wr += s.second;
-      }
-      if (std::min(wl, wr) < 0.15 * (wl + wr)) {
-        ok = false;
-        break;
-      }
-      const double l = weighted_quantile(left, 1.0 - kSideQuantile), r = weighted_quantile(right, kSideQuantile);
-      mid = 0.5 * (l + r);
-      width = r - l;
-    }
-    // Sides about a tool's width apart (the end's diameter, to twice it where
-    // the tool widens behind its end).
-    if (!ok || width < 0.8 * r_px || width > 5.0 * r_px) continue;
-    rows.push_back(n.transpose() * J * B);
-    mids.push_back(mid);
+    const auto x = axis_view(camera, f, c, a, radius);
+    if (!x) continue;
+    const auto mid = midline(*x, f);
+    if (!mid) continue;
+    rows.push_back(x->n.transpose() * x->v.J * B);
+    mids.push_back(*mid);
   }
   const auto n = static_cast<int>(rows.size());
   if (used) *used = n;
@@ -307,28 +516,9 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
   const Eigen::Vector3d a = axis.normalized();
   std::vector<double> shifts;
   for (const auto& f : frames) {
-    const auto v = view_at(camera, f, c, radius);
-    if (!v) continue;
-    const auto ja = axis_direction(*v, a);
-    if (!ja) continue;
-    const double r_px = v->r_px;
-    const Eigen::Vector2d d = ja->normalized(), n(-d.y(), d.x());
-    double strongest = 0;
-    std::vector<std::pair<double, double>> band;  // (along, weight)
-    for (const auto& m : f.edges) {
-      const Eigen::Vector2d x(m.x - v->px.x(), m.y - v->px.y());
-      const double along = d.dot(x);
-      if (!(m.weight > 0) || std::abs(n.dot(x)) > 0.5 * r_px || along < -0.5 * r_px || along > kExtentSearch * r_px)
-        continue;
-      band.emplace_back(along, m.weight);
-      strongest = std::max(strongest, static_cast<double>(m.weight));
-    }
-    if (band.empty()) continue;
-    // Every band has an edge of at least half its strongest weight: itself.
-    double far = -std::numeric_limits<double>::infinity();
-    for (const auto& [along, w] : band)
-      if (w >= kExtentWeight * strongest) far = std::max(far, along);
-    shifts.push_back(std::max(0.0, far) / ja->norm());
+    const auto x = axis_view(camera, f, c, a, radius);
+    if (!x) continue;
+    if (const auto far = far_edge(*x, f)) shifts.push_back(std::max(0.0, *far) / x->ja.norm());
   }
   if (used) *used = static_cast<int>(shifts.size());
   if (shifts.size() < std::max<std::size_t>(5, frames.size() / 4)) return std::nullopt;
@@ -337,7 +527,7 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 }
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
-                                double factor, std::string* why, bool centre) {
+                                double factor, std::string* why, bool centre, bool fit) {
   const Eigen::Vector3d c = e.tip_hand;
   if (!(e.tip_radius > 0)) {
     say(why, "the estimate has no tip radius (a detector without scale)");
@@ -347,17 +537,17 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     say(why, "nothing to move");
     return std::nullopt;
   }
-  const auto fit = fit_axis(camera, frames, c, e.tip_radius, why);
-  if (!fit) return std::nullopt;
-  if (fit->axis.dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
+  const auto axis_fit = fit_axis(camera, frames, c, e.tip_radius, why);
+  if (!axis_fit) return std::nullopt;
+  if (axis_fit->axis.dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
     say(why, "the axis from the images points across the tool");
     return std::nullopt;
   }
   ToolEnd t;
   t.disc_centre = c;
-  t.axis = fit->axis;
+  t.axis = axis_fit->axis;
   t.shift = factor * e.tip_radius;
-  t.frames = fit->inliers;
+  t.frames = axis_fit->inliers;
   if (centre) {
     std::string centre_why;
     if (const auto d = centre_across(camera, frames, c, t.axis, e.tip_radius, &t.centred_frames, &centre_why))
@@ -372,6 +562,22 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   else
     t.extent_frames = 0;
   t.end = c + t.across + t.shift * t.axis;
+  if (fit) {
+    t.median_end = t.end;
+    std::string fit_why;
+    if (auto f = fit_end(camera, frames, t.end, t.axis, e.tip_radius, &fit_why)) {
+      // The fit may not carry the end beyond the checks the move above obeys.
+      if ((f->end - t.median_end).norm() <= kMaxFitMove * e.tip_radius) {
+        t.end = f->end;
+        t.fit = std::move(f);
+      } else {
+        t.fit_note = "the fit moved the end " + std::to_string(static_cast<int>(std::lround((f->end - t.median_end).norm() * 1000))) +
+                     " mm, more than " + std::to_string(kMaxFitMove).substr(0, 3) + " tip radii";
+      }
+    } else {
+      t.fit_note = fit_why;
+    }
+  }
   return t;
 }
 

@@ -90,8 +90,15 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   const Camera cam = synthetic::camera();
   const auto poses = synthetic::turning_hand_poses(40, 13, kRim);
   const auto frames = circle_frames(cam, poses, {kRim, kBand}, 60, 8);
+  EndOptions no_rim;
+  no_rim.rim = false;
+  const auto radii = [](std::vector<double> r) {
+    EndOptions o;
+    o.rim_radii = std::move(r);
+    return o;
+  };
   std::string why;
-  const auto with = correct_end(cam, frames, synthetic::disc(kDisc, kR), 1.0, true, true, &why);
+  const auto with = correct_end(cam, frames, synthetic::disc(kDisc, kR), {}, &why);
   INFO(why);
   REQUIRE(with.has_value());
   CHECK_FALSE(with->end.has_value());  // tool_end declined: the circles' edges run across the tool
@@ -99,13 +106,13 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   CHECK((with->to - kRim).norm() < 0.002);
   CHECK(with->from == kDisc);
   CHECK(with->note.find("rim") != std::string::npos);
-  const auto without = correct_end(cam, frames, synthetic::disc(kDisc, kR), 1.0, true, false, &why);
+  const auto without = correct_end(cam, frames, synthetic::disc(kDisc, kR), no_rim, &why);
   CHECK_FALSE(without.has_value());
   // Given radii override the estimate's (the voter's first candidates may be
   // larger than its inliers, or its scale no guide at all): the best fit wins.
-  const auto tiny = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), 1.0, true, true, &why, {0.003, 0.0});
+  const auto tiny = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), radii({0.003, 0.0}), &why);
   CHECK_FALSE(tiny.has_value());
-  const auto ladder = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), 1.0, true, true, &why, {0.003, 0.01, 0.02, 0.04, 0.08});
+  const auto ladder = correct_end(cam, frames, synthetic::disc(kDisc, 0.003), radii({0.003, 0.01, 0.02, 0.04, 0.08}), &why);
   INFO(why);
   REQUIRE(ladder.has_value());
   CHECK((ladder->to - kRim).norm() < 0.002);

@@ -52,6 +52,40 @@ std::vector<EdgeFrame> cylinder_frames(const Camera& cam, const std::vector<Eige
   return frames;
 }
 
+// A tool seen from T whose end is a flat face: a disc of radius `face`
+// about `axis` at `end`, projected point by point (so a tilted face is an
+// ellipse reaching beyond its centre along the tool), and its two sides,
+// 3 face radii long, `face` from the axis (or tapering to a point at `end`
+// when face is 0: then the sides are a cone of half-width `body`).
+EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
+                      const Eigen::Vector3d& axis, double face, double body) {
+  EdgeFrame f;
+  f.T_cam_hand = T;
+  const auto push = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& dir) {
+    f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()),
+                       static_cast<float>(std::atan(dir.y() / (std::abs(dir.x()) > 1e-9 ? dir.x() : 1e-9))), 1.0f});
+  };
+  const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+  for (int k = 0; k < 64 && face > 0; ++k) {
+    const double phi = 2 * M_PI * k / 64;
+    const Eigen::Vector3d p = end + face * (std::cos(phi) * u + std::sin(phi) * w);
+    const Eigen::Vector3d q = end + face * (std::cos(phi + 0.01) * u + std::sin(phi + 0.01) * w);
+    push(predict(cam, T, p), predict(cam, T, q) - predict(cam, T, p));
+  }
+  // The sides: the outline of the body's image, `body` across the axis in
+  // the image, from 3 body widths behind the end to the end (or to the point).
+  const Eigen::Vector2d e = predict(cam, T, end), b = predict(cam, T, end - 3 * body * axis);
+  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
+  const double r_end = (face > 0 ? face : 0.0) * cam.K(0, 0) / (T * end).z();
+  const double r_back = body * cam.K(0, 0) / (T * (end - 3 * body * axis)).z();
+  for (const double s : {-1.0, 1.0})
+    for (double t = 0; t <= 1.0; t += 0.02) {
+      const Eigen::Vector2d x = b + t * (e - b) + s * ((1 - t) * r_back + t * r_end) * n;
+      push(x, e + s * r_end * n - (b + s * r_back * n));
+    }
+  return f;
+}
+
 using synthetic::disc;
 
 }  // namespace
@@ -69,10 +103,19 @@ TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_e
     REQUIRE(a.has_value());
     CAPTURE(axis.transpose(), a->transpose());
     CHECK(std::acos(std::min(1.0, a->dot(axis))) < 12.0 * M_PI / 180.0);
+    const auto median = tool_end(cam, frames, disc(centre, R), 1.0, &why, true, false);
+    REQUIRE(median.has_value());
+    CHECK((median->end - end).norm() < 0.003);
+    CHECK(median->frames > 60);
+    // fit_end on top: this clutter is as strong as the outline and lies
+    // beyond the end, in the band where the outline's end is looked for, in
+    // about half the frames. The median shrugs it off; the fit's robust loss
+    // only limits it (in the pipeline the kinematic gate weakens such edges).
     const auto t = tool_end(cam, frames, disc(centre, R), 1.0, &why);
     REQUIRE(t.has_value());
-    CHECK((t->end - end).norm() < 0.003);
-    CHECK(t->frames > 60);
+    REQUIRE(t->fit.has_value());
+    CHECK(t->median_end == median->end);
+    CHECK((t->end - end).norm() < 0.005);
   }
 }
 
@@ -132,12 +175,21 @@ TEST_CASE("centre_across puts a disc centre that leans across the tool back on i
     // The lean is corrected except along the mean line of sight, which the
     // frames' spread of views fixes only weakly (the ridge keeps it small).
     CHECK((c + *d - (end - R * axis)).norm() < 0.6 * lean.norm());
-    const auto t = tool_end(cam, frames, disc(c, R), 1.0, &why, true);
+    // Without fit_end, which measures the midline again from the end.
+    const auto t = tool_end(cam, frames, disc(c, R), 1.0, &why, true, false);
     REQUIRE(t.has_value());
-    const auto plain = tool_end(cam, frames, disc(c, R), 1.0, &why, false);
+    const auto plain = tool_end(cam, frames, disc(c, R), 1.0, &why, false, false);
     REQUIRE(plain.has_value());
     CHECK(plain->across.norm() == 0.0);
     CHECK((t->end - end).norm() < (plain->end - end).norm());
+    // With it, either way; the clutter beyond the end (see the first test)
+    // costs it some of the median's accuracy.
+    for (const bool centre : {true, false}) {
+      const auto fitted = tool_end(cam, frames, disc(c, R), 1.0, &why, centre, true);
+      REQUIRE(fitted.has_value());
+      REQUIRE(fitted->fit.has_value());
+      CHECK((fitted->end - end).norm() < 0.006);
+    }
   }
   // Edges on one side only: no midline, and no move.
   std::vector<EdgeFrame> one_side;
@@ -168,6 +220,8 @@ TEST_CASE("tool_end moves to where the outline ends, whatever the voter's radius
   std::string why;
   const auto t = tool_end(cam, frames, disc(centre, 1.8 * R), 1.0, &why, false);
   REQUIRE(t.has_value());
+  REQUIRE(t->fit.has_value());
+  CAPTURE(t->fit->face_radius, t->fit->tilt_deg, t->end.transpose(), t->median_end.transpose());
   CHECK(t->extent_frames > 60);
   CHECK(std::abs(t->shift - R) < 0.002);
   CHECK((t->end - end).norm() < 0.003);
@@ -175,4 +229,64 @@ TEST_CASE("tool_end moves to where the outline ends, whatever the voter's radius
   std::vector<EdgeFrame> empty;
   for (const auto& T : poses) empty.push_back(EdgeFrame{T, {}});
   CHECK_FALSE(outline_extent(cam, empty, centre, axis, R).has_value());
+}
+
+TEST_CASE("fit_end finds a flat face's centre, and the depth the median move leaves wrong") {
+  const Camera cam = synthetic::camera();
+  const double face = 0.015;
+  const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.0, 0.2);
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : synthetic::turning_hand_poses(150, 11, end)) frames.push_back(faced_frame(cam, T, end, axis, face, face));
+  // The voter's disc a face radius inside the end, and its estimate 6 mm
+  // off along the line of sight (x_H points at the camera).
+  const Eigen::Vector3d centre = end - face * axis + Eigen::Vector3d(0.006, 0, 0);
+  std::string why;
+  const auto median = tool_end(cam, frames, disc(centre, face), 1.0, &why, true, false);
+  INFO(why);
+  REQUIRE(median.has_value());
+  const auto fitted = tool_end(cam, frames, disc(centre, face), 1.0, &why, true, true);
+  REQUIRE(fitted.has_value());
+  INFO(fitted->fit_note);
+  REQUIRE(fitted->fit.has_value());
+  CAPTURE(median->end.transpose(), fitted->end.transpose(), fitted->fit->face_radius, fitted->fit->tilt_deg);
+  CHECK((median->end - end).norm() > 0.003);  // the face's reach and the depth, left
+  CHECK((fitted->end - end).norm() < 0.0015);
+  CHECK(fitted->fit->face_radius == Approx(face).margin(0.003));
+  CHECK(fitted->fit->along_frames > 100);
+}
+
+TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward the camera") {
+  const Camera cam = synthetic::camera();
+  const Eigen::Vector3d end(0.0, 0.0, 0.2);
+  for (const double lean : {0.0, 0.25}) {
+    // The true axis leans `lean` rad toward the camera; fit_end starts from
+    // the upright one, as a frames' line directions leave it.
+    const Eigen::Vector3d truth = Eigen::Vector3d(std::sin(lean), 0, std::cos(lean));
+    std::vector<EdgeFrame> pointed, faced;
+    for (const auto& T : synthetic::turning_hand_poses(150, 17, end)) {
+      pointed.push_back(faced_frame(cam, T, end, truth, 0.0, 0.008));
+      faced.push_back(faced_frame(cam, T, end, truth, 0.015, 0.015));
+    }
+    std::string why;
+    const auto p = fit_end(cam, pointed, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.008, &why);
+    INFO(why);
+    REQUIRE(p.has_value());
+    CAPTURE(lean, p->end.transpose(), p->face_radius, p->tilt_deg);
+    CHECK((p->end - end).norm() < 0.0015);
+    CHECK(p->face_radius < 0.002);
+    const auto f = fit_end(cam, faced, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.015, &why);
+    REQUIRE(f.has_value());
+    CAPTURE(f->end.transpose(), f->face_radius, f->tilt_deg, f->axis.transpose());
+    CHECK((f->end - end).norm() < 0.0015);
+    CHECK(f->face_radius == Approx(0.015).margin(0.003));
+    // A face's reach shows the tilt; with none there is no reason to tilt.
+    if (lean == 0.0) CHECK(f->tilt_deg == 0.0);
+    else CHECK(std::acos(std::min(1.0, f->axis.dot(truth))) < 5.0 * M_PI / 180.0);
+  }
+  // Frames that do not show the outline's end: nothing to fit.
+  std::vector<EdgeFrame> empty;
+  for (const auto& T : synthetic::turning_hand_poses(20, 3, end)) empty.push_back(EdgeFrame{T, {}});
+  std::string why;
+  CHECK_FALSE(fit_end(cam, empty, end, Eigen::Vector3d::UnitZ(), 0.01, &why).has_value());
+  CHECK_THAT(why, Catch::Contains("outline ends"));
 }

@@ -82,6 +82,9 @@ class EstimatorComponent : public Component {
             "this many times the outline's extent beyond it (tip radii where unseen), to its end (tool_end.hpp); "
             "0 = off")
         .range(0.0, 3.0);
+    s.param("end_fit", true,
+            "batch, with end_correction: then refine the end from every frame's edges at once, with a flat end "
+            "face's reach and the axis's tilt toward the camera (tool_end.hpp, fit_end)");
     s.param("end_rim", true,
             "batch, with end_correction: when the edges show no axis along the tool (a broad end whose rim outvotes "
             "its sides, as a cup's), move to the centre of the end's rim instead, a circle fitted in the hand frame "
@@ -104,6 +107,7 @@ class EstimatorComponent : public Component {
     out_ = p.get<std::string>("out");
     alt_margin_ = p.get<double>("alt_margin");
     end_correction_ = p.get<double>("end_correction");
+    end_fit_ = p.get<bool>("end_fit");
     end_rim_ = p.get<bool>("end_rim");
     rim_radii_ = p.get<std::vector<double>>("rim_radii");
     for (const double r : rim_radii_)
@@ -213,9 +217,13 @@ class EstimatorComponent : public Component {
       std::string why;
       // The live voter's scale may be no guide (its first candidates at
       // r_min): the rim is also tried from each of rim_radii.
-      std::vector<double> radii = rim_radii_;
-      radii.insert(radii.begin(), first_candidate_radius(camera_, batch_, main->tip_hand));
-      if (const auto end = correct_end(camera_, edge_frames_, *main, end_correction_, true, end_rim_, &why, radii)) {
+      EndOptions options;
+      options.factor = end_correction_;
+      options.fit = end_fit_;
+      options.rim = end_rim_;
+      options.rim_radii = rim_radii_;
+      options.rim_radii.insert(options.rim_radii.begin(), first_candidate_radius(camera_, batch_, main->tip_hand));
+      if (const auto end = correct_end(camera_, edge_frames_, *main, options, &why)) {
         main->tip_hand = end->to;
         main->warnings.push_back("tool end: " + end->note);
       } else {
@@ -250,7 +258,7 @@ class EstimatorComponent : public Component {
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
   double alt_margin_ = kDistalMargin, end_correction_ = 0.0;
-  bool end_rim_ = true;
+  bool end_fit_ = true, end_rim_ = true;
   std::vector<double> rim_radii_;
   std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;

@@ -62,6 +62,15 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
 double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,
                               const Eigen::Vector3d& c);
 
+// How correct_end goes from the voter's disc centre to the tool's end.
+struct EndOptions {
+  double factor = 1.0;             // the move along the axis, times the outline's extent
+  bool centre = true;              // first onto the tool's axis line (centre_across)
+  bool fit = true;                 // then refine the end from every frame at once (fit_end)
+  bool rim = true;                 // with no axis along the tool, fit a broad end's rim
+  std::vector<double> rim_radii;   // [m] the rim's fits start from; none: the estimate's tip_radius
+};
+
 // The move from an estimate of the voter's disc centre to the tool's end:
 // tool_end's, and when that finds no axis along the tool and `rim` is set,
 // to the centre of the end's rim (fit_rim, from each positive radius of
@@ -76,8 +85,7 @@ struct EndCorrection {
   std::optional<Rim> rim;      // when the rim did
 };
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                         const Estimate& estimate, double factor = 1.0, bool centre = true,
-                                         bool rim = true, std::string* why = nullptr,
-                                         const std::vector<double>& rim_radii = {});
+                                         const Estimate& estimate, const EndOptions& options = {},
+                                         std::string* why = nullptr);
 
 }  // namespace tipflow::estimator

@@ -33,6 +33,16 @@ struct EdgeFrame {
   std::vector<ImageEdge> edges;
 };
 
+// fit_end's answer: the end, the axis it used, and the end face's radius.
+struct EndFit {
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();     // {H} [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, {H}: the given axis, or it tilted
+  double face_radius = 0.0;                          // [m]: 0 for a pointed end
+  double tilt_deg = 0.0;                             // the angle between that axis and the given one
+  int along_frames = 0;                              // frames that showed where the outline ends
+  int across_frames = 0;                             // frames that showed both sides
+};
+
 struct ToolEnd {
   Eigen::Vector3d disc_centre = Eigen::Vector3d::Zero();  // the estimate it started from, {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
@@ -43,6 +53,9 @@ struct ToolEnd {
   int frames = 0;                                         // frames whose line agrees with the axis
   int centred_frames = 0;                                 // frames that showed both sides (centre_across)
   std::string centre_note;                                // why there is no move across, when there is none
+  Eigen::Vector3d median_end = Eigen::Vector3d::Zero();   // the end before fit_end (with `fit`)
+  std::optional<EndFit> fit;                              // fit_end's answer, when it was taken
+  std::string fit_note;                                   // why it was not, with `fit`
 };
 
 // The tool's axis from the images. Near the disc centre's projection the
@@ -80,8 +93,32 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // With `centre`, the disc centre is first moved across the axis onto the
 // tool's axis line (centre_across); without, or when that declines (see
 // centre_note), only along it.
+//
+// With `fit`, that end is then refined by fit_end (below) from every frame at
+// once; the fit is taken unless it declines or moves the end more than two
+// tip radii (fit_note says which).
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
-                                double factor = 1.0, std::string* why = nullptr, bool centre = true);
+                                double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true);
+
+// The tool's end from every frame at once. The median move above treats the
+// outline's end as one point in {H}, so two things it cannot see turn into
+// depth along the mean line of sight, where ~15-35 degree views fix the
+// estimate least: the view-dependent reach of a flat end face (a bottle's
+// mouth seen tilted reaches R |sin tilt| beyond its centre along the tool),
+// and a tilt of the axis toward the camera, which the frames' line
+// directions hardly show. Here each frame gives, measured from `end`'s pixel,
+// where its outline ends along the projected axis (as outline_extent) and,
+// where it shows both sides, where their midline lies across it (as
+// centre_across); the end's move in 3D and the face radius R >= 0 are fitted
+// to all of them (robust Gauss-Newton; see solve_end in tool_end.cpp), for
+// the given axis and for it tilted by up to 30 degrees toward the mean line
+// of sight. A tilt is kept only where it fits significantly better (a
+// chi-square test at 1 %); the frames are then measured again along the
+// tilted axis and fitted once more. A pointed end comes out with R near 0.
+// Nullopt, with `why`, when fewer than a quarter of the frames (or 5) show
+// the outline's end.
+std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
+                              const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
 
 // How far beyond c, along unit `axis` in {H} [m], the tool's outline ends:
 // in each frame where the axis is not foreshortened, the farthest edge along
