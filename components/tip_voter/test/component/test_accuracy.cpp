@@ -192,6 +192,25 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   CHECK(without > 0.02);
 }
 
+TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's face and the depth the median move misses") {
+  // The mouth is a disc 14.5 mm in radius: seen tilted, the outline reaches
+  // past its centre by R |sin tilt|, which the one move in {H} turns into
+  // depth along the line of sight (7.3 mm off without the fit).
+  const auto dir = temp_dir("accuracy_face");
+  std::string output;
+  const auto d = detect_sim(dir, "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "", &output);
+  CHECK(output.find("fitted to every frame") != std::string::npos);
+  const double with = estimate_error(d.seq, d.csv, dir / "fit.yaml");
+  const CliResult off = tipflow_cli("detect " + d.seq.string() + " --end-fit off --out " + (dir / "off.csv").string() +
+                                    " --progress off");
+  REQUIRE(off.exit_code == 0);
+  CHECK(off.output.find("fitted to every frame") == std::string::npos);
+  const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
+  CAPTURE(with, without);
+  CHECK(with < 0.003);
+  CHECK(without > 0.005);
+}
+
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
   // A 320x240 cup whose first estimate is a disc on the forearm (221 mm off):
   // the robot file's forearm capsule rules it out, in detect's guiding
