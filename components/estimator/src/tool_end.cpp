@@ -29,6 +29,9 @@ constexpr double kMaxTilt = 30.0;        // [deg] fit_end's search for the axis'
 constexpr double kTiltChiSquare = 6.63;  // chi-square(1) at 1 %: a tilt must explain the frames this much better
 constexpr double kMinNoiseCost = 0.125;  // 0.5 sigma^2 for sigma = 0.5 px: fit_end's least noise per frame
 constexpr double kMaxFitMove = 2.0;      // [tip radii] fit_end's end from the median's, at most
+// fit_end's mean Huber cost per measurement at most ([px^2]; a mean residual of about 7 px)
+constexpr double kMaxFitCost = 10.0;
+constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this of the tool's width near its end
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -252,17 +255,16 @@ std::optional<double> far_edge(const AxisView& x, const EdgeFrame& f) {
 // sides are the edges within the window that run along the projected axis
 // (within 15 degrees), behind p. Nullopt when the frame does not show two
 // sides about a tool's width apart.
-std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double behind_radii = -1) {
+std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double* width_px = nullptr) {
   const double r_px = x.v.r_px;
   const double window = std::max(8.0, 3.0 * r_px);
-  const double behind = behind_radii > 0 ? behind_radii * r_px : window;
   const double phi = std::atan2(x.d.y(), x.d.x());
   std::vector<std::pair<double, double>> side, left, right;
   for (const auto& m : f.edges) {
     const Eigen::Vector2d e(m.x - x.v.px.x(), m.y - x.v.px.y());
     if (!(m.weight > 0) || e.norm() > window) continue;
     const double along = x.d.dot(e);
-    if (along > r_px || along < -behind) continue;
+    if (along > r_px || along < -window) continue;
     if (std::abs(std::sin(m.theta - phi)) > 0.26) continue;
     side.emplace_back(x.n.dot(e), m.weight);
   }
@@ -289,6 +291,7 @@ std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double behi
   // Sides about a tool's width apart (the end's diameter, to twice it where
   // the tool widens behind its end).
   if (width < 0.8 * r_px || width > 5.0 * r_px) return std::nullopt;
+  if (width_px) *width_px = width;
   return mid;
 }
 
@@ -322,16 +325,17 @@ struct EndSolution {
 // Gauss-Newton, re-linearised kGaussNewtonSteps times, each solved by Huber
 // IRLS; a negative R is clamped to zero and the rest solved again. A weak
 // ridge keeps directions that no frame measures (across the tool, when no
-// frame shows both sides) where they were. Four unknowns and a few hundred
+// frame shows both sides) where they were. R is held within [0, face_max]. Four unknowns and a few hundred
 // rows: Eigen's LDLT, no optimiser library needed.
 EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& obs, const Eigen::Vector3d& ref,
-                      const Eigen::Vector3d& a, bool with_face, double radius) {
+                      const Eigen::Vector3d& a, double face_max, double radius) {
   using Row = Eigen::Matrix<double, 1, 4>;
   const Eigen::Matrix3d across_a = Eigen::Matrix3d::Identity() - a * a.transpose();
   std::vector<Row> rows(obs.size());
   std::vector<double> offset(obs.size());  // model = row . y + offset
   Eigen::Vector4d y = Eigen::Vector4d::Zero();
-  bool face_free = with_face;
+  bool face_free = face_max > 0;
+  double face_fixed = 0;  // R's value while it is not free
   EndSolution s;
   for (int step = 0; step < kGaussNewtonSteps; ++step) {
     const Eigen::Vector3d at = ref + y.head<3>();
@@ -360,13 +364,18 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
       }
       s.cost = cost;
       if (!face_free) {
+        g -= H.col(3) * face_fixed;
         H.row(3).setZero();
         H.col(3).setZero();
         H(3, 3) = 1;
-        g(3) = 0;
+        g(3) = face_fixed;
       }
       y = H.ldlt().solve(g);
-      if (face_free && y(3) < 0) face_free = false, y(3) = 0;
+      if (face_free && (y(3) < 0 || y(3) > face_max)) {
+        face_free = false;
+        face_fixed = y(3) < 0 ? 0.0 : face_max;
+        y(3) = face_fixed;
+      }
     }
   }
   s.delta = y.head<3>();
@@ -385,12 +394,17 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   std::vector<EndObservation> obs;
   EndFit out;
   Eigen::Vector3d sight = Eigen::Vector3d::Zero();
+  std::vector<double> widths;  // [m] between the sides, near the end
   for (const auto& f : frames) {
     const auto x = axis_view(camera, f, end, a, radius);
     if (!x) continue;
     sight += (f.T_cam_hand.linear().transpose() * x->v.p).normalized();
     if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, *far, true}), ++out.along_frames;
-    if (const auto mid = midline(*x, f)) obs.push_back({&f, x->n, *mid, false}), ++out.across_frames;
+    double width = 0;
+    if (const auto mid = midline(*x, f, &width)) {
+      obs.push_back({&f, x->n, *mid, false}), ++out.across_frames;
+      widths.push_back(width * x->v.p.z() / camera.K(0, 0));
+    }
   }
   if (out.along_frames < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
     say(why, "only " + std::to_string(out.along_frames) + " frames show where the outline ends");
@@ -404,7 +418,15 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     return std::nullopt;
   }
   u.normalize();
-  const EndSolution untilted = solve_end(camera, obs, end, a, true, radius);
+  // A face no wider than the tool near its end (no larger than the tip
+  // radius where fewer than 5 frames show both sides).
+  double face_max = radius;
+  if (widths.size() >= 5) {
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+    out.width = widths[widths.size() / 2];
+    face_max = kFaceOfWidth * out.width;
+  }
+  const EndSolution untilted = solve_end(camera, obs, end, a, face_max, radius);
   if (!std::isfinite(untilted.cost)) {
     say(why, "the end moved behind a camera");
     return std::nullopt;
@@ -416,7 +438,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     if (std::abs(deg) < 1e-9) continue;
     const double b = deg * M_PI / 180.0;
     const Eigen::Vector3d t = (std::cos(b) * a + std::sin(b) * u).normalized();
-    if (const EndSolution s = solve_end(camera, obs, end, t, true, radius); s.cost < best.cost)
+    if (const EndSolution s = solve_end(camera, obs, end, t, face_max, radius); s.cost < best.cost)
       best = s, best_axis = t, best_tilt = deg;
   }
   // The tilt is one more unknown: kept only where it explains the frames
@@ -425,8 +447,15 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   // kMinNoiseCost: edges are not located better than that).
   const double n = static_cast<double>(obs.size());
   const double noise = std::max(untilted.cost / n, kMinNoiseCost);  // per frame: 0.5 sigma^2
-  if ((untilted.cost - best.cost) / noise < kTiltChiSquare)
+  // A best tilt at the search's bound is no minimum found.
+  if ((untilted.cost - best.cost) / noise < kTiltChiSquare || std::abs(best_tilt) >= kMaxTilt)
     best = untilted, best_axis = a, best_tilt = 0;
+  // Frames that disagree this much say nothing reliable about the end.
+  if (best.cost / n > kMaxFitCost) {
+    say(why, "the frames disagree: " + std::to_string(best.cost / n).substr(0, 4) +
+                 " of robust cost per measurement, over " + std::to_string(kMaxFitCost).substr(0, 4));
+    return std::nullopt;
+  }
   out.end = end + best.delta;
   out.axis = best_axis;
   out.face_radius = best.face;
@@ -566,12 +595,12 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     t.median_end = t.end;
     std::string fit_why;
     if (auto f = fit_end(camera, frames, t.end, t.axis, e.tip_radius, &fit_why)) {
-      // The fit may not carry the end beyond the checks the move above obeys.
-      if ((f->end - t.median_end).norm() <= kMaxFitMove * e.tip_radius) {
+      // A refinement, not a new answer.
+      if (const double moved = (f->end - t.median_end).norm(); moved <= kMaxFitMove * e.tip_radius) {
         t.end = f->end;
         t.fit = std::move(f);
       } else {
-        t.fit_note = "the fit moved the end " + std::to_string(static_cast<int>(std::lround((f->end - t.median_end).norm() * 1000))) +
+        t.fit_note = "the fit moved the end " + std::to_string(static_cast<int>(std::lround(moved * 1000))) +
                      " mm, more than " + std::to_string(kMaxFitMove).substr(0, 3) + " tip radii";
       }
     } else {

@@ -38,6 +38,7 @@ struct EndFit {
   Eigen::Vector3d end = Eigen::Vector3d::Zero();     // {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, {H}: the given axis, or it tilted
   double face_radius = 0.0;                          // [m]: 0 for a pointed end
+  double width = 0.0;                                // [m] the tool's median width near its end (0: unseen)
   double tilt_deg = 0.0;                             // the angle between that axis and the given one
   int along_frames = 0;                              // frames that showed where the outline ends
   int across_frames = 0;                             // frames that showed both sides
@@ -96,7 +97,7 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 //
 // With `fit`, that end is then refined by fit_end (below) from every frame at
 // once; the fit is taken unless it declines or moves the end more than two
-// tip radii (fit_note says which).
+// tip radii: a refinement, not a new answer (fit_note says which).
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true);
 
@@ -113,10 +114,13 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // to all of them (robust Gauss-Newton; see solve_end in tool_end.cpp), for
 // the given axis and for it tilted by up to 30 degrees toward the mean line
 // of sight. A tilt is kept only where it fits significantly better (a
-// chi-square test at 1 %); the frames are then measured again along the
-// tilted axis and fitted once more. A pointed end comes out with R near 0.
-// Nullopt, with `why`, when fewer than a quarter of the frames (or 5) show
-// the outline's end.
+// chi-square test at 1 %, and not at the search's bound); the frames are
+// then measured again along the tilted axis and fitted once more. R is at
+// most 0.6 of the tool's median width near its end, between its sides
+// (where at least 5 frames show both; else at most the tip radius). A
+// pointed end comes out with R near 0. Nullopt, with `why`, when fewer than a quarter of the frames
+// (or 5) show the outline's end, or when the frames disagree (a mean robust
+// cost per measurement over 10 px^2, about 7 px).
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
                               const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
 
