@@ -283,6 +283,25 @@ TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward 
     if (lean == 0.0) CHECK(f->tilt_deg == 0.0);
     else CHECK(std::acos(std::min(1.0, f->axis.dot(truth))) < 5.0 * M_PI / 180.0);
   }
+  // Frames whose edges are scattered at random: each shows an "end", and
+  // they disagree by tens of pixels; no fit rather than a made-up end.
+  std::mt19937 rng(5);
+  std::vector<EdgeFrame> scattered;
+  for (const auto& T : synthetic::turning_hand_poses(100, 23, end)) {
+    EdgeFrame f;
+    f.T_cam_hand = T;
+    const Eigen::Vector2d e = predict(cam, T, end);
+    std::uniform_real_distribution<double> u(-60, 60), ang(-M_PI / 2, M_PI / 2);
+    for (int k = 0; k < 15; ++k)
+      f.edges.push_back({static_cast<float>(e.x() + u(rng)), static_cast<float>(e.y() + u(rng)),
+                         static_cast<float>(ang(rng)), 1.0f});
+    scattered.push_back(std::move(f));
+  }
+  {
+    std::string why;
+    CHECK_FALSE(fit_end(cam, scattered, end, Eigen::Vector3d::UnitZ(), 0.015, &why).has_value());
+    CHECK_THAT(why, Catch::Contains("disagree"));
+  }
   // Frames that do not show the outline's end: nothing to fit.
   std::vector<EdgeFrame> empty;
   for (const auto& T : synthetic::turning_hand_poses(20, 3, end)) empty.push_back(EdgeFrame{T, {}});
