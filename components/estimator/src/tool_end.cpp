@@ -31,6 +31,8 @@ constexpr double kMinNoiseCost = 0.125;  // 0.5 sigma^2 for sigma = 0.5 px: fit_
 constexpr double kMaxFitMove = 2.0;      // [tip radii] fit_end's end from the median's, at most
 // fit_end's mean Huber cost per measurement at most ([px^2]; a mean residual of about 7 px)
 constexpr double kMaxFitCost = 10.0;
+constexpr double kPointFace = 0.1;       // fit_end: a face under this of the tool's width is a point
+constexpr double kFlatFace = 0.4;        // fit_end: a face over this of it is the flat end; between, neither
 constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this of the tool's width near its end
 
 // One frame's line through the disc centre's projection.
@@ -454,6 +456,16 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   if (best.cost / n > kMaxFitCost) {
     say(why, "the frames disagree: " + std::to_string(best.cost / n).substr(0, 4) +
                  " of robust cost per measurement, over " + std::to_string(kMaxFitCost).substr(0, 4));
+    return std::nullopt;
+  }
+  // The model knows two ends: a point (R = 0) and a flat face as wide as
+  // the tool there (R about half its width). A rounded end, a brush's tuft
+  // or a marker's dome, fits as neither: R comes out in between, and its
+  // trade against depth is then worth nothing (measured: as many fits worse
+  // as better there, where points and faces improved on 24 of 36).
+  if (out.width > 0 && best.face > kPointFace * out.width && best.face < kFlatFace * out.width) {
+    say(why, "the end is neither pointed nor flat: a face of " + std::to_string(best.face * 1000).substr(0, 4) +
+                 " mm on a tool " + std::to_string(out.width * 1000).substr(0, 4) + " mm wide");
     return std::nullopt;
   }
   out.end = end + best.delta;

@@ -111,10 +111,11 @@ TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_e
     // beyond the end, in the band where the outline's end is looked for, in
     // about half the frames. The median shrugs it off; the fit's robust loss
     // only limits it (in the pipeline the kinematic gate weakens such edges).
+    // Here it may also decline (a face between a point's and a flat end's).
     const auto t = tool_end(cam, frames, disc(centre, R), 1.0, &why);
     REQUIRE(t.has_value());
-    REQUIRE(t->fit.has_value());
     CHECK(t->median_end == median->end);
+    CHECK(t->fit.has_value() != !t->fit_note.empty());
     CHECK((t->end - end).norm() < 0.005);
   }
 }

@@ -118,9 +118,13 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // then measured again along the tilted axis and fitted once more. R is at
 // most 0.6 of the tool's median width near its end, between its sides
 // (where at least 5 frames show both; else at most the tip radius). A
-// pointed end comes out with R near 0. Nullopt, with `why`, when fewer than a quarter of the frames
-// (or 5) show the outline's end, or when the frames disagree (a mean robust
-// cost per measurement over 10 px^2, about 7 px).
+// pointed end comes out with R near 0, a flat one with R near half the
+// tool's width. Nullopt, with `why`, when fewer than a quarter of the frames
+// (or 5) show the outline's end; when the frames disagree (a mean robust
+// cost per measurement over 10 px^2, about 7 px); and when R lies between
+// 0.1 and 0.4 of the tool's width: a rounded end (a brush's tuft), which
+// the model fits as neither, and where the fit was as often worse as better
+// over 54 simulated sequences (docs/results-perception.md, fifth session).
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
                               const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
 
