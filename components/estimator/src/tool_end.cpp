@@ -461,8 +461,8 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   // The model knows two ends: a point (R = 0) and a flat face as wide as
   // the tool there (R about half its width). A rounded end, a brush's tuft
   // or a marker's dome, fits as neither: R comes out in between, and its
-  // trade against depth is then worth nothing (measured: as many fits worse
-  // as better there, where points and faces improved on 24 of 36).
+  // trade against depth is then worth nothing (measured over 53 sequences:
+  // 4 fits better and 4 worse there; points and faces 26 better, 3 worse).
   if (out.width > 0 && best.face > kPointFace * out.width && best.face < kFlatFace * out.width) {
     say(why, "the end is neither pointed nor flat: a face of " + std::to_string(best.face * 1000).substr(0, 4) +
                  " mm on a tool " + std::to_string(out.width * 1000).substr(0, 4) + " mm wide");

@@ -124,7 +124,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // cost per measurement over 10 px^2, about 7 px); and when R lies between
 // 0.1 and 0.4 of the tool's width: a rounded end (a brush's tuft), which
 // the model fits as neither, and where the fit was as often worse as better
-// over 54 simulated sequences (docs/results-perception.md, fifth session).
+// over 53 simulated sequences (docs/results-perception.md, fifth session).
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
                               const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
 
