@@ -342,12 +342,14 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (end->fit)
       note << " -> [" << end->median_end.transpose() << "] m; fitted to every frame ("
            << end->fit->along_frames << " show the outline's end, " << end->fit->across_frames
-           << " both sides; the tool " << end->fit->width * 1000 << " mm wide there): an end face of radius "
+           << " both sides"
+           << (end->fit->width > 0 ? "; the tool " + std::to_string(static_cast<int>(std::lround(end->fit->width * 1000))) + " mm wide there" : std::string())
+           << "): an end face of radius "
            << end->fit->face_radius * 1000 << " mm, the axis tilted "
            << end->fit->tilt_deg << " deg toward the line of sight";
     note << " -> [" << c.to.transpose() << "] m";
     if (options.centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
-    if (options.fit && !end->fit) note << "; no fit to every frame: " << end->fit_note;
+    if (options.fit && !end->fit && !end->fit_note.empty()) note << "; no fit to every frame: " << end->fit_note;
     c.note = note.str();
     c.end = std::move(end);
     return c;

@@ -27,7 +27,7 @@ constexpr int kGaussNewtonSteps = 3;     // re-linearisations of fit_end's proje
 constexpr double kEndRidge = 1e-4;       // of the frames' summed information, on fit_end's unknowns
 constexpr double kMaxTilt = 30.0;        // [deg] fit_end's search for the axis's tilt toward the line of sight
 constexpr double kTiltChiSquare = 6.63;  // chi-square(1) at 1 %: a tilt must explain the frames this much better
-constexpr double kMinNoiseCost = 0.125;  // 0.5 sigma^2 for sigma = 0.5 px: fit_end's least noise per frame
+constexpr double kMinNoiseCost = 0.125;  // 0.5 sigma^2 for sigma = 0.5 px: fit_end's least noise per measurement
 constexpr double kMaxFitMove = 2.0;      // [tip radii] fit_end's end from the median's, at most
 // fit_end's mean Huber cost per measurement at most ([px^2]; a mean residual of about 7 px)
 constexpr double kMaxFitCost = 10.0;
@@ -303,14 +303,10 @@ std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double* wid
 struct EndObservation {
   const EdgeFrame* frame = nullptr;
   Eigen::Vector2d dir;
-  double value = 0;  // [px]
+  Eigen::Vector2d ref_px;  // the reference's pixel in this frame
+  double value = 0;        // [px]
   bool along = false;
 };
-
-Eigen::Vector2d pixel_of(const Camera& camera, const Eigen::Isometry3d& T, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d q = T * p;
-  return {camera.K(0, 0) * q.x() / q.z() + camera.K(0, 2), camera.K(1, 1) * q.y() / q.z() + camera.K(1, 2)};
-}
 
 struct EndSolution {
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // from the reference, {H} [m]
@@ -325,10 +321,12 @@ struct EndSolution {
 // face's reach beyond its centre along the projected axis: a disc of radius
 // R across a reaches R |(I - a a^T) J^T d| pixels, about R |sin tilt| f / z.
 // Gauss-Newton, re-linearised kGaussNewtonSteps times, each solved by Huber
-// IRLS; a negative R is clamped to zero and the rest solved again. A weak
-// ridge keeps directions that no frame measures (across the tool, when no
-// frame shows both sides) where they were. R is held within [0, face_max]. Four unknowns and a few hundred
-// rows: Eigen's LDLT, no optimiser library needed.
+// IRLS. R is kept within [0, face_max] by a one-way active set: once a solve
+// puts it outside, it is held at that bound for the rest of the fit and the
+// other unknowns are solved with it fixed. A weak ridge keeps directions that
+// no frame measures (across the tool, when no frame shows both sides) where
+// they were. Four unknowns and a few hundred rows: Eigen's LDLT, no
+// optimiser library needed. An infinite cost: the end went behind a camera.
 EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& obs, const Eigen::Vector3d& ref,
                       const Eigen::Vector3d& a, double face_max, double radius) {
   using Row = Eigen::Matrix<double, 1, 4>;
@@ -344,11 +342,11 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
     double information = 0;
     for (std::size_t k = 0; k < obs.size(); ++k) {
       const auto v = view_at(camera, *obs[k].frame, at, radius);
-      if (!v) return s;  // behind a camera: no solution
+      if (!v) return EndSolution{};  // behind a camera: no solution
       const Eigen::Vector2d& dir = obs[k].dir;
       rows[k].head<3>() = dir.transpose() * v->J;
       rows[k](3) = obs[k].along ? (across_a * v->J.transpose() * dir).norm() : 0.0;
-      offset[k] = dir.dot(v->px - pixel_of(camera, obs[k].frame->T_cam_hand, ref)) - rows[k].head<3>().dot(y.head<3>());
+      offset[k] = dir.dot(v->px - obs[k].ref_px) - rows[k].head<3>().dot(y.head<3>());
       information += rows[k].head<3>().squaredNorm();
     }
     const double ridge = kEndRidge * information;
@@ -385,10 +383,6 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
   return s;
 }
 
-}  // namespace
-
-namespace {
-
 // One round of fit_end: the frames measured along and across axis `a`.
 std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                     const Eigen::Vector3d& end, const Eigen::Vector3d& a, double radius,
@@ -401,10 +395,10 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     const auto x = axis_view(camera, f, end, a, radius);
     if (!x) continue;
     sight += (f.T_cam_hand.linear().transpose() * x->v.p).normalized();
-    if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, *far, true}), ++out.along_frames;
+    if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, x->v.px, *far, true}), ++out.along_frames;
     double width = 0;
     if (const auto mid = midline(*x, f, &width)) {
-      obs.push_back({&f, x->n, *mid, false}), ++out.across_frames;
+      obs.push_back({&f, x->n, x->v.px, *mid, false}), ++out.across_frames;
       widths.push_back(width * x->v.p.z() / camera.K(0, 0));
     }
   }
@@ -420,8 +414,8 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     return std::nullopt;
   }
   u.normalize();
-  // A face no wider than the tool near its end (no larger than the tip
-  // radius where fewer than 5 frames show both sides).
+  // A face at most kFaceOfWidth of the tool's width near its end (at most
+  // the tip radius where fewer than 5 frames show both sides).
   double face_max = radius;
   if (widths.size() >= 5) {
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
@@ -448,7 +442,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   // at 1 %, the noise level from the untilted fit's residuals, at least
   // kMinNoiseCost: edges are not located better than that).
   const double n = static_cast<double>(obs.size());
-  const double noise = std::max(untilted.cost / n, kMinNoiseCost);  // per frame: 0.5 sigma^2
+  const double noise = std::max(untilted.cost / n, kMinNoiseCost);  // per measurement: 0.5 sigma^2
   // A best tilt at the search's bound is no minimum found.
   if ((untilted.cost - best.cost) / noise < kTiltChiSquare || std::abs(best_tilt) >= kMaxTilt)
     best = untilted, best_axis = a, best_tilt = 0;
@@ -603,8 +597,11 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   else
     t.extent_frames = 0;
   t.end = c + t.across + t.shift * t.axis;
-  if (fit) {
-    t.median_end = t.end;
+  t.median_end = t.end;
+  // The fit puts the end where the frames show it: with a factor other than
+  // 1 (a deliberately shorter or longer move) it would undo that.
+  if (fit && factor != 1.0) t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
+  if (fit && factor == 1.0) {
     std::string fit_why;
     if (auto f = fit_end(camera, frames, t.end, t.axis, e.tip_radius, &fit_why)) {
       // A refinement, not a new answer.

@@ -55,8 +55,8 @@ std::vector<EdgeFrame> cylinder_frames(const Camera& cam, const std::vector<Eige
 // A tool seen from T whose end is a flat face: a disc of radius `face`
 // about `axis` at `end`, projected point by point (so a tilted face is an
 // ellipse reaching beyond its centre along the tool), and its two sides,
-// 3 face radii long, `face` from the axis (or tapering to a point at `end`
-// when face is 0: then the sides are a cone of half-width `body`).
+// from 3 `body` behind the end, `body` from the axis there and `face` at the
+// end (a cone to the point when face is 0).
 EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
                       const Eigen::Vector3d& axis, double face, double body) {
   EdgeFrame f;
@@ -115,7 +115,8 @@ TEST_CASE("tool_axis recovers a cylinder's axis from its silhouettes, and tool_e
     const auto t = tool_end(cam, frames, disc(centre, R), 1.0, &why);
     REQUIRE(t.has_value());
     CHECK(t->median_end == median->end);
-    CHECK(t->fit.has_value() != !t->fit_note.empty());
+    if (t->fit) CHECK((t->end - t->median_end).norm() <= 2 * R);
+    else CHECK(t->end == t->median_end);
     CHECK((t->end - end).norm() < 0.005);
   }
 }
@@ -283,6 +284,29 @@ TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward 
     // A face's reach shows the tilt; with none there is no reason to tilt.
     if (lean == 0.0) CHECK(f->tilt_deg == 0.0);
     else CHECK(std::acos(std::min(1.0, f->axis.dot(truth))) < 5.0 * M_PI / 180.0);
+  }
+  // A rounded end: a small flat tip on a tool that narrows to it, as a
+  // brush's tuft; its face comes out between a point's and a flat end's, and
+  // the fit declines rather than trade a wrong face against depth.
+  {
+    std::vector<EdgeFrame> rounded;
+    for (const auto& T : synthetic::turning_hand_poses(150, 19, end)) rounded.push_back(faced_frame(cam, T, end, Eigen::Vector3d::UnitZ(), 0.006, 0.015));
+    std::string why;
+    const auto r = fit_end(cam, rounded, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.015, &why);
+    CAPTURE(r ? r->face_radius : -1.0, r ? r->width : -1.0);
+    CHECK_FALSE(r.has_value());
+    CHECK_THAT(why, Catch::Contains("neither pointed nor flat"));
+  }
+  // With a factor other than 1, tool_end leaves the move as scaled.
+  {
+    std::vector<EdgeFrame> faced;
+    for (const auto& T : synthetic::turning_hand_poses(150, 17, end)) faced.push_back(faced_frame(cam, T, end, Eigen::Vector3d::UnitZ(), 0.015, 0.015));
+    std::string why;
+    const auto t = tool_end(cam, faced, disc(end - 0.015 * Eigen::Vector3d::UnitZ(), 0.015), 0.5, &why, true, true);
+    REQUIRE(t.has_value());
+    CHECK_FALSE(t->fit.has_value());
+    CHECK(t->end == t->median_end);
+    CHECK_THAT(t->fit_note, Catch::Contains("scaled"));
   }
   // Frames whose edges are scattered at random: each shows an "end", and
   // they disagree by tens of pixels; no fit rather than a made-up end.

@@ -39,7 +39,7 @@ struct EndFit {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, {H}: the given axis, or it tilted
   double face_radius = 0.0;                          // [m]: 0 for a pointed end
   double width = 0.0;                                // [m] the tool's median width near its end (0: unseen)
-  double tilt_deg = 0.0;                             // the angle between that axis and the given one
+  double tilt_deg = 0.0;                             // the angle between that axis and the given one (unsigned)
   int along_frames = 0;                              // frames that showed where the outline ends
   int across_frames = 0;                             // frames that showed both sides
 };
@@ -47,14 +47,14 @@ struct EndFit {
 struct ToolEnd {
   Eigen::Vector3d disc_centre = Eigen::Vector3d::Zero();  // the estimate it started from, {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
-  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // disc_centre + across + shift * axis
+  Eigen::Vector3d end = Eigen::Vector3d::Zero();          // fit->end when fitted, else median_end
   Eigen::Vector3d across = Eigen::Vector3d::Zero();       // move onto the tool's axis line, {H} [m]
   double shift = 0.0;                                     // [m] along the axis: factor * outline extent (or radius)
   int extent_frames = 0;                                  // frames that showed the outline's end (0: radius used)
   int frames = 0;                                         // frames whose line agrees with the axis
   int centred_frames = 0;                                 // frames that showed both sides (centre_across)
   std::string centre_note;                                // why there is no move across, when there is none
-  Eigen::Vector3d median_end = Eigen::Vector3d::Zero();   // the end before fit_end (with `fit`)
+  Eigen::Vector3d median_end = Eigen::Vector3d::Zero();   // disc_centre + across + shift * axis
   std::optional<EndFit> fit;                              // fit_end's answer, when it was taken
   std::string fit_note;                                   // why it was not, with `fit`
 };
@@ -95,9 +95,11 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // tool's axis line (centre_across); without, or when that declines (see
 // centre_note), only along it.
 //
-// With `fit`, that end is then refined by fit_end (below) from every frame at
-// once; the fit is taken unless it declines or moves the end more than two
-// tip radii: a refinement, not a new answer (fit_note says which).
+// With `fit` (and a factor of 1: the fit would undo any other), that end is
+// then refined by fit_end (below) from every frame at once; the fit is taken
+// unless it declines or moves the end more than two tip radii: a
+// refinement, not a new answer (fit_note says which). `axis` stays the one
+// the frames' lines gave; a tilted one is fit->axis.
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true);
 
@@ -115,16 +117,19 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // the given axis and for it tilted by up to 30 degrees toward the mean line
 // of sight. A tilt is kept only where it fits significantly better (a
 // chi-square test at 1 %, and not at the search's bound); the frames are
-// then measured again along the tilted axis and fitted once more. R is at
+// then measured again along the tilted axis and fitted once more (where that
+// second round declines, the first round's answer stands). R is at
 // most 0.6 of the tool's median width near its end, between its sides
 // (where at least 5 frames show both; else at most the tip radius). A
 // pointed end comes out with R near 0, a flat one with R near half the
 // tool's width. Nullopt, with `why`, when fewer than a quarter of the frames
-// (or 5) show the outline's end; when the frames disagree (a mean robust
+// (or 5) show the outline's end; when the axis lies along the line of sight
+// or the end goes behind a camera; when the frames disagree (a mean robust
 // cost per measurement over 10 px^2, about 7 px); and when R lies between
 // 0.1 and 0.4 of the tool's width: a rounded end (a brush's tuft), which
-// the model fits as neither, and where the fit was as often worse as better
-// over 53 simulated sequences (docs/results-perception.md, fifth session).
+// the model fits as neither (not applied where the width is unseen), and
+// where the fit was as often worse as better over 53 simulated sequences
+// (docs/results-perception.md, fifth session).
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
                               const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
 
