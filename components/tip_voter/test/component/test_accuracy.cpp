@@ -53,6 +53,14 @@ SimDetection detect_sim(const std::filesystem::path& dir, const std::string& nam
   return d;
 }
 
+// `tipflow detect` once more on d's sequence, with `args`, into `csv`.
+CliResult detect_again(const SimDetection& d, const std::filesystem::path& csv, const std::string& args) {
+  const CliResult r = tipflow_cli("detect " + d.seq.string() + " " + args + " --out " + csv.string() + " --progress off");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return r;
+}
+
 pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s,
                              int width = 640, int height = 480) {
   pe::SimSequenceSpec spec;
@@ -183,9 +191,7 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   const auto d = detect_sim(dir, "cup", sim_spec("cup", 31, 100, 7.5), "", &output);
   CHECK(output.find("the end's rim instead") != std::string::npos);
   const double with = estimate_error(d.seq, d.csv, dir / "cup.yaml");
-  const CliResult off = tipflow_cli("detect " + d.seq.string() + " --end-rim off --out " + (dir / "off.csv").string() +
-                                    " --progress off");
-  REQUIRE(off.exit_code == 0);
+  detect_again(d, dir / "off.csv", "--end-rim off");
   const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
   CAPTURE(with, without);
   CHECK(with < 0.005);
@@ -201,9 +207,8 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
   const auto d = detect_sim(dir, "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "", &output);
   CHECK(output.find("fitted to every frame") != std::string::npos);
   const double with = estimate_error(d.seq, d.csv, dir / "fit.yaml");
-  const CliResult off = tipflow_cli("detect " + d.seq.string() + " --end-fit off --out " + (dir / "off.csv").string() +
-                                    " --progress off");
-  REQUIRE(off.exit_code == 0);
+  const CliResult off = detect_again(d, dir / "off.csv", "--end-fit off");
+  INFO(off.output);
   CHECK(off.output.find("fitted to every frame") == std::string::npos);
   const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
   CAPTURE(with, without);
@@ -219,10 +224,8 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   const auto d = detect_sim(dir, "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "");
   const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
   const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
-  const CliResult r = tipflow_cli("detect " + d.seq.string() + robot + " --out " + (dir / "body.csv").string() +
-                                  " --progress off");
+  const CliResult r = detect_again(d, dir / "body.csv", robot);
   INFO(r.output);
-  REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("body volume 'torso' is not in the hand frame") != std::string::npos);
   const double with = estimate_error(d.seq, dir / "body.csv", dir / "body.yaml", robot);
   CAPTURE(with, without);
