@@ -203,9 +203,10 @@ struct DetectOptions {
   bool robust = true;
   int top_k = 5;
   int passes = 3;
-  double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85, end_correction = 1.0;
+  double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
   double border = 0.02;  // robust: of the frame's larger side
-  bool fuse_edge_max = true, end_centring = true, end_fit = true, end_rim = true;
+  bool fuse_edge_max = true;
+  est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
@@ -216,7 +217,7 @@ struct DetectOptions {
 
 // Robust multi-scale moves its final candidates to the tool's end.
 bool corrects_tool_end(const DetectOptions& o) {
-  return o.robust && o.detector == "tip_voter" && o.end_correction > 0;
+  return o.robust && o.detector == "tip_voter" && o.end.factor > 0;
 }
 
 // The edges reach the collector only where they are used: in every pass for
@@ -557,7 +558,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.prior_radius = vm["prior-radius"].as<double>();
   o.prior_sigma = vm["prior-sigma"].as<double>();
   o.scale_exponent = vm["scale-exponent"].as<double>();
-  o.end_correction = vm["end-correction"].as<double>();
+  o.end.factor = vm["end-correction"].as<double>();
   o.border = vm["border"].as<double>();
   if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
   o.estimate.body = robot_hand_body(vm, "detect");
@@ -566,10 +567,10 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.motion_px = vm["motion-px"].as<double>();
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   o.fuse_edge_max = on_off(vm, "fuse-edge-max");
-  o.end_centring = on_off(vm, "end-centring");
-  o.end_fit = on_off(vm, "end-fit");
-  o.end_rim = on_off(vm, "end-rim");
-  if (!(o.end_correction >= 0) || o.end_correction > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
+  o.end.centre = on_off(vm, "end-centring");
+  o.end.fit = on_off(vm, "end-fit");
+  o.end.rim = on_off(vm, "end-rim");
+  if (!(o.end.factor >= 0) || o.end.factor > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
   if (vm.count("set")) o.sets = vm["set"].as<std::vector<std::string>>();
@@ -655,14 +656,7 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip, o.estimate)) {
-      est::EndOptions end;
-      end.factor = o.end_correction;
-      end.centre = o.end_centring;
-      end.fit = o.end_fit;
-      end.rim = o.end_rim;
-      correct_to_tool_end(seq, *last, end, result);
-    }
+    if (const auto last = estimate(seq, result, tip, o.estimate)) correct_to_tool_end(seq, *last, o.end, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

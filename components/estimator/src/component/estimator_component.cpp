@@ -106,11 +106,11 @@ class EstimatorComponent : public Component {
     every_ = p.get<std::size_t>("publish_every");
     out_ = p.get<std::string>("out");
     alt_margin_ = p.get<double>("alt_margin");
-    end_correction_ = p.get<double>("end_correction");
-    end_fit_ = p.get<bool>("end_fit");
-    end_rim_ = p.get<bool>("end_rim");
-    rim_radii_ = p.get<std::vector<double>>("rim_radii");
-    for (const double r : rim_radii_)
+    end_.factor = p.get<double>("end_correction");
+    end_.fit = p.get<bool>("end_fit");
+    end_.rim = p.get<bool>("end_rim");
+    end_.rim_radii = p.get<std::vector<double>>("rim_radii");
+    for (const double r : end_.rim_radii)
       if (!(r > 0)) throw std::invalid_argument("rim_radii: every radius must be positive [m]");
     camera_ = camera;
     config_ = config;
@@ -124,7 +124,7 @@ class EstimatorComponent : public Component {
     if (online_) return add_online(std::move(o), ctx);
     if (const auto alt = ctx.input<msg::TipDetection>("detection_alt"))
       batch_alt_.push_back(observation(*alt, *ctx.input<msg::HandPose>("hand_pose")));
-    if (const auto edges = ctx.input<msg::EdgeSet>("edges"); edges && end_correction_ > 0) {
+    if (const auto edges = ctx.input<msg::EdgeSet>("edges"); edges && end_.factor > 0) {
       EdgeFrame f;
       f.T_cam_hand = o.T_cam_hand;
       f.edges.reserve(edges->edges().size());
@@ -217,11 +217,7 @@ class EstimatorComponent : public Component {
       std::string why;
       // The live voter's scale may be no guide (its first candidates at
       // r_min): the rim is also tried from each of rim_radii.
-      EndOptions options;
-      options.factor = end_correction_;
-      options.fit = end_fit_;
-      options.rim = end_rim_;
-      options.rim_radii = rim_radii_;
+      EndOptions options = end_;
       options.rim_radii.insert(options.rim_radii.begin(), first_candidate_radius(camera_, batch_, main->tip_hand));
       if (const auto end = correct_end(camera_, edge_frames_, *main, options, &why)) {
         main->tip_hand = end->to;
@@ -257,9 +253,8 @@ class EstimatorComponent : public Component {
   std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
-  double alt_margin_ = kDistalMargin, end_correction_ = 0.0;
-  bool end_fit_ = true, end_rim_ = true;
-  std::vector<double> rim_radii_;
+  double alt_margin_ = kDistalMargin;
+  EndOptions end_;  // from the end_* and rim_radii params; factor 0: no move to the tool's end
   std::vector<EdgeFrame> edge_frames_;
   std::unique_ptr<OnlineEstimator> tracker_;
   std::int64_t last_stamp_ = 0;
