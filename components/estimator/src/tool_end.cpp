@@ -303,8 +303,8 @@ std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double* wid
 struct EndObservation {
   const EdgeFrame* frame = nullptr;
   Eigen::Vector2d dir;
-  Eigen::Vector2d ref_px;  // the reference's pixel in this frame
-  double value = 0;        // [px]
+  View ref;           // the frame's view of the reference: the first linearisation of every solve
+  double value = 0;   // [px]
   bool along = false;
 };
 
@@ -341,12 +341,19 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
     const Eigen::Vector3d at = ref + y.head<3>();
     double information = 0;
     for (std::size_t k = 0; k < obs.size(); ++k) {
-      const auto v = view_at(camera, *obs[k].frame, at, radius);
-      if (!v) return EndSolution{};  // behind a camera: no solution
+      // The first step is linearised at the reference, which every axis
+      // tried shares: its view was taken when the frame was measured.
+      std::optional<View> moved;
+      const View* v = &obs[k].ref;
+      if (step > 0) {
+        moved = view_at(camera, *obs[k].frame, at, radius);
+        if (!moved) return EndSolution{};  // behind a camera: no solution
+        v = &*moved;
+      }
       const Eigen::Vector2d& dir = obs[k].dir;
       rows[k].head<3>() = dir.transpose() * v->J;
       rows[k](3) = obs[k].along ? (across_a * v->J.transpose() * dir).norm() : 0.0;
-      offset[k] = dir.dot(v->px - obs[k].ref_px) - rows[k].head<3>().dot(y.head<3>());
+      offset[k] = dir.dot(v->px - obs[k].ref.px) - rows[k].head<3>().dot(y.head<3>());
       information += rows[k].head<3>().squaredNorm();
     }
     const double ridge = kEndRidge * information;
@@ -395,10 +402,10 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     const auto x = axis_view(camera, f, end, a, radius);
     if (!x) continue;
     sight += (f.T_cam_hand.linear().transpose() * x->v.p).normalized();
-    if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, x->v.px, *far, true}), ++out.along_frames;
+    if (const auto far = far_edge(*x, f)) obs.push_back({&f, x->d, x->v, *far, true}), ++out.along_frames;
     double width = 0;
     if (const auto mid = midline(*x, f, &width)) {
-      obs.push_back({&f, x->n, x->v.px, *mid, false}), ++out.across_frames;
+      obs.push_back({&f, x->n, x->v, *mid, false}), ++out.across_frames;
       widths.push_back(width * x->v.p.z() / camera.K(0, 0));
     }
   }
