@@ -1,9 +1,12 @@
-// Median wall time of one batch estimate (200 observations) on one core.
+// Median wall time of one batch estimate (200 observations) on one core,
+// and of the tool-end fit to every frame (fit_end) on 200 frames.
 #include "synthetic.hpp"
 #include "tipflow/estimator/estimator.hpp"
+#include "tipflow/estimator/tool_end.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -35,5 +38,29 @@ int main() {
         std::printf("200 observations, %2.0f%% outliers: median %.3f ms per estimate (error %.2f mm)\n",
                     100 * outliers, ms, err);
     }
+    // fit_end from an end 4 mm off along the line of sight, for a pointed
+    // end and for a flat face (15 mm), the axis upright and leaning 0.25 rad
+    // toward the camera (a tilt to find, and the frames measured twice).
+    const Eigen::Vector3d end(0.0, 0.0, 0.2);
+    for (const double face : {0.0, 0.015})
+        for (const double lean : {0.0, 0.25}) {
+            const Eigen::Vector3d axis(std::sin(lean), 0.0, std::cos(lean));
+            std::vector<EdgeFrame> frames;
+            for (const auto& T : syn::turning_hand_poses(200, 17, end))
+                frames.push_back(syn::faced_frame(syn::camera(), T, end, axis, face, face > 0 ? face : 0.008));
+            std::vector<double> ms;
+            double err = 0.0;
+            for (int r = 0; r < 21; ++r) {
+                const auto t0 = std::chrono::steady_clock::now();
+                const auto f = fit_end(syn::camera(), frames, end - Eigen::Vector3d(0.004, 0, 0),
+                                       Eigen::Vector3d::UnitZ(), face > 0 ? face : 0.008);
+                const auto t1 = std::chrono::steady_clock::now();
+                ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+                err = f ? 1e3 * (f->end - end).norm() : -1.0;
+            }
+            std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+            std::printf("fit_end, 200 frames, %s end, axis leaning %.2f rad: median %.2f ms (error %.2f mm)\n",
+                        face > 0 ? "flat" : "pointed", lean, ms[ms.size() / 2], err);
+        }
     return 0;
 }

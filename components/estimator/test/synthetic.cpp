@@ -1,5 +1,7 @@
 #include "synthetic.hpp"
 
+#include "tipflow/estimator/estimator.hpp"
+
 #include <Eigen/Geometry>
 
 namespace tipflow::estimator::synthetic {
@@ -71,6 +73,35 @@ std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d&
         if (is_outlier != nullptr) is_outlier->push_back(out);
     }
     return obs;
+}
+
+EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
+                      const Eigen::Vector3d& axis, double face, double body) {
+  EdgeFrame f;
+  f.T_cam_hand = T;
+  const auto push = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& dir) {
+    f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()),
+                       static_cast<float>(std::atan(dir.y() / (std::abs(dir.x()) > 1e-9 ? dir.x() : 1e-9))), 1.0f});
+  };
+  const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+  for (int k = 0; k < 64 && face > 0; ++k) {
+    const double phi = 2 * M_PI * k / 64;
+    const Eigen::Vector3d p = end + face * (std::cos(phi) * u + std::sin(phi) * w);
+    const Eigen::Vector3d q = end + face * (std::cos(phi + 0.01) * u + std::sin(phi + 0.01) * w);
+    push(predict(cam, T, p), predict(cam, T, q) - predict(cam, T, p));
+  }
+  // The sides: the outline of the body's image, `body` across the axis in
+  // the image, from 3 body widths behind the end to the end (or to the point).
+  const Eigen::Vector2d e = predict(cam, T, end), b = predict(cam, T, end - 3 * body * axis);
+  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
+  const double r_end = (face > 0 ? face : 0.0) * cam.K(0, 0) / (T * end).z();
+  const double r_back = body * cam.K(0, 0) / (T * (end - 3 * body * axis)).z();
+  for (const double s : {-1.0, 1.0})
+    for (double t = 0; t <= 1.0; t += 0.02) {
+      const Eigen::Vector2d x = b + t * (e - b) + s * ((1 - t) * r_back + t * r_end) * n;
+      push(x, e + s * r_end * n - (b + s * r_back * n));
+    }
+  return f;
 }
 
 }  // namespace tipflow::estimator::synthetic

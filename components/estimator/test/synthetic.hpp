@@ -1,5 +1,6 @@
 #pragma once
 
+#include "tipflow/estimator/tool_end.hpp"
 #include "tipflow/estimator/types.hpp"
 
 #include <random>
@@ -23,6 +24,14 @@ Candidate uniform_outlier(const Camera& cam, std::mt19937& rng);
 std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d& tip, double noise_px,
                                                    double outlier_fraction, unsigned seed,
                                                    std::vector<bool>* is_outlier = nullptr);
+
+// A tool seen from T whose end is a flat face: a disc of radius `face`
+// about `axis` at `end`, projected point by point (so a tilted face is an
+// ellipse reaching beyond its centre along the tool), and its two sides,
+// from 3 `body` behind the end, `body` from the axis there and `face` at the
+// end (a cone to the point when face is 0).
+EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
+                      const Eigen::Vector3d& axis, double face, double body);
 
 inline const Eigen::Vector3d kTip{0.01, -0.005, 0.25};
 
