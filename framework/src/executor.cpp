@@ -85,6 +85,8 @@ class NodeContext final : public Context {
  protected:
   const AnyMessage& input_any(std::string_view port) const override;
   void publish_any(std::string_view port, AnyMessage m) override;
+  LoanAny loan_any(std::string_view port, std::string_view type) override;
+  void publish_loan(std::string_view port, LoanAny a) override;
 
  private:
   Executor::Impl* ex_;
@@ -374,13 +376,46 @@ struct Executor::Impl {
     schedule_locked(*n, arrival);
   }
 
-  void publish(Node* n, std::string_view port, AnyMessage m) {
+  OutputPort& checked_output(Node* n, std::string_view port, std::string_view type, const char* verb) {
     const int op = n->output_index(port);
-    if (op < 0) throw std::logic_error("component '" + n->name + "' published on undeclared output '" + std::string(port) + "'");
+    if (op < 0)
+      throw std::logic_error("component '" + n->name + "' " + verb + " on undeclared output '" + std::string(port) + "'");
     auto& out = n->outputs[op];
-    if (m.type != out.spec->type)
-      throw std::logic_error("component '" + n->name + "' published " + std::string(m.type) + " on output '" +
+    if (type != out.spec->type)
+      throw std::logic_error("component '" + n->name + "' " + verb + " " + std::string(type) + " on output '" +
                              std::string(port) + "', declared as " + out.spec->type);
+    return out;
+  }
+
+  // The transport's buffer when every reader of the output is in another
+  // process (a local reader needs a heap message it can keep) and the run is
+  // not lock-step (whose publishes the token numbers, one path for all).
+  LoanAny loan(Node* n, std::string_view port, std::string_view type) {
+    auto& out = checked_output(n, port, type, "asked for a loan");
+    if (!bridge || bridge->lockstep() || out.routes.empty()) return {};
+    std::vector<const ConnectionDecl*> edges;
+    for (const auto& r : out.routes) {
+      if (r.node) return {};
+      edges.push_back(r.remote);
+    }
+    LoanAny a = bridge->loan(edges, type);
+    a.origin = &out;
+    return a;
+  }
+
+  void publish_loan(Node* n, std::string_view port, LoanAny a) {
+    const int op = n->output_index(port);
+    if (op < 0 || a.origin != &n->outputs[op]) {
+      a.finish(false);
+      throw std::logic_error("component '" + n->name + "' published on output '" + std::string(port) +
+                             "' a message loaned for another output");
+    }
+    ++n->stats.published;
+    a.finish(true);
+  }
+
+  void publish(Node* n, std::string_view port, AnyMessage m) {
+    auto& out = checked_output(n, port, m.type, "published");
     ++n->stats.published;
     // Lock-step numbers the holder's publishes: the edges of one publish on
     // one topic share one sample. (Threaded runs never hold the token.)
@@ -876,6 +911,8 @@ const AnyMessage& NodeContext::input_any(std::string_view port) const {
   return node_->view[i];
 }
 void NodeContext::publish_any(std::string_view port, AnyMessage m) { ex_->publish(node_, port, std::move(m)); }
+LoanAny NodeContext::loan_any(std::string_view port, std::string_view type) { return ex_->loan(node_, port, type); }
+void NodeContext::publish_loan(std::string_view port, LoanAny a) { ex_->publish_loan(node_, port, std::move(a)); }
 
 }  // namespace
 

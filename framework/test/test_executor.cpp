@@ -219,14 +219,89 @@ TEST_CASE("threaded mode delivers every message of a chain") {
   for (int i = 0; i < 30; ++i) CHECK(l[i].find(" " + std::to_string(i) + " ") != std::string::npos);
 }
 
-TEST_CASE("images travel between components without a copy") {
-  const auto out = temp_path("images.txt");
-  const std::string g = "components:\n  cam: {type: image_source, params: {count: 3}}\n"
+namespace {
+
+// Three images from image_source (with `params` added) to image_check: its
+// lines 'same-object red-pixel'.
+std::vector<std::string> image_chain(const std::string& file, const std::string& params) {
+  const auto out = temp_path(file);
+  const std::string g = "components:\n  cam: {type: image_source, params: {count: 3" + params + "}}\n"
                         "  check: {type: image_check, params: {path: " + out.string() +
                         "}}\nconnections: [cam.image -> check.image]\n";
   REQUIRE(run_graph(g, deterministic()).exit_code == 0);
-  auto l = lines(read_file(out));
+  return lines(read_file(out));
+}
+
+}  // namespace
+
+TEST_CASE("images travel between components without a copy") {
+  const auto l = image_chain("images.txt", "");
   REQUIRE(l.size() == 3);
   CHECK(l[0] == "1 0");
   CHECK(l[2] == "1 6");
+}
+
+TEST_CASE("a loaned image read only in this process is an ordinary message, shared uncopied") {
+  const auto l = image_chain("loaned_images.txt", ", loan: true");
+  REQUIRE(l.size() == 3);
+  CHECK(l[0] == "1 0");
+  CHECK(l[2] == "1 6");
+}
+
+namespace {
+
+// A transport that lends one buffer at a time and records what becomes of
+// each loan; send() counts the messages it would have copied.
+class LendingBridge final : public EdgeBridge {
+ public:
+  int sends = 0, written = 0, given_back = 0, lent = 0;
+  std::vector<int> red;  // pixel (10, 10), red channel, of each written image
+  int edges_asked = 0;
+  std::string type_asked;
+  void send(const ConnectionDecl&, const AnyMessage&) override { ++sends; }
+  void attach(const ConnectionDecl&, std::function<void(AnyMessage)>) override {}
+  LoanAny loan(const std::vector<const ConnectionDecl*>& edges, std::string_view type) override {
+    // Called on the executor's worker thread: noted here, checked by the test.
+    edges_asked = static_cast<int>(edges.size());
+    type_asked = std::string(type);
+    if (out_) return {};  // still lent: the executor falls back to the heap
+    out_ = true;
+    ++lent;
+    LoanAny a;
+    a.sample = buffer_.get();
+    a.finish = [this](bool publish) {
+      out_ = false;
+      if (!publish) return void(++given_back);
+      ++written;
+      red.push_back(buffer_->data()[(10 * 640 + 10) * 3 + 2]);
+    };
+    return a;
+  }
+
+ private:
+  std::unique_ptr<msg::Image> buffer_ = std::make_unique<msg::Image>();
+  bool out_ = false;
+};
+
+}  // namespace
+
+TEST_CASE("a loaned image whose reader is another process goes to the transport's buffer, uncopied; one not published goes back") {
+  const std::string g = "components:\n  cam: {type: image_source, process: a, params: {count: 6, loan: true, keep_every: 2}}\n"
+                        "  check: {type: image_check, process: b, params: {path: /dev/null}}\n"
+                        "connections: [cam.image -> check.image]\n";
+  const auto graph = resolve_text(g);
+  LendingBridge bridge;
+  RunOptions o;
+  o.process = "a";
+  Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
+  const RunResult r = ex.run();
+  INFO(r.reason);
+  REQUIRE(r.exit_code == 0);
+  CHECK(bridge.edges_asked == 1);
+  CHECK(bridge.type_asked == MessageTraits<msg::Image>::name);
+  CHECK(bridge.lent == 6);
+  CHECK(bridge.sends == 0);        // no copy through send()
+  CHECK(bridge.written == 3);      // images 0, 2, 4, filled in the transport's buffer
+  CHECK(bridge.red == std::vector<int>{0, 6, 12});
+  CHECK(bridge.given_back == 3);   // 1, 3, 5: dropped unpublished
 }

@@ -191,20 +191,37 @@ class ImageSource : public Component {
     s.output<msg::Image>("image", "frames");
     s.param("rate_hz", 100.0, "tick rate").range(0.001, 1e7);
     s.param("count", 5, "how many").at_least(0);
+    s.param("loan", false, "fill each image in a buffer from ctx.loan()");
+    s.param("keep_every", 1, "with loan: publish every n-th loaned image, give the others back").at_least(1);
     s.timer("rate_hz");
   }
-  void configure(const Params& p, Context&) override { count_ = p.get<int>("count"); }
+  void configure(const Params& p, Context&) override {
+    count_ = p.get<int>("count");
+    loan_ = p.get<bool>("loan");
+    keep_every_ = p.get<int>("keep_every");
+  }
   void process(Context& ctx) override {
-    auto m = std::make_shared<msg::Image>();
-    fill_image(*m, cv::Mat(480, 640, CV_8UC3, cv::Scalar(i_, 2 * i_, 3 * i_)));
-    m->seq(reinterpret_cast<std::uintptr_t>(m.get()));
-    m->stamp(make_time(ctx.now_ns()));
-    ctx.publish<msg::Image>("image", std::move(m));
+    if (loan_) {
+      Loaned<msg::Image> m = ctx.loan<msg::Image>("image");
+      fill(*m, ctx);
+      if (i_ % keep_every_ == 0) ctx.publish<msg::Image>("image", std::move(m));
+    } else {
+      auto m = std::make_shared<msg::Image>();
+      fill(*m, ctx);
+      ctx.publish<msg::Image>("image", std::move(m));
+    }
     if (++i_ >= count_) ctx.end_of_stream();
   }
 
  private:
-  int count_ = 0, i_ = 0;
+  // seq: the address of the image's storage, for ImageCheck.
+  void fill(msg::Image& m, Context& ctx) const {
+    fill_image(m, cv::Mat(480, 640, CV_8UC3, cv::Scalar(i_, 2 * i_, 3 * i_)));
+    m.seq(reinterpret_cast<std::uintptr_t>(&m));
+    m.stamp(make_time(ctx.now_ns()));
+  }
+  int count_ = 0, i_ = 0, keep_every_ = 1;
+  bool loan_ = false;
 };
 
 class ImageCheck : public Component {

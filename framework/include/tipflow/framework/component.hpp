@@ -5,6 +5,7 @@
 // shared library by TIPFLOW_COMPONENT. It sees the rest of the graph only
 // through its Context: the messages on its ports, the clock and the log.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -32,6 +33,58 @@ AnyMessage make_any(std::shared_ptr<const T> m) {
   const std::int64_t stamp = m ? stamp_ns(*m) : 0;
   return AnyMessage{std::move(m), MessageTraits<T>::name, stamp};
 }
+
+// A message being filled for one output, type-erased (see Loaned<T>).
+// `sample` is the storage: the transport's loaned buffer when `finish` is
+// set, else the heap message `heap` owns. finish(true) publishes the
+// loaned buffer, finish(false) gives it back unpublished.
+struct LoanAny {
+  void* sample = nullptr;
+  std::shared_ptr<void> heap;
+  std::function<void(bool publish)> finish;
+  const void* origin = nullptr;  // the executor's: which output lent it
+};
+
+// A message to fill in place and publish once, from Context::loan<T>().
+// When the output's only readers are in other processes of this host and T
+// is a plain (fixed-size) type, it lives in the DDS writer's shared memory
+// and publishing it copies nothing; otherwise it is an ordinary message on
+// the heap and publishing shares it as publish(port, shared_ptr) does.
+// Either way set every field you mean to send: a loaned buffer holds
+// whatever an earlier message left in it (for msg::Image, the header is
+// cleared and only the pixel bytes past data_size are left unspecified).
+// Move-only; one not published is given back when it goes out of scope.
+template <Message T>
+class Loaned {
+ public:
+  Loaned(Loaned&& o) noexcept : a_(std::move(o.a_)) { o.a_ = {}; }
+  Loaned& operator=(Loaned&& o) noexcept {
+    if (this != &o) {
+      give_back();
+      a_ = std::move(o.a_);
+      o.a_ = {};
+    }
+    return *this;
+  }
+  Loaned(const Loaned&) = delete;
+  Loaned& operator=(const Loaned&) = delete;
+  ~Loaned() { give_back(); }
+
+  T& operator*() const { return *get(); }
+  T* operator->() const { return get(); }
+  T* get() const { return static_cast<T*>(a_.sample); }
+  // True when publishing hands the transport this buffer without a copy.
+  bool zero_copy() const { return static_cast<bool>(a_.finish); }
+
+ private:
+  friend class Context;
+  explicit Loaned(LoanAny a) : a_(std::move(a)) {}
+  void give_back() {
+    if (a_.finish) a_.finish(false);
+    a_ = {};
+  }
+  LoanAny a_;
+};
 
 class Context {
  public:
@@ -61,6 +114,27 @@ class Context {
   void publish(std::string_view port, T&& value) {
     publish<T>(port, std::make_shared<const T>(std::forward<T>(value)));
   }
+  // A message to fill and then publish on `port` (see Loaned): for large
+  // plain messages (images) whose readers are other processes of this host,
+  // it saves copying the payload into the transport.
+  template <Message T>
+  Loaned<T> loan(std::string_view port) {
+    LoanAny a = loan_any(port, MessageTraits<T>::name);
+    if (!a.sample) {
+      auto m = std::make_shared<T>();
+      a.sample = m.get();
+      a.heap = std::move(m);
+    }
+    return Loaned<T>(std::move(a));
+  }
+  // Publishes a loaned message; `m` is spent (empty) afterwards.
+  template <Message T>
+  void publish(std::string_view port, Loaned<T>&& m) {
+    LoanAny a = std::move(m.a_);
+    m.a_ = {};
+    if (a.finish) publish_loan(port, std::move(a));
+    else if (a.heap) publish<T>(port, std::static_pointer_cast<const T>(std::static_pointer_cast<T>(a.heap)));
+  }
 
   // The graph clock: simulated in deterministic mode, else steady time
   // since the graph started.
@@ -81,6 +155,17 @@ class Context {
  protected:
   virtual const AnyMessage& input_any(std::string_view port) const = 0;
   virtual void publish_any(std::string_view port, AnyMessage m) = 0;
+  // The transport's buffer for a message of `type` on `port`, or an empty
+  // LoanAny when it has none for it (the message then goes on the heap).
+  virtual LoanAny loan_any(std::string_view port, std::string_view type) {
+    (void)port, (void)type;
+    return {};
+  }
+  // Publishes a buffer from loan_any (its `finish` set).
+  virtual void publish_loan(std::string_view port, LoanAny a) {
+    (void)port;
+    a.finish(true);
+  }
   [[noreturn]] void type_error(std::string_view port, std::string_view want, std::string_view got) const;
 };
 

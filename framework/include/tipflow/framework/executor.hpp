@@ -82,6 +82,14 @@ class EdgeBridge {
   // A remote output feeds a local input: the bridge calls `deliver`.
   // Not called in lock-step runs, whose inputs are taken with take().
   virtual void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) = 0;
+  // A buffer of the transport for a message of type `type` published on
+  // every edge of `edges` (all of one output, all remote), which finish(true)
+  // then sends without copying; an empty LoanAny when the transport cannot
+  // lend one for them (the executor then uses a heap message and send()).
+  virtual LoanAny loan(const std::vector<const ConnectionDecl*>& edges, std::string_view type) {
+    (void)edges, (void)type;
+    return {};
+  }
 
   // --- lock-step (deterministic runs across processes) ---
   virtual bool lockstep() const { return false; }
