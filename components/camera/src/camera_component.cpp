@@ -32,14 +32,17 @@ msg::HandPose pose_message(const Eigen::Isometry3d& T, std::int64_t stamp, std::
   return m;
 }
 
-std::shared_ptr<msg::Image> image_message(const cv::Mat& pixels, const Eigen::Matrix3d& K, std::int64_t stamp,
-                                          std::uint64_t seq) {
-  auto m = std::make_shared<msg::Image>();
+// Fills the frame in a buffer from ctx.loan(): the DDS writer's own when
+// the frame's only readers are other processes of this host (no copy into
+// the transport), else an ordinary message.
+void publish_image(Context& ctx, const cv::Mat& pixels, const Eigen::Matrix3d& K, std::int64_t stamp,
+                   std::uint64_t seq) {
+  Loaned<msg::Image> m = ctx.loan<msg::Image>("image");
   fill_image(*m, pixels);
   for (int e = 0; e < 9; ++e) m->K()[e] = K(e / 3, e % 3);
   m->stamp(make_time(stamp));
   m->seq(seq);
-  return m;
+  ctx.publish<msg::Image>("image", std::move(m));
 }
 
 // A kinematic calibration error on the reported pose: a constant bias and a
@@ -196,7 +199,7 @@ class CameraComponent : public Component {
     in.T_cam_hand = T;
     in.t = to_seconds(stamp);
     const RenderOutput out = renderer_->render(in);
-    ctx.publish<msg::Image>("image", image_message(out.bgr, K_, stamp, index_));
+    publish_image(ctx, out.bgr, K_, stamp, index_);
     ctx.publish("pose", pose_message(pose_error_->apply(T), stamp, index_));
     if (ctx.connected("truth")) publish_truth(ctx, out, stamp);
     ++index_;
@@ -231,7 +234,7 @@ class CameraComponent : public Component {
                  std::to_string(fitted_.height) + ", K alike");
       cv::resize(pixels, pixels, fitted_, 0, 0, cv::INTER_AREA);
     }
-    ctx.publish<msg::Image>("image", image_message(pixels, K_, stamp, index_));
+    publish_image(ctx, pixels, K_, stamp, index_);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.matrix() = f.T_cam_hand;
     ctx.publish("pose", pose_message(T, stamp, index_));
@@ -248,7 +251,7 @@ class CameraComponent : public Component {
       throw std::runtime_error("capture gave an unsupported pixel type " + std::to_string(frame.type()));
     if (frame.cols > 1280 || frame.rows > 960) cv::resize(frame, frame, cv::Size(640, 480));
     if (index_ == 0 && !k_given_) K_ = default_K(frame.cols, frame.rows);
-    ctx.publish<msg::Image>("image", image_message(frame, K_, ctx.now_ns(), index_));
+    publish_image(ctx, frame, K_, ctx.now_ns(), index_);
     ++index_;
   }
 

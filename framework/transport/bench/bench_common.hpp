@@ -29,6 +29,9 @@ struct Case {
   bool netns = false;   // the two sides in two namespaces, over the veth pair
   int samples = 0;      // sent per run, seqs 0 .. samples-1
   double rate_hz = 0;
+  // tipflow's source fills a heap message, which the bridge copies into the
+  // writer's loan, instead of filling the loan (Context::loan) itself.
+  bool heap_source = false;
   // How long a sink waits for the last seq: samples lost at the start
   // (sent before the reader matched) must not stall the run.
   double sink_timeout_s() const { return samples / rate_hz + 20.0; }

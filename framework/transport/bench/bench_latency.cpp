@@ -117,18 +117,28 @@ int main(int argc, char** argv) {
     const std::size_t measured = static_cast<std::size_t>(std::max(1, c.samples / rounds));
     const std::uint64_t warmup = c.warmup();
     c.samples = static_cast<int>(measured + warmup);  // per round
-    std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds;
+    // On one host the image also runs with a source that publishes a heap
+    // message (copied into the loan by the bridge), as a component that
+    // does not use Context::loan does.
+    const bool heap_too = c.image && !c.netns;
+    tb::Case heap = c;
+    heap.heap_source = true;
+    std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds, heap_rounds;
     for (int r = 0; r < rounds; ++r) {
       raw_rounds.push_back(run_pair(c, true, have_ns));
       tf_rounds.push_back(run_pair(c, false, have_ns));
+      if (heap_too) heap_rounds.push_back(run_pair(heap, false, have_ns));
     }
-    const Stats raw = stats(raw_rounds, measured, warmup), tf = stats(tf_rounds, measured, warmup);
+    const Stats raw = stats(raw_rounds, measured, warmup);
     std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.lost,
                 raw.median_us, raw.p99_us, "");
-    char ratio[32];
-    std::snprintf(ratio, sizeof ratio, "%.2fx", raw.median_us > 0 ? tf.median_us / raw.median_us : 0.0);
-    std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("tipflow, " + c.name).c_str(), tf.n, tf.lost, tf.median_us,
-                tf.p99_us, ratio);
+    auto row = [&](const std::string& name, const Stats& tf) {
+      char ratio[32];
+      std::snprintf(ratio, sizeof ratio, "%.2fx", raw.median_us > 0 ? tf.median_us / raw.median_us : 0.0);
+      std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", name.c_str(), tf.n, tf.lost, tf.median_us, tf.p99_us, ratio);
+    };
+    row("tipflow, " + c.name + (heap_too ? ", loaned" : ""), stats(tf_rounds, measured, warmup));
+    if (heap_too) row("tipflow, " + c.name + ", heap", stats(heap_rounds, measured, warmup));
     std::fflush(stdout);
   }
   if (have_ns) tb::remove_namespaces();

@@ -29,25 +29,43 @@ class Source : public Component {
     s.output<T>("out", "stamped messages");
     s.param("rate_hz", 100.0, "tick rate").range(0.001, 1e6);
     s.param("count", 100, "how many").at_least(0);
+    s.param("heap", false, "publish heap messages instead of filling loans");
     s.timer("rate_hz");
   }
-  void configure(const Params& p, Context&) override { count_ = p.get<int>("count"); }
+  void configure(const Params& p, Context&) override {
+    count_ = p.get<int>("count");
+    heap_ = p.get<bool>("heap");
+  }
   void process(Context& ctx) override {
-    auto m = std::make_shared<T>();
-    if constexpr (std::is_same_v<T, msg::Image>) {
-      fill_image(*m, pixels());
+    // Filled in place: in the writer's loaned buffer when the sink is
+    // another process of this host and T is plain (the image), as a camera
+    // would fill it; otherwise (or with `heap`) on the heap.
+    if (heap_) {
+      auto m = std::make_shared<T>();
+      fill(*m);
+      ctx.publish<T>("out", std::shared_ptr<const T>(std::move(m)));
     } else {
-      m->candidates().resize(1);
-      m->candidates()[0].score(1.0);
+      Loaned<T> m = ctx.loan<T>("out");
+      fill(*m);
+      ctx.publish<T>("out", std::move(m));
     }
-    m->seq(static_cast<std::uint64_t>(i_));
-    m->stamp(make_time(mono_ns()));
-    ctx.publish<T>("out", std::shared_ptr<const T>(std::move(m)));
     if (++i_ >= count_) ctx.end_of_stream();
   }
 
  private:
+  // Stamped last: the latency counts from the moment the message is ready.
+  void fill(T& m) const {
+    if constexpr (std::is_same_v<T, msg::Image>) {
+      fill_image(m, pixels());
+    } else {
+      m.candidates().resize(1);
+      m.candidates()[0].score(1.0);
+    }
+    m.seq(static_cast<std::uint64_t>(i_));
+    m.stamp(make_time(mono_ns()));
+  }
   int count_ = 0, i_ = 0;
+  bool heap_ = false;
 };
 
 template <Message T>
@@ -90,7 +108,7 @@ std::string graph_yaml(const Case& c) {
   std::ostringstream y;
   y << "name: bench_latency\ncomponents:\n"
     << "  source: {type: bench_" << kind << "_source, process: a, params: {count: " << c.samples
-    << ", rate_hz: " << c.rate_hz << "}}\n"
+    << ", rate_hz: " << c.rate_hz << ", heap: " << (c.heap_source ? "true" : "false") << "}}\n"
     << "  sink: {type: bench_" << kind << "_sink, process: b}\n"
     << "connections:\n  - source.out -> sink.in: {depth: 16}\n";
   if (c.netns)

@@ -115,6 +115,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     DataWriter* w = nullptr;
     const TypeOps* ops = nullptr;
     std::string type_name;
+    bool loanable = false;        // data-shared plain type: loan() lends its samples
     Endpoint primary_to;          // the one remote edge whose send() writes
     std::set<std::string> peers;  // processes reading it
   };
@@ -174,6 +175,10 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::string refusal;
   std::string refused_process;
   std::map<std::string, std::uint32_t> states;  // process -> control::STATE_*
+  // Topic -> the tipflow processes of this graph discovered reading it (a
+  // foreign reader, such as a Cyclone DDS tool, names no process).
+  std::map<std::string, std::set<std::string>> tipflow_readers;
+  bool announced_matched = false;
 
   // New data on a reader: delivered to its local targets (drain), or, in
   // lock-step, queued for take() (enqueue).
@@ -272,6 +277,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       w.primary_to = e.to;
       writer_of_edge[&e] = &w;
       Topic* t = topic(wire, port_type(graph, e.from), &w.ops, &w.type_name);
+      w.loanable = opts.config.data_sharing && plain(*w.ops);
       w.w = pub->create_datawriter(t, writer_qos(e, *w.ops), nullptr, StatusMask::none());
       if (!w.w) throw TransportError("cannot create the DDS writer of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
     } else if (pt == opts.process) {
@@ -521,6 +527,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
     note_token_peer(info.info.topicName().to_string(), to_string_ud(info.info.m_qos.m_userData.data_vec()));
+    if (const std::string ud = to_string_ud(info.info.m_qos.m_userData.data_vec());
+        ud.rfind("tipflow;", 0) == 0 && field(ud, "graph") == graph_wire_name(graph.decl)) {
+      std::lock_guard lk(m);
+      tipflow_readers[info.info.topicName().to_string()].insert(field(ud, "process"));
+    }
     check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
                  to_string_ud(info.info.m_qos.m_userData.data_vec()), false);
   }
@@ -569,6 +580,25 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     return out;
   }
 
+  // The tipflow processes reading this one's topics that have not yet said
+  // that all their edges matched; caller holds m. Our writer matching their
+  // reader does not mean their reader has matched our writer: until it has,
+  // what we write never reaches it (volatile edges), and the first messages
+  // of a live run were lost.
+  std::vector<std::string> readers_not_matched() const {
+    std::vector<std::string> out;
+    for (const auto& [name, w] : writers) {
+      const auto t = tipflow_readers.find(name);
+      if (t == tipflow_readers.end()) continue;
+      for (const auto& p : t->second) {
+        const auto s = states.find(p);
+        if (s == states.end() || (s->second != control::STATE_MATCHED && s->second != control::STATE_FINISHED))
+          out.push_back("process '" + p + "' (its reader of " + name + " to match this writer)");
+      }
+    }
+    return out;
+  }
+
   ~Impl() override {
     if (!participant) return;
     participant->delete_contained_entities();
@@ -603,6 +633,32 @@ void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
     if (!impl_->opts.lockstep || stop_.load()) return;
 }
 
+LoanAny DdsBridge::loan(const std::vector<const ConnectionDecl*>& edges, std::string_view type) {
+  Impl::Writer* w = nullptr;
+  for (const ConnectionDecl* e : edges) {
+    const auto f = impl_->writer_of_edge.find(e);
+    if (f == impl_->writer_of_edge.end()) return {};  // not one of the graph's own edges
+    if (!f->second) continue;                         // its topic is written by another of these edges
+    if (w) return {};                                 // a second topic: each needs its own copy
+    w = f->second;
+  }
+  if (!w || !w->loanable || w->ops->name != type) return {};
+  using Init = DataWriter::LoanInitializationKind;
+  void* sample = nullptr;
+  const auto init = w->ops->clear_loan ? Init::NO_LOAN_INITIALIZATION : Init::CONSTRUCTED_LOAN_INITIALIZATION;
+  if (!ok(w->w->loan_sample(sample, init))) return {};  // the pool is lent out: a heap message instead
+  if (w->ops->clear_loan) w->ops->clear_loan(sample);
+  LoanAny a;
+  a.sample = sample;
+  // After a write that failed (a full reliable history) the sample is still
+  // ours and goes back, as an unpublished one does; the message is lost as
+  // a failed send() loses it.
+  a.finish = [dw = w->w, sample](bool publish) mutable {
+    if (!publish || !dw->write(sample)) dw->discard_loan(sample);
+  };
+  return a;
+}
+
 void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) {
   auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
   if (it == impl_->readers.end()) throw TransportError("no DDS reader for the edge at " + to_string(edge.where));
@@ -627,8 +683,13 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
     }
     if (stop_.load()) return false;
     lk.unlock();
-    const auto miss = impl_->missing();
+    auto miss = impl_->missing();
+    if (miss.empty() && !impl_->announced_matched) {
+      impl_->announce(control::STATE_MATCHED);
+      impl_->announced_matched = true;
+    }
     lk.lock();
+    if (miss.empty()) miss = impl_->readers_not_matched();
     if (miss.empty()) return true;
     const auto now = Clock::now();
     const double waited = std::chrono::duration<double>(now - t0).count();

@@ -72,6 +72,21 @@ bool copy_image(const msg::Image& s, msg::Image& d) {
   return true;
 }
 
+// Every field but the pixels, as the constructor sets them: a component
+// filling a loaned image finds no header of an earlier one.
+void clear_image_header(void* sample) {
+  auto& m = *static_cast<msg::Image*>(sample);
+  m.stamp(msg::Time());
+  m.seq(0);
+  m.frame_id(std::array<char, 32>{});
+  m.width(0);
+  m.height(0);
+  m.encoding(0);
+  m.step(0);
+  m.K(std::array<double, 9>{});
+  m.data_size(0);
+}
+
 bool write_image(DataWriter& w, const AnyMessage& m) {
   const auto& src = *static_cast<const msg::Image*>(m.ptr.get());
   void* sample = nullptr;
@@ -214,7 +229,7 @@ const std::vector<TypeOps>& table() {
     std::vector<TypeOps> v;
     v.push_back({MessageTraits<msg::Image>::name, MessageTraits<msg::Image>::version, true,
                  []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image, {},
-                 &kCompactImage});
+                 &kCompactImage, &clear_image_header});
 #define TIPFLOW_DDS_VALUE_OPS(Type) \
   if constexpr (!std::is_same_v<msg::Type, msg::Image>) v.push_back(value_ops<msg::Type, msg::Type##PubSubType>(false));
     TIPFLOW_DDS_MESSAGES(TIPFLOW_DDS_VALUE_OPS)

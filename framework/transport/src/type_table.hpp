@@ -29,6 +29,10 @@ struct TypeOps {
   // The message's compact wire form, for edges without data-sharing: only
   // Image has one (CompactImage, the used bytes only); null otherwise.
   const TypeOps* compact = nullptr;
+  // Readies a buffer loaned for a plain type without constructing it (for
+  // Image: the header cleared, the 3.6 MB of pixels not zeroed); null: the
+  // loan is constructed.
+  void (*clear_loan)(void* sample) = nullptr;
 };
 
 // The ops of a message type (its own wire form); null if it has no DDS support.

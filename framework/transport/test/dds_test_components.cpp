@@ -40,30 +40,51 @@ class PatternImageSource : public Component {
     s.output<msg::Image>("image", "frames of several sizes and encodings");
     s.param("rate_hz", 100.0, "tick rate").range(0.001, 1e6);
     s.param("count", 8, "how many").at_least(0);
+    s.param("loan", false, "fill each image in a buffer from ctx.loan() (the transport's, where it lends one)");
     s.timer("rate_hz");
   }
-  void configure(const Params& p, Context&) override { count_ = p.get<int>("count"); }
+  void configure(const Params& p, Context&) override {
+    count_ = p.get<int>("count");
+    loan_ = p.get<bool>("loan");
+  }
   void process(Context& ctx) override {
     if (k_ >= static_cast<std::uint64_t>(count_)) return ctx.end_of_stream();
-    auto m = std::make_shared<msg::Image>();
-    const Shape s = shape_of(k_);
-    m->stamp(make_time(ctx.now_ns()));
-    m->seq(k_);
-    const std::string id = frame_id_of(k_);
-    std::strncpy(m->frame_id().data(), id.c_str(), m->frame_id().size() - 1);
-    m->width(s.width);
-    m->height(s.height);
-    m->encoding(s.channels == 1 ? msg::ENCODING_MONO8 : msg::ENCODING_BGR8);
-    m->step(s.width * s.channels);
-    for (int j = 0; j < 9; ++j) m->K()[j] = k_entry(k_, j);
-    m->data_size(s.width * s.height * s.channels);
-    for (std::uint32_t i = 0; i < m->data_size(); ++i) m->data()[i] = byte_of(k_, i);
-    ctx.publish<msg::Image>("image", std::move(m));
-    if (++k_ >= static_cast<std::uint64_t>(count_)) ctx.end_of_stream();
+    if (loan_) {
+      Loaned<msg::Image> m = ctx.loan<msg::Image>("image");
+      fill(*m, ctx.now_ns());
+      zero_copy_ += m.zero_copy();
+      ctx.publish<msg::Image>("image", std::move(m));
+    } else {
+      auto m = std::make_shared<msg::Image>();
+      fill(*m, ctx.now_ns());
+      ctx.publish<msg::Image>("image", std::move(m));
+    }
+    if (++k_ >= static_cast<std::uint64_t>(count_)) {
+      if (loan_) ctx.info(std::to_string(zero_copy_) + " of " + std::to_string(k_) + " images published from the transport's loans");
+      ctx.end_of_stream();
+    }
   }
 
  private:
+  // Image k_, every field; `m` may be a reused buffer that holds an earlier image.
+  void fill(msg::Image& m, std::int64_t stamp_ns) const {
+    const Shape s = shape_of(k_);
+    m.stamp(make_time(stamp_ns));
+    m.seq(k_);
+    const std::string id = frame_id_of(k_);
+    std::strncpy(m.frame_id().data(), id.c_str(), m.frame_id().size() - 1);
+    m.width(s.width);
+    m.height(s.height);
+    m.encoding(s.channels == 1 ? msg::ENCODING_MONO8 : msg::ENCODING_BGR8);
+    m.step(s.width * s.channels);
+    for (int j = 0; j < 9; ++j) m.K()[j] = k_entry(k_, j);
+    m.data_size(s.width * s.height * s.channels);
+    for (std::uint32_t i = 0; i < m.data_size(); ++i) m.data()[i] = byte_of(k_, i);
+  }
+
   int count_ = 0;
+  bool loan_ = false;
+  int zero_copy_ = 0;
   std::uint64_t k_ = 0;
 };
 

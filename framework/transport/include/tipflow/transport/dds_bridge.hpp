@@ -46,6 +46,12 @@ class DdsBridge final : public EdgeBridge {
 
   void send(const ConnectionDecl& edge, const AnyMessage& m) override;
   void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) override;
+  // A loaned sample of the one data-shared writer of `edges` (a plain type
+  // on this host): the component fills it in place and finish(true) writes
+  // it, without the copy send() makes. Empty when the edges need another
+  // topic too (a compact one to another host), the type is not plain,
+  // data-sharing is off, or the writer's pool is lent out.
+  LoanAny loan(const std::vector<const ConnectionDecl*>& edges, std::string_view type) override;
 
   // Blocks until every remote edge has matched its peer processes, telling
   // `log` whom it waits for. False if stopped, timed out or refused.
