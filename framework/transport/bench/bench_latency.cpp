@@ -102,6 +102,35 @@ Stats stats(const std::vector<std::vector<tb::Sample>>& rounds, std::size_t sent
   return s;
 }
 
+std::string first_line(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) return "";
+  char buf[128] = {};
+  const bool got = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  std::string s = got ? buf : "";
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+// The kernel's DAMON monitor, where it runs, wakes every sampling interval
+// and holds a CPU for milliseconds (1-5.6 ms every 0.51 s on the VM these
+// figures come from, seen with `perf sched timehist`): on two cores that
+// is the late tail of every case. Said before the figures, so that a reader
+// of them knows.
+void note_kdamonds() {
+  const std::string root = "/sys/kernel/mm/damon/admin/kdamonds/";
+  const int n = std::atoi(first_line(root + "nr_kdamonds").c_str());
+  for (int i = 0; i < n; ++i) {
+    const std::string k = root + std::to_string(i) + "/";
+    if (first_line(k + "state") != "on") continue;
+    const std::string c = k + "contexts/0/";
+    std::printf("note: kernel DAMON monitor kdamond.%d is on (%s, sampling every %s us); its runs delay whatever "
+                "they find on their CPU\n",
+                i, first_line(c + "operations").c_str(), first_line(c + "monitoring_attrs/intervals/sample_us").c_str());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -110,6 +139,7 @@ int main(int argc, char** argv) {
   const int rounds = std::max(1, argc > 3 ? std::atoi(argv[3]) : 3);
   const std::string only = argc > 4 ? argv[4] : "";
   const bool have_ns = tb::make_namespaces();
+  note_kdamonds();
   std::printf("%-48s %8s %6s %12s %12s %8s\n", "case", "samples", "lost", "median [us]", "p99 [us]", "vs raw");
   std::fflush(stdout);  // not again from the forked sides
   for (tb::Case c : tb::cases(image_n, small_n, have_ns)) {
