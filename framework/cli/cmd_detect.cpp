@@ -9,6 +9,7 @@
 // centre to the tool's end.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -59,6 +60,7 @@ struct Sink {
   // off by the frame, as the forearm leaving the image is, ends there as
   // bluntly as a tool does; a tip seen whole lies inside the image.
   double border_px = 0.0;
+  double border_radii = 0.5;  // ... or this many of its radius
   double width = 0.0, height = 0.0;  // the sequence's own pixels
   std::shared_ptr<Recording> recording;  // set: the collector records into it
 };
@@ -99,7 +101,7 @@ class DetectCollector : public Component {
       const tv::Candidate k{original_pixel(c.u(), sx), original_pixel(c.v(), sy),
                             c.scale() > 0 ? c.scale() / sx : c.scale(), c.score(), -1};
       if (sink_->border_px > 0) {
-        const double margin = std::max(sink_->border_px, k.scale > 0 ? 0.5 * k.scale : 0.0);
+        const double margin = std::max(sink_->border_px, k.scale > 0 ? sink_->border_radii * k.scale : 0.0);
         if (std::min({k.u, k.v, sink_->width - 1 - k.u, sink_->height - 1 - k.v}) < margin) continue;
       }
       out.push_back(k);
@@ -205,6 +207,7 @@ struct DetectOptions {
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
   double border = 0.02;  // robust: of the frame's larger side
+  double border_radii = 0.5;
   bool fuse_edge_max = true;
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
@@ -307,6 +310,7 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   sink.width = seq.camera.width;
   sink.height = seq.camera.height;
   if (o.robust) sink.border_px = o.border * std::max(seq.camera.width, seq.camera.height);
+  sink.border_radii = o.border_radii;
   const std::string id = "detect-" + label, replay_id = "detect-replay-" + label;
   {
     std::lock_guard lk(g_sinks_m);
@@ -449,8 +453,8 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // most significant motion (the 2005 detector) is the blade's end. Both first
 // estimates are made, and the paper's assumption that the tip is the most
 // distal moving part chooses: edge-max's is taken only when it lies clearly
-// farther from the hand (est::clearly_more_distal); the re-detection passes
-// stay the voter's. (Weaving edge-max's candidates into the voter's list
+// farther from the hand, out along the same tool (est::farther_along_same_tool:
+// edge-max also finds the forearm); the re-detection passes stay the voter's. (Weaving edge-max's candidates into the voter's list
 // instead pulled broad tips' first estimates onto their rims, measured.)
 std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
                                                const sio::Sequence& seq, const Sink& pass1,
@@ -462,6 +466,15 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
                o.estimate);
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
+  if (voter && !est::farther_along_same_tool(*edge_max, *voter)) {
+    const double deg = std::acos(std::clamp(edge_max->tip_hand.normalized().dot(voter->tip_hand.normalized()), -1.0, 1.0)) *
+                       180.0 / M_PI;
+    std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
+              << "] m is farther from the hand but " << std::lround(deg) << " deg away from the voter's ["
+              << voter->tip_hand.transpose() << "] m (over " << est::kSameToolAngleDeg
+              << "): another part moving with the hand, not the same tool's end; re-detection starts from the voter's\n";
+    return voter;
+  }
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
             << "] m is the more distal one; re-detection starts there\n";
   return edge_max;
@@ -521,11 +534,12 @@ void add_detect_options(po::options_description& desc) {
       "(on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
-      "more distal tip (on or off)")(
+      "more distal tip, out along the same tool (within 30 deg of the voter's, seen from the hand) (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
       "(0 = off)")(
+      "border-radii", po::value<double>()->default_value(0.5), "robust, with --border: ... or this many of its radius")(
       "max-width", po::value<int>()->default_value(0),
       "detect on frames resized to at most this width (0 = full size); detections are always written in the "
       "sequence's own pixels")(
@@ -560,6 +574,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end.factor = vm["end-correction"].as<double>();
   o.border = vm["border"].as<double>();
+  o.border_radii = vm["border-radii"].as<double>();
   if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
   o.estimate.body = robot_hand_body(vm, "detect");
   o.max_width = vm["max-width"].as<int>();

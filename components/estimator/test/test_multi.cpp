@@ -178,3 +178,23 @@ TEST_CASE("between two estimates, the one in view beats a more distal one at the
     CHECK(clearly_more_distal(far, near));
     CHECK_FALSE(clearly_more_distal(near, far));
 }
+
+TEST_CASE("a second estimate replaces the first only when it lies farther out along the same tool", "[estimator][multi]") {
+    Estimate handle, blade, forearm, fist;
+    handle.tip_hand = Eigen::Vector3d(-0.011, 0.003, 0.068);  // the voter on a screwdriver's handle
+    blade.tip_hand = Eigen::Vector3d(-0.01, 0.0, 0.20);       // edge-max at its blade's end, 10 deg off
+    forearm.tip_hand = Eigen::Vector3d(-0.185, -0.019, 0.041); // edge-max on a forearm drawn rigid with the hand
+    fist.tip_hand = Eigen::Vector3d(0.01, 0.0, 0.01);         // no direction to compare
+    CHECK(farther_along_same_tool(blade, handle));
+    CHECK(clearly_more_distal(forearm, handle));               // farther from the hand, so the paper's rule alone takes it
+    CHECK_FALSE(farther_along_same_tool(forearm, handle));     // but 69 deg away from it
+    CHECK_FALSE(farther_along_same_tool(handle, blade));       // nearer the hand
+    CHECK(farther_along_same_tool(forearm, fist));             // from the hand itself only the distance counts
+    Estimate tilted;  // just inside the angle: 25 deg from the handle's direction, farther out
+    tilted.tip_hand = 0.2 * Eigen::Vector3d(std::sin(25.0 * M_PI / 180), 0, std::cos(25.0 * M_PI / 180));
+    Estimate straight;
+    straight.tip_hand = Eigen::Vector3d(0, 0, 0.07);
+    CHECK(farther_along_same_tool(tilted, straight));
+    tilted.tip_hand = 0.2 * Eigen::Vector3d(std::sin(35.0 * M_PI / 180), 0, std::cos(35.0 * M_PI / 180));
+    CHECK_FALSE(farther_along_same_tool(tilted, straight));
+}

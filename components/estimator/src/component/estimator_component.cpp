@@ -185,13 +185,14 @@ class EstimatorComponent : public Component {
   // The paper assumes the tip is the most distal moving part. A sharp tip is a
   // poor disc for the multi-scale voter, which then finds the tool's handle;
   // the edge with the most significant motion (edge-max) finds the blade's
-  // end. With a second detector connected, both are estimated and the one
-  // clearly farther from the hand is kept (tipflow detect does the same).
+  // end. With a second detector connected, both are estimated and the second
+  // is kept when it lies clearly farther from the hand, out along the same
+  // tool (farther_along_same_tool; tipflow detect does the same).
   std::optional<Estimate> alternative(const std::optional<Estimate>& main, Context& ctx) const {
     if (batch_alt_.size() < min_detections_) return std::nullopt;
     try {
       Estimate alt = estimate_tip(camera_, batch_alt_, config_);
-      if (main && !clearly_more_distal(alt, *main, alt_margin_)) return std::nullopt;
+      if (main && !farther_along_same_tool(alt, *main, alt_margin_)) return std::nullopt;
       std::ostringstream why;
       why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") is "
           << (main ? "the more distal; using it" : "the only one; using it");

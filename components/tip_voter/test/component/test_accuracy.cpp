@@ -217,11 +217,16 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
 }
 
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
-  // A 320x240 cup whose first estimate is a disc on the forearm (221 mm off):
-  // the robot file's forearm capsule rules it out, in detect's guiding
+  // A 320x240 cup whose edge-max first estimate lies on the forearm, 18 cm
+  // from the hand and so "more distal" than the cup's rim; taken, it put the
+  // estimate 221 mm off. It lies 83 deg from the voter's, seen from the hand:
+  // no tip farther out along the same tool, so it is refused. The robot
+  // file's forearm capsule rules the forearm out as well, in detect's guiding
   // estimates and in the final one (eq 2's prior).
   const auto dir = temp_dir("accuracy_body");
-  const auto d = detect_sim(dir, "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "");
+  std::string output;
+  const auto d = detect_sim(dir, "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "", &output);
+  CHECK(output.find("deg away from the voter's") != std::string::npos);
   const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
   const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
   const CliResult r = detect_again(d, dir / "body.csv", robot);
@@ -229,7 +234,7 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   CHECK(r.output.find("body volume 'torso' is not in the hand frame") != std::string::npos);
   const double with = estimate_error(d.seq, dir / "body.csv", dir / "body.yaml", robot);
   CAPTURE(with, without);
-  CHECK(without > 0.1);
+  CHECK(without < 0.005);
   CHECK(with < 0.005);
   const CliResult bad = tipflow_cli("detect " + d.seq.string() + " --robot-yaml " + (dir / "none.yaml").string() +
                                     " --out " + (dir / "x.csv").string() + " --progress off");
