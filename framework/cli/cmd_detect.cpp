@@ -60,7 +60,6 @@ struct Sink {
   // off by the frame, as the forearm leaving the image is, ends there as
   // bluntly as a tool does; a tip seen whole lies inside the image.
   double border_px = 0.0;
-  double border_radii = 0.5;  // ... or this many of its radius
   double width = 0.0, height = 0.0;  // the sequence's own pixels
   std::shared_ptr<Recording> recording;  // set: the collector records into it
 };
@@ -101,7 +100,7 @@ class DetectCollector : public Component {
       const tv::Candidate k{original_pixel(c.u(), sx), original_pixel(c.v(), sy),
                             c.scale() > 0 ? c.scale() / sx : c.scale(), c.score(), -1};
       if (sink_->border_px > 0) {
-        const double margin = std::max(sink_->border_px, k.scale > 0 ? sink_->border_radii * k.scale : 0.0);
+        const double margin = std::max(sink_->border_px, k.scale > 0 ? 0.5 * k.scale : 0.0);
         if (std::min({k.u, k.v, sink_->width - 1 - k.u, sink_->height - 1 - k.v}) < margin) continue;
       }
       out.push_back(k);
@@ -207,7 +206,6 @@ struct DetectOptions {
   int passes = 3;
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
   double border = 0.02;  // robust: of the frame's larger side
-  double border_radii = 0.5;
   bool fuse_edge_max = true;
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
@@ -310,7 +308,6 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   sink.width = seq.camera.width;
   sink.height = seq.camera.height;
   if (o.robust) sink.border_px = o.border * std::max(seq.camera.width, seq.camera.height);
-  sink.border_radii = o.border_radii;
   const std::string id = "detect-" + label, replay_id = "detect-replay-" + label;
   {
     std::lock_guard lk(g_sinks_m);
@@ -539,7 +536,6 @@ void add_detect_options(po::options_description& desc) {
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
       "(0 = off)")(
-      "border-radii", po::value<double>()->default_value(0.5), "robust, with --border: ... or this many of its radius")(
       "max-width", po::value<int>()->default_value(0),
       "detect on frames resized to at most this width (0 = full size); detections are always written in the "
       "sequence's own pixels")(
@@ -574,7 +570,6 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.scale_exponent = vm["scale-exponent"].as<double>();
   o.end.factor = vm["end-correction"].as<double>();
   o.border = vm["border"].as<double>();
-  o.border_radii = vm["border-radii"].as<double>();
   if (!(o.border >= 0) || o.border >= 0.25) throw std::invalid_argument("--border must be in [0, 0.25)");
   o.estimate.body = robot_hand_body(vm, "detect");
   o.max_width = vm["max-width"].as<int>();
