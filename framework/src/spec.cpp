@@ -81,4 +81,9 @@ void Context::type_error(std::string_view port, std::string_view want, std::stri
                          std::string(want) + " but it carries " + std::string(got));
 }
 
+void Context::empty_loan_error(std::string_view port) const {
+  throw std::logic_error("component '" + name() + "' published on port '" + std::string(port) +
+                         "' a loan that was already published or moved from");
+}
+
 }  // namespace tipflow

@@ -241,6 +241,15 @@ TEST_CASE("images travel between components without a copy") {
   CHECK(l[2] == "1 6");
 }
 
+TEST_CASE("a loan published twice stops the graph, naming the component and the port") {
+  const std::string g = "components:\n  cam: {type: image_source, params: {count: 3, loan: true, twice: true}}\n"
+                        "  check: {type: image_check, params: {path: /dev/null}}\nconnections: [cam.image -> check.image]\n";
+  const RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code != 0);
+  CHECK(r.reason.find("cam") != std::string::npos);
+  CHECK(r.reason.find("'image' a loan that was already published") != std::string::npos);
+}
+
 TEST_CASE("a loaned image read only in this process is an ordinary message, shared uncopied") {
   const auto l = image_chain("loaned_images.txt", ", loan: true");
   REQUIRE(l.size() == 3);

@@ -197,4 +197,11 @@ TEST_CASE("a second estimate replaces the first only when it lies farther out al
     CHECK(farther_along_same_tool(tilted, straight));
     tilted.tip_hand = 0.2 * Eigen::Vector3d(std::sin(35.0 * M_PI / 180), 0, std::cos(35.0 * M_PI / 180));
     CHECK_FALSE(farther_along_same_tool(tilted, straight));
+    // In view against one at the image's edge: the in-view rule alone, whatever the angle.
+    Estimate edge = forearm;
+    edge.in_view = 0.5;  // the first estimate on the forearm leaving the frame
+    Estimate side;       // the tip, in view, nearer the hand and 70 deg away from it
+    side.tip_hand = Eigen::Vector3d(0.0, 0.03, 0.12);
+    CHECK(farther_along_same_tool(side, edge));
+    CHECK_FALSE(farther_along_same_tool(edge, side));
 }

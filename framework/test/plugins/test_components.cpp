@@ -193,18 +193,21 @@ class ImageSource : public Component {
     s.param("count", 5, "how many").at_least(0);
     s.param("loan", false, "fill each image in a buffer from ctx.loan()");
     s.param("keep_every", 1, "with loan: publish every n-th loaned image, give the others back").at_least(1);
+    s.param("twice", false, "with loan: publish each loan a second time (an error)");
     s.timer("rate_hz");
   }
   void configure(const Params& p, Context&) override {
     count_ = p.get<int>("count");
     loan_ = p.get<bool>("loan");
     keep_every_ = p.get<int>("keep_every");
+    twice_ = p.get<bool>("twice");
   }
   void process(Context& ctx) override {
     if (loan_) {
       Loaned<msg::Image> m = ctx.loan<msg::Image>("image");
       fill(*m, ctx);
       if (i_ % keep_every_ == 0) ctx.publish<msg::Image>("image", std::move(m));
+      if (twice_) ctx.publish<msg::Image>("image", std::move(m));
     } else {
       auto m = std::make_shared<msg::Image>();
       fill(*m, ctx);
@@ -221,7 +224,7 @@ class ImageSource : public Component {
     m.stamp(make_time(ctx.now_ns()));
   }
   int count_ = 0, i_ = 0, keep_every_ = 1;
-  bool loan_ = false;
+  bool loan_ = false, twice_ = false;
 };
 
 class ImageCheck : public Component {

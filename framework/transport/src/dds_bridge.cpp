@@ -525,13 +525,16 @@ struct DdsBridge::Impl : public DomainParticipantListener {
                  to_string_ud(info.info.m_qos.m_userData.data_vec()), true);
   }
   void on_subscriber_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
-    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
-    note_token_peer(info.info.topicName().to_string(), to_string_ud(info.info.m_qos.m_userData.data_vec()));
+    using RD = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     if (const std::string ud = to_string_ud(info.info.m_qos.m_userData.data_vec());
         ud.rfind("tipflow;", 0) == 0 && field(ud, "graph") == graph_wire_name(graph.decl)) {
       std::lock_guard lk(m);
-      tipflow_readers[info.info.topicName().to_string()].insert(field(ud, "process"));
+      auto& readers_of = tipflow_readers[info.info.topicName().to_string()];
+      if (info.status == RD::DISCOVERED_READER) readers_of.insert(field(ud, "process"));
+      else if (info.status == RD::REMOVED_READER) readers_of.erase(field(ud, "process"));
     }
+    if (info.status != RD::DISCOVERED_READER) return;
+    note_token_peer(info.info.topicName().to_string(), to_string_ud(info.info.m_qos.m_userData.data_vec()));
     check_remote(info.info.topicName().to_string(), info.info.typeName().to_string(),
                  to_string_ud(info.info.m_qos.m_userData.data_vec()), false);
   }
@@ -580,17 +583,34 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     return out;
   }
 
-  // The tipflow processes reading this one's topics that have not yet said
-  // that all their edges matched; caller holds m. Our writer matching their
-  // reader does not mean their reader has matched our writer: until it has,
-  // what we write never reaches it (volatile edges), and the first messages
-  // of a live run were lost.
+  // Every reader of this process has matched its writer: what its writers'
+  // processes wait for (readers_not_matched), said before this process's
+  // own writers have matched, so that a chain of processes does not wait
+  // hop by hop.
+  bool readers_matched() {
+    for (auto& [name, r] : readers) {
+      SubscriptionMatchedStatus st;
+      r.r->get_subscription_matched_status(st);
+      if (st.current_count < 1) return false;
+    }
+    return true;
+  }
+
+  // The graph's processes reading this one's topics (tipflow ones, seen in
+  // discovery) that have not yet said that all their edges matched; caller
+  // holds m. Our writer matching their reader does not mean their reader has
+  // matched our writer: until it has, what we write never reaches it
+  // (volatile edges), and the first messages of a live run were lost. Only
+  // the process name is compared: after the supervisor restarts this
+  // process, a reader's MATCHED from before counts, and the restarted
+  // writer's first messages can still miss a reader that has not matched it.
   std::vector<std::string> readers_not_matched() const {
     std::vector<std::string> out;
     for (const auto& [name, w] : writers) {
       const auto t = tipflow_readers.find(name);
       if (t == tipflow_readers.end()) continue;
       for (const auto& p : t->second) {
+        if (!w.peers.count(p)) continue;  // not a reader the graph gives this topic (another run of the graph)
         const auto s = states.find(p);
         if (s == states.end() || (s->second != control::STATE_MATCHED && s->second != control::STATE_FINISHED))
           out.push_back("process '" + p + "' (its reader of " + name + " to match this writer)");
@@ -684,7 +704,7 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
     if (stop_.load()) return false;
     lk.unlock();
     auto miss = impl_->missing();
-    if (miss.empty() && !impl_->announced_matched) {
+    if (!impl_->announced_matched && impl_->readers_matched()) {
       impl_->announce(control::STATE_MATCHED);
       impl_->announced_matched = true;
     }

@@ -268,11 +268,12 @@ TEST_CASE("an image filled in a loan goes to its reader on this host from the wr
     fs::remove(near);
     fs::remove(self);
     std::string graph = "name: dds_" + tag + "\ncomponents:\n"
-                        "  source: {type: pattern_image_source, process: cam, params: {count: 8, rate_hz: 20, loan: true}}\n"
+                        "  source: {type: pattern_image_source, process: cam, params: {count: 20, rate_hz: 20, loan: true}}\n"
                         "  near: {type: pattern_image_check, process: near, params: {path: " + near + "}}\n";
     if (local_reader) graph += "  self: {type: pattern_image_check, process: cam, params: {path: " + self + "}}\n";
-    graph += "connections:\n  - source.image -> near.image: {depth: 8}\n";
-    if (local_reader) graph += "  - source.image -> self.image: {depth: 8}\n";
+    // Depth 2: the writer's pool is small, so its samples are reused, images of other sizes in them.
+    graph += "connections:\n  - source.image -> near.image: {depth: 2}\n";
+    if (local_reader) graph += "  - source.image -> self.image: {depth: 2}\n";
     graph += "transport: {peer_timeout: 60}\n";
     // Not lock-step (a deterministic run publishes every message one way): threaded, as a live camera runs.
     tt::Background run(ns.exec(kBin + " run " + write_file(tag + ".yaml", graph) + kDdsPlugins), tmp(tag + ".log"));
@@ -280,14 +281,14 @@ TEST_CASE("an image filled in a loan goes to its reader on this host from the wr
     INFO(run.log());
     REQUIRE(code == 0);
     std::vector<std::string> want;
-    for (int k = 0; k < 8; ++k)
+    for (int k = 0; k < 20; ++k)
       want.push_back(std::to_string(k) + (k == 5 ? " 1280 960" : k % 2 ? " 320 240" : " 640 480") + " ok");
     CHECK(tt::lines(near) == want);
     if (local_reader) {
       CHECK(tt::lines(self) == want);
-      CHECK(run.log().find("0 of 8 images published from the transport's loans") != std::string::npos);
+      CHECK(run.log().find("0 of 20 images published from the transport's loans") != std::string::npos);
     } else {
-      CHECK(run.log().find("8 of 8 images published from the transport's loans") != std::string::npos);
+      CHECK(run.log().find("20 of 20 images published from the transport's loans") != std::string::npos);
     }
   }
 }

@@ -54,6 +54,8 @@ struct LoanAny {
 // whatever an earlier message left in it (for msg::Image, the header is
 // cleared and only the pixel bytes past data_size are left unspecified).
 // Move-only; one not published is given back when it goes out of scope.
+// Publish or drop it in the activation that asked for it: a transport's
+// buffer belongs to a writer that does not outlive the run.
 template <Message T>
 class Loaned {
  public:
@@ -134,6 +136,7 @@ class Context {
     m.a_ = {};
     if (a.finish) publish_loan(port, std::move(a));
     else if (a.heap) publish<T>(port, std::static_pointer_cast<const T>(std::static_pointer_cast<T>(a.heap)));
+    else empty_loan_error(port);
   }
 
   // The graph clock: simulated in deterministic mode, else steady time
@@ -167,6 +170,7 @@ class Context {
     a.finish(true);
   }
   [[noreturn]] void type_error(std::string_view port, std::string_view want, std::string_view got) const;
+  [[noreturn]] void empty_loan_error(std::string_view port) const;
 };
 
 class Component {

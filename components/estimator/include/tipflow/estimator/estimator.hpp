@@ -66,12 +66,16 @@ inline bool clearly_more_distal(const Estimate& candidate, const Estimate& curre
 // another part that moves with the hand, as a forearm drawn rigid with it,
 // not the end of the tool. Measured: 10.7° between the two first estimates
 // on the eval's screwdriver, 77° and 83° where two 320×240 sequences'
-// edge-max estimates lay on the forearm. An estimate within kDistalMargin
-// of the hand has no direction to compare, and only the distance counts.
+// edge-max estimates lay on the forearm. The angle only decides between two
+// estimates both in view (or both not): one in view against one at the
+// image's edge is clearly_more_distal's call alone. An estimate within
+// kDistalMargin of the hand has no direction to compare, and only the
+// distance counts.
 constexpr double kSameToolAngleDeg = 30.0;
 inline bool farther_along_same_tool(const Estimate& candidate, const Estimate& current,
                                     double margin = kDistalMargin) {
   if (!clearly_more_distal(candidate, current, margin)) return false;
+  if ((candidate.in_view >= kMinInView) != (current.in_view >= kMinInView)) return true;  // the candidate is in view
   if (current.tip_hand.norm() < kDistalMargin) return true;
   const double cos_angle = candidate.tip_hand.normalized().dot(current.tip_hand.normalized());
   return cos_angle >= std::cos(kSameToolAngleDeg * 3.14159265358979323846 / 180.0);
