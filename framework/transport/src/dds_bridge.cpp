@@ -178,7 +178,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // Topic -> the tipflow processes of this graph discovered reading it (a
   // foreign reader, such as a Cyclone DDS tool, names no process).
   std::map<std::string, std::set<std::string>> tipflow_readers;
-  bool announced_matched = false;
+  bool announced_matched = false;  // only wait_for_peers's thread reads and sets it
 
   // New data on a reader: delivered to its local targets (drain), or, in
   // lock-step, queued for take() (enqueue).
@@ -545,8 +545,9 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     token_peers.insert(field(ud, "process"));
   }
 
-  // What this process still waits for; empty when every edge has matched.
-  std::vector<std::string> missing() {
+  // What this process still waits for, on the lock-step token and its
+  // writers (readers: unmatched_readers); empty when they have all matched.
+  std::vector<std::string> unmatched_token_and_writers() {
     std::vector<std::string> out;
     if (token_writer) {
       PublicationMatchedStatus ws;
@@ -575,25 +576,22 @@ struct DdsBridge::Impl : public DomainParticipantListener {
                       std::to_string(w.peers.size()) + " matched)");
       }
     }
+    return out;
+  }
+
+  // The writers this process's readers still wait for; empty when every
+  // reader has matched its writer, which is what the processes writing to
+  // this one wait for (readers_not_matched). It is announced before this
+  // process's own writers have matched, so that a chain of processes does
+  // not wait hop by hop.
+  std::vector<std::string> unmatched_readers() {
+    std::vector<std::string> out;
     for (auto& [name, r] : readers) {
       SubscriptionMatchedStatus st;
       r.r->get_subscription_matched_status(st);
       if (st.current_count < 1) out.push_back("process '" + r.peer + "' (writer of " + name + ")");
     }
     return out;
-  }
-
-  // Every reader of this process has matched its writer: what its writers'
-  // processes wait for (readers_not_matched), said before this process's
-  // own writers have matched, so that a chain of processes does not wait
-  // hop by hop.
-  bool readers_matched() {
-    for (auto& [name, r] : readers) {
-      SubscriptionMatchedStatus st;
-      r.r->get_subscription_matched_status(st);
-      if (st.current_count < 1) return false;
-    }
-    return true;
   }
 
   // The graph's processes reading this one's topics (tipflow ones, seen in
@@ -703,11 +701,13 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
     }
     if (stop_.load()) return false;
     lk.unlock();
-    auto miss = impl_->missing();
-    if (!impl_->announced_matched && impl_->readers_matched()) {
+    auto miss = impl_->unmatched_token_and_writers();
+    const auto unread = impl_->unmatched_readers();
+    if (!impl_->announced_matched && unread.empty()) {
       impl_->announce(control::STATE_MATCHED);
       impl_->announced_matched = true;
     }
+    miss.insert(miss.end(), unread.begin(), unread.end());
     lk.lock();
     if (miss.empty()) miss = impl_->readers_not_matched();
     if (miss.empty()) return true;
