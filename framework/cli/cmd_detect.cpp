@@ -464,10 +464,9 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
   if (voter && !est::farther_along_same_tool(*edge_max, *voter)) {
-    const double deg = std::acos(std::clamp(edge_max->tip_hand.normalized().dot(voter->tip_hand.normalized()), -1.0, 1.0)) *
-                       180.0 / M_PI;
     std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
-              << "] m is farther from the hand but " << std::lround(deg) << " deg away from the voter's ["
+              << "] m is farther from the hand but " << std::lround(est::angle_from_hand_deg(*edge_max, *voter))
+              << " deg away from the voter's ["
               << voter->tip_hand.transpose() << "] m (over " << est::kSameToolAngleDeg
               << "): another part moving with the hand, not the same tool's end; re-detection starts from the voter's\n";
     return voter;

@@ -607,8 +607,9 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   t.median_end = t.end;
   // The fit puts the end where the frames show it: with a factor other than
   // 1 (a deliberately shorter or longer move) it would undo that.
-  if (fit && factor != 1.0) t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
-  if (fit && factor == 1.0) {
+  if (fit && factor != 1.0) {
+    t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
+  } else if (fit) {
     std::string fit_why;
     if (auto f = fit_end(camera, frames, t.end, t.axis, e.tip_radius, &fit_why)) {
       // A refinement, not a new answer.

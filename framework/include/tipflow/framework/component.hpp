@@ -135,7 +135,7 @@ class Context {
     LoanAny a = std::move(m.a_);
     m.a_ = {};
     if (a.finish) publish_loan(port, std::move(a));
-    else if (a.heap) publish<T>(port, std::static_pointer_cast<const T>(std::static_pointer_cast<T>(a.heap)));
+    else if (a.heap) publish<T>(port, std::static_pointer_cast<const T>(a.heap));
     else empty_loan_error(port);
   }
 

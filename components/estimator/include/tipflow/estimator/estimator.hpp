@@ -2,6 +2,7 @@
 
 #include "tipflow/estimator/types.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -72,13 +73,17 @@ inline bool clearly_more_distal(const Estimate& candidate, const Estimate& curre
 // kDistalMargin of the hand has no direction to compare, and only the
 // distance counts.
 constexpr double kSameToolAngleDeg = 30.0;
+// The angle between two estimates' directions from the hand [deg].
+inline double angle_from_hand_deg(const Estimate& a, const Estimate& b) {
+  const double c = a.tip_hand.normalized().dot(b.tip_hand.normalized());
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+}
 inline bool farther_along_same_tool(const Estimate& candidate, const Estimate& current,
                                     double margin = kDistalMargin) {
   if (!clearly_more_distal(candidate, current, margin)) return false;
   if ((candidate.in_view >= kMinInView) != (current.in_view >= kMinInView)) return true;  // the candidate is in view
   if (current.tip_hand.norm() < kDistalMargin) return true;
-  const double cos_angle = candidate.tip_hand.normalized().dot(current.tip_hand.normalized());
-  return cos_angle >= std::cos(kSameToolAngleDeg * 3.14159265358979323846 / 180.0);
+  return angle_from_hand_deg(candidate, current) <= kSameToolAngleDeg;
 }
 
 // Validates a camera and a configuration; throws EstimatorError naming the field.
