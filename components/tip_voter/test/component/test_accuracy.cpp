@@ -53,12 +53,21 @@ SimDetection detect_sim(const std::filesystem::path& dir, const std::string& nam
   return d;
 }
 
-// `tipflow detect` once more on d's sequence, with `args`, into `csv`.
-CliResult detect_again(const SimDetection& d, const std::filesystem::path& csv, const std::string& args) {
-  const CliResult r = tipflow_cli("detect " + d.seq.string() + " " + args + " --out " + csv.string() + " --progress off");
-  INFO(r.output);
-  REQUIRE(r.exit_code == 0);
-  return r;
+// `tipflow detect` once more on d's sequence, with `args`, into `name`.csv
+// in `dir`, then the 3D error [m] of the estimate from those detections
+// (into `name`.yaml; `estimate_args` for tipflow estimate).
+struct Again {
+  CliResult detect;
+  double error = 0;
+};
+Again detect_and_estimate_again(const SimDetection& d, const std::filesystem::path& dir, const std::string& name,
+                                const std::string& args, const std::string& estimate_args = "") {
+  const auto csv = dir / (name + ".csv");
+  Again a{tipflow_cli("detect " + d.seq.string() + " " + args + " --out " + csv.string() + " --progress off")};
+  INFO(a.detect.output);
+  REQUIRE(a.detect.exit_code == 0);
+  a.error = estimate_error(d.seq, csv, dir / (name + ".yaml"), estimate_args);
+  return a;
 }
 
 pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s,
@@ -191,8 +200,7 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   const auto d = detect_sim(dir, "cup", sim_spec("cup", 31, 100, 7.5), "", &output);
   CHECK(output.find("the end's rim instead") != std::string::npos);
   const double with = estimate_error(d.seq, d.csv, dir / "cup.yaml");
-  detect_again(d, dir / "off.csv", "--end-rim off");
-  const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
+  const double without = detect_and_estimate_again(d, dir, "off", "--end-rim off").error;
   CAPTURE(with, without);
   CHECK(with < 0.005);
   CHECK(without > 0.02);
@@ -207,10 +215,10 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
   const auto d = detect_sim(dir, "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "", &output);
   CHECK(output.find("fitted to every frame") != std::string::npos);
   const double with = estimate_error(d.seq, d.csv, dir / "fit.yaml");
-  const CliResult off = detect_again(d, dir / "off.csv", "--end-fit off");
-  INFO(off.output);
-  CHECK(off.output.find("fitted to every frame") == std::string::npos);
-  const double without = estimate_error(d.seq, dir / "off.csv", dir / "off.yaml");
+  const Again off = detect_and_estimate_again(d, dir, "off", "--end-fit off");
+  INFO(off.detect.output);
+  CHECK(off.detect.output.find("fitted to every frame") == std::string::npos);
+  const double without = off.error;
   CAPTURE(with, without);
   CHECK(with < 0.003);
   CHECK(without > 0.005);
@@ -229,10 +237,10 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   CHECK(output.find("deg away from the voter's") != std::string::npos);
   const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
   const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
-  const CliResult r = detect_again(d, dir / "body.csv", robot);
-  INFO(r.output);
-  CHECK(r.output.find("body volume 'torso' is not in the hand frame") != std::string::npos);
-  const double with = estimate_error(d.seq, dir / "body.csv", dir / "body.yaml", robot);
+  const Again body = detect_and_estimate_again(d, dir, "body", robot, robot);
+  INFO(body.detect.output);
+  CHECK(body.detect.output.find("body volume 'torso' is not in the hand frame") != std::string::npos);
+  const double with = body.error;
   CAPTURE(with, without);
   CHECK(without < 0.005);
   CHECK(with < 0.005);
