@@ -918,7 +918,9 @@ void NodeContext::publish_loan(std::string_view port, LoanAny a) { ex_->publish_
 
 Executor::Executor(const ResolvedGraph& graph, const Registry& registry, RunOptions opts, EdgeBridge* bridge)
     : impl_(std::make_unique<Impl>(graph, registry, std::move(opts), bridge)) {}
-Executor::~Executor() = default;
+Executor::~Executor() {
+  if (impl_->bridge) impl_->bridge->detach();
+}
 RunResult Executor::run() { return impl_->run(); }
 void Executor::request_stop() { impl_->stop_run("stop requested (signal)", 0); }
 

@@ -314,3 +314,45 @@ TEST_CASE("a loaned image whose reader is another process goes to the transport'
   CHECK(bridge.red == std::vector<int>{0, 6, 12});
   CHECK(bridge.given_back == 3);   // 1, 3, 5: dropped unpublished
 }
+
+namespace {
+
+// A transport that keeps what attach() is given and counts detach() calls.
+class AttachingBridge final : public EdgeBridge {
+ public:
+  std::vector<std::function<void(AnyMessage)>> targets;
+  int detached = 0;
+  void send(const ConnectionDecl&, const AnyMessage&) override {}
+  void attach(const ConnectionDecl&, std::function<void(AnyMessage)> deliver) override {
+    targets.push_back(std::move(deliver));
+  }
+  void detach() override {
+    ++detached;
+    targets.clear();
+  }
+};
+
+}  // namespace
+
+TEST_CASE("an executor going away detaches from its transport, which may outlive it with messages still arriving") {
+  // Process b: a remote input from a's source, and a local chain that ends the run.
+  const std::string g = "components:\n  remote: {type: counter_source, process: a, params: {count: 5}}\n"
+                        "  local: {type: counter_source, process: b, params: {count: 1}}\n"
+                        "  from_a: {type: recorder, process: b, params: {path: /dev/null}}\n"
+                        "  from_b: {type: recorder, process: b, params: {path: /dev/null, stop_after: 1}}\n"
+                        "connections: [remote.out -> from_a.in, local.out -> from_b.in]\n";
+  const auto graph = resolve_text(g);
+  AttachingBridge bridge;
+  RunOptions o;
+  o.process = "b";
+  {
+    Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
+    const RunResult r = ex.run();
+    INFO(r.reason);
+    REQUIRE(r.exit_code == 0);
+    CHECK(bridge.targets.size() == 1);  // from_a's input
+    CHECK(bridge.detached == 0);        // still running its inputs until it goes
+  }
+  CHECK(bridge.detached == 1);
+  CHECK(bridge.targets.empty());
+}

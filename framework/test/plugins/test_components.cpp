@@ -1,5 +1,6 @@
 // Small components that exercise the executor in tests and benchmarks.
 #include <fstream>
+#include <iostream>
 #include <stdexcept>
 
 #include "tipflow/framework/component.hpp"
@@ -48,8 +49,18 @@ class Relay : public Component {
     s.doc("Forwards each message unchanged (the same shared object).");
     s.input<TipDetection>("in", "anything");
     s.output<TipDetection>("out", "the same message");
+    s.param("say_first", false, "write the seq of the first message it forwards to stderr");
   }
-  void process(Context& ctx) override { ctx.publish("out", ctx.input<TipDetection>("in")); }
+  void configure(const Params& p, Context&) override { say_first_ = p.get<bool>("say_first"); }
+  void process(Context& ctx) override {
+    auto m = ctx.input<TipDetection>("in");
+    if (say_first_) std::cerr << "relay: first message seq " + std::to_string(m->seq()) + "\n" << std::flush;
+    say_first_ = false;
+    ctx.publish("out", std::move(m));
+  }
+
+ private:
+  bool say_first_ = false;
 };
 
 // out.score = in.score + the latest feedback's score: one half of a cycle.

@@ -7,8 +7,10 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -17,6 +19,7 @@
 #include <ostream>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "participant.hpp"
 #include "tipflow_controlPubSubTypes.h"
@@ -80,6 +83,20 @@ std::string to_string_ud(const Vec& v) {
   return std::string(v.begin(), v.end());
 }
 
+// A DDS writer's GUID as two numbers (its prefix and entity id, big-endian
+// halves): how ProcessState.matched_writers names the writers a process's
+// readers have matched.
+using WriterId = std::pair<std::uint64_t, std::uint64_t>;
+
+WriterId writer_id(const eprosima::fastrtps::rtps::GUID_t& g) {
+  std::array<std::uint8_t, 16> b{};
+  std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, b.begin());
+  std::copy(g.entityId.value, g.entityId.value + 4, b.begin() + 12);
+  std::uint64_t hi = 0, lo = 0;
+  for (int i = 0; i < 8; ++i) hi = hi << 8 | b[static_cast<std::size_t>(i)], lo = lo << 8 | b[static_cast<std::size_t>(i + 8)];
+  return {hi, lo};
+}
+
 std::string host_of(const GraphDecl& g, const std::string& process) {
   auto it = g.processes.find(process);
   return it == g.processes.end() ? "" : it->second.host;
@@ -133,11 +150,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     bool ready = false;           // every local target attached
     bool draining = false;        // one thread takes and delivers at a time: the order holds
     bool again = false;           // data arrived while another thread was draining
+    std::atomic<bool> closed{false};  // detach(): deliver to no one any more
+    std::condition_variable drained;  // a drain has ended (for detach)
     // Lock-step: the listener takes every sample at once (so that a writer
     // never waits on a full history) into `queued`; take() hands them out.
     std::deque<AnyMessage> queued;     // guarded by Impl::m
     std::uint64_t last_key = UINT64_MAX;  // the publish the last sample handed out belongs to
     AnyMessage last;
+    std::set<WriterId> matched;  // the writers it has matched now; guarded by Impl::m
   };
 
   DdsBridge* self;
@@ -178,7 +198,19 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // Topic -> the tipflow processes of this graph discovered reading it (a
   // foreign reader, such as a Cyclone DDS tool, names no process).
   std::map<std::string, std::set<std::string>> tipflow_readers;
+  // Process -> the writers its readers had matched at its last MATCHED.
+  std::map<std::string, std::set<WriterId>> matched_by;
   bool announced_matched = false;  // only wait_for_peers's thread reads and sets it
+
+  // This process's own announcements: one at a time (announce_m, taken
+  // before m), so that a MATCHED sent again when a reader matches a new
+  // writer never lands after FINISHED. The announcer thread sends it again.
+  std::mutex announce_m;
+  std::uint32_t my_state = control::STATE_RUNNING;  // guarded by m
+  bool matches_changed = false;                      // guarded by m
+  bool quitting = false;                             // guarded by m
+  std::condition_variable announce_cv;
+  std::thread announcer;
 
   // New data on a reader: delivered to its local targets (drain), or, in
   // lock-step, queued for take() (enqueue).
@@ -188,6 +220,18 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     void on_data_available(DataReader*) override {
       if (impl->opts.lockstep) impl->enqueue(*rd);
       else impl->drain(*rd);
+    }
+    // Which writers the reader has matched: announced with MATCHED, so that
+    // a restarted writer waits for its own match, not its predecessor's.
+    void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& st) override {
+      const WriterId id = writer_id(eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle));
+      {
+        std::lock_guard lk(impl->m);
+        if (st.current_count_change > 0) rd->matched.insert(id);
+        else if (st.current_count_change < 0) rd->matched.erase(id);
+        impl->matches_changed = true;
+      }
+      impl->announce_cv.notify_all();
     }
   };
   std::vector<std::unique_ptr<DataListener>> data_listeners;
@@ -235,6 +279,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     }
     for (const auto& x : early) check_remote(x.topic, x.type, x.ud, x.is_writer);
     announce(control::STATE_RUNNING);
+    announcer = std::thread([this] { announce_matches(); });
   }
 
   Topic* topic(const EdgeWire& wire, const std::string& message_type, const TypeOps** ops_out, std::string* tn) {
@@ -291,7 +336,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       auto l = std::make_unique<DataListener>();
       l->impl = this;
       l->rd = &r;
-      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l.get(), StatusMask::data_available());
+      r.r = sub->create_datareader(t, reader_qos(e, *r.ops), l.get(),
+                                   StatusMask::data_available() << StatusMask::subscription_matched());
       data_listeners.push_back(std::move(l));
       if (!r.r) throw TransportError("cannot create the DDS reader of " + name + " (QoS of the edge at " + to_string(e.where) + ")");
     }
@@ -431,11 +477,47 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
 
   void announce(std::uint32_t state) {
+    std::lock_guard once(announce_m);
+    write_state(state);
+  }
+
+  // Caller holds announce_m.
+  void write_state(std::uint32_t state) {
     control::ProcessState s;
     s.process(eprosima::fastrtps::fixed_string<64>(opts.process));
     s.state(state);
     s.incarnation(static_cast<std::uint64_t>(getpid()));
+    {
+      std::lock_guard lk(m);
+      my_state = state;
+      matches_changed = false;
+      if (state == control::STATE_MATCHED)
+        for (const auto& [name, r] : readers)
+          for (const auto& [hi, lo] : r.matched) s.matched_writers().push_back(hi), s.matched_writers().push_back(lo);
+    }
     ctl_writer->write(&s);
+  }
+
+  // The announcer thread: once this process has said MATCHED, it says it
+  // again, with the new list, whenever one of its readers matches or loses
+  // a writer (a peer restarted by its supervisor).
+  void announce_matches() {
+    std::unique_lock lk(m);
+    while (true) {
+      announce_cv.wait(lk, [&] { return quitting || (matches_changed && my_state == control::STATE_MATCHED); });
+      if (quitting) return;
+      lk.unlock();
+      {
+        std::lock_guard once(announce_m);
+        bool still;
+        {
+          std::lock_guard again(m);
+          still = my_state == control::STATE_MATCHED;  // FINISHED or REFUSED, said meanwhile, stand
+        }
+        if (still) write_state(control::STATE_MATCHED);
+      }
+      lk.lock();
+    }
   }
 
   void read_states(DataReader& r) {
@@ -444,7 +526,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     while (ok(r.take_next_sample(&s, &info)))
       if (info.valid_data) {
         std::lock_guard lk(m);
-        states[s.process().to_string()] = s.state();
+        const std::string p = s.process().to_string();
+        states[p] = s.state();
+        auto& ids = matched_by[p];
+        ids.clear();
+        for (std::size_t k = 0; k + 1 < s.matched_writers().size(); k += 2)
+          ids.emplace(s.matched_writers()[k], s.matched_writers()[k + 1]);
         cv.notify_all();
       }
   }
@@ -462,11 +549,16 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       rd.draining = true;
     }
     while (true) {
-      while (AnyMessage msg = rd.ops->take(*rd.r))
-        for (auto& d : rd.deliver) d(msg);
+      while (!rd.closed.load())
+        if (AnyMessage msg = rd.ops->take(*rd.r)) {
+          for (auto& d : rd.deliver) d(msg);
+        } else {
+          break;
+        }
       std::lock_guard lk(rd.dm);
-      if (!rd.again) {
+      if (!rd.again || rd.closed.load()) {
         rd.draining = false;
+        rd.drained.notify_all();
         return;
       }
       rd.again = false;
@@ -595,22 +687,25 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
 
   // The graph's processes reading this one's topics (tipflow ones, seen in
-  // discovery) that have not yet said that all their edges matched; caller
-  // holds m. Our writer matching their reader does not mean their reader has
-  // matched our writer: until it has, what we write never reaches it
-  // (volatile edges), and the first messages of a live run were lost. Only
-  // the process name is compared: after the supervisor restarts this
-  // process, a reader's MATCHED from before counts, and the restarted
-  // writer's first messages can still miss a reader that has not matched it.
+  // discovery) that have not yet said that their reader matched this very
+  // writer; caller holds m. Our writer matching their reader does not mean
+  // their reader has matched our writer: until it has, what we write never
+  // reaches it (volatile edges), and the first messages of a live run were
+  // lost. The writer's GUID is compared, not the process's name: after the
+  // supervisor restarts this process, a reader's MATCHED from before names
+  // the old incarnation's writer, and the new one waits for its own.
   std::vector<std::string> readers_not_matched() const {
     std::vector<std::string> out;
     for (const auto& [name, w] : writers) {
       const auto t = tipflow_readers.find(name);
       if (t == tipflow_readers.end()) continue;
+      const WriterId mine = writer_id(w.w->guid());
       for (const auto& p : t->second) {
         if (!w.peers.count(p)) continue;  // not a reader the graph gives this topic (another run of the graph)
         const auto s = states.find(p);
-        if (s == states.end() || (s->second != control::STATE_MATCHED && s->second != control::STATE_FINISHED))
+        if (s != states.end() && s->second == control::STATE_FINISHED) continue;
+        const auto ids = matched_by.find(p);
+        if (s == states.end() || s->second != control::STATE_MATCHED || ids == matched_by.end() || !ids->second.count(mine))
           out.push_back("process '" + p + "' (its reader of " + name + " to match this writer)");
       }
     }
@@ -618,6 +713,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
 
   ~Impl() override {
+    if (announcer.joinable()) {
+      {
+        std::lock_guard lk(m);
+        quitting = true;
+      }
+      announce_cv.notify_all();
+      announcer.join();
+    }
     if (!participant) return;
     participant->delete_contained_entities();
     DomainParticipantFactory::get_instance()->delete_participant(participant);
@@ -688,6 +791,16 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
     ready = r.ready = static_cast<int>(r.deliver.size()) >= r.local_targets;
   }
   if (ready) impl_->drain(r);  // what arrived before the last target attached
+}
+
+void DdsBridge::detach() {
+  for (auto& [name, r] : impl_->readers) {
+    std::unique_lock lk(r.dm);
+    r.closed.store(true);
+    r.ready = false;  // a later drain() returns at once; the samples stay in the reader's cache
+    r.drained.wait(lk, [&] { return !r.draining; });
+    r.deliver.clear();
+  }
 }
 
 bool DdsBridge::wait_for_peers(std::ostream& log) {

@@ -334,12 +334,41 @@ transport: {peer_timeout: 60}
   CHECK(tt::eventually([&] { return tt::if_counter(quiet, veth.a, "tx_packets") > tx0; }, 5));
 }
 
+// The seqs the relay says it forwarded first, one per start, in order.
+std::vector<std::string> first_forwarded(const std::string& log) {
+  std::vector<std::string> out;
+  const std::string key = "relay: first message seq ";
+  for (auto p = log.find(key); p != std::string::npos; p = log.find(key, p + 1))
+    out.push_back(log.substr(p + key.size(), log.find('\n', p) - p - key.size()));
+  return out;
+}
+
+bool recorded_seq(const std::string& path, const std::string& seq) {
+  for (const auto& l : tt::lines(path)) {
+    std::istringstream in(l);
+    std::string stamp, s;
+    in >> stamp >> s;
+    if (s == seq) return true;
+  }
+  return false;
+}
+
 TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {
   tt::Netns ns("restart");
   const std::string out = tmp("restart.txt");
   fs::remove(out);
-  tt::Background run(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
-                             " --no-status --arg count=100000 --arg rate=100 --arg out=" + out),
+  // The chain with room on the recorder's edge for the burst a restarted
+  // relay forwards (what queued at its reader while it waited for its peers):
+  // a message dropped there would be the bounded queue's doing, not a match.
+  std::ifstream in(kGraphs + "dds_chain.yaml");
+  std::string chain((std::istreambuf_iterator<char>(in)), {});
+  const std::string edge = "relay.out -> recorder.in: {depth: 16}";
+  REQUIRE(chain.find(edge) != std::string::npos);
+  chain.replace(chain.find(edge), edge.size(), "relay.out -> recorder.in: {depth: 64}");
+  const std::string graph = write_file("restart_chain.yaml", chain);
+  tt::Background run(ns.exec(kBin + " run " + graph + kPlugins +
+                             " --no-status --arg count=100000 --arg rate=100 --arg out=" + out +
+                             " --set relay.say_first=true"),
                      tmp("restart.log"));
   REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
   pid_t mid = -1;
@@ -354,6 +383,14 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   INFO(run.log());
   CHECK(code == 0);
   CHECK(run.log().find("process mid             exit code 0, 1 restarts") != std::string::npos);
+  CHECK(run.log().find("dropped") == std::string::npos);
+  // Not one message is lost to a reader that has not yet matched the
+  // relay's writer: the restarted relay waits for the recorder to match its
+  // own writer, not the killed one's, so even its first message arrives.
+  const auto firsts = first_forwarded(run.log());
+  REQUIRE(firsts.size() == 2);
+  CHECK(recorded_seq(out, firsts[0]));
+  CHECK(recorded_seq(out, firsts[1]));
 }
 
 TEST_CASE("processes that disagree on an edge's message type refuse each other, naming both sides") {

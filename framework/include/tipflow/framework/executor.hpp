@@ -82,6 +82,10 @@ class EdgeBridge {
   // A remote output feeds a local input: the bridge calls `deliver`.
   // Not called in lock-step runs, whose inputs are taken with take().
   virtual void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) = 0;
+  // Stops calling the functions given to attach() and returns once none is
+  // running: the executor calls it as it goes away, since the bridge may
+  // outlive it while messages still arrive.
+  virtual void detach() {}
   // A buffer of the transport for a message of type `type` published on
   // every edge of `edges` (all of one output, all remote), which finish(true)
   // then sends without copying; an empty LoanAny when the transport cannot

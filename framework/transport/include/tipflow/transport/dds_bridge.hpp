@@ -46,6 +46,7 @@ class DdsBridge final : public EdgeBridge {
 
   void send(const ConnectionDecl& edge, const AnyMessage& m) override;
   void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) override;
+  void detach() override;
   // A loaned sample of the one data-shared writer of `edges` (a plain type
   // on this host): the component fills it in place and finish(true) writes
   // it, without the copy send() makes. Empty when the edges need another
