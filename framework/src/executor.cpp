@@ -405,7 +405,11 @@ struct Executor::Impl {
 
   void publish_loan(Node* n, std::string_view port, LoanAny a) {
     const int op = n->output_index(port);
-    if (op < 0 || a.origin != &n->outputs[op]) {
+    if (op < 0) {
+      a.finish(false);
+      throw std::logic_error("component '" + n->name + "' published on undeclared output '" + std::string(port) + "'");
+    }
+    if (a.origin != &n->outputs[op]) {
       a.finish(false);
       throw std::logic_error("component '" + n->name + "' published on output '" + std::string(port) +
                              "' a message loaned for another output");

@@ -250,6 +250,14 @@ TEST_CASE("a loan published twice stops the graph, naming the component and the 
   CHECK(r.reason.find("'image' a loan that was already published") != std::string::npos);
 }
 
+TEST_CASE("a loan published on an output the component did not declare stops the graph, naming the port") {
+  const std::string g = "components:\n  cam: {type: image_source, params: {count: 3, loan: true, publish_on: imag}}\n"
+                        "  check: {type: image_check, params: {path: /dev/null}}\nconnections: [cam.image -> check.image]\n";
+  const RunResult r = run_graph(g, deterministic());
+  CHECK(r.exit_code != 0);
+  CHECK(r.reason.find("component 'cam' published on undeclared output 'imag'") != std::string::npos);
+}
+
 TEST_CASE("a loaned image read only in this process is an ordinary message, shared uncopied") {
   const auto l = image_chain("loaned_images.txt", ", loan: true");
   REQUIRE(l.size() == 3);
@@ -355,4 +363,21 @@ TEST_CASE("an executor going away detaches from its transport, which may outlive
   }
   CHECK(bridge.detached == 1);
   CHECK(bridge.targets.empty());
+}
+
+TEST_CASE("a transport's loan published on an undeclared output goes back, and the error names the port") {
+  const std::string g = "components:\n  cam: {type: image_source, process: a, params: {count: 3, loan: true, publish_on: imag}}\n"
+                        "  check: {type: image_check, process: b, params: {path: /dev/null}}\n"
+                        "connections: [cam.image -> check.image]\n";
+  const auto graph = resolve_text(g);
+  LendingBridge bridge;
+  RunOptions o;
+  o.process = "a";
+  Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
+  const RunResult r = ex.run();
+  CHECK(r.exit_code != 0);
+  CHECK(r.reason.find("component 'cam' published on undeclared output 'imag'") != std::string::npos);
+  CHECK(bridge.lent == 1);
+  CHECK(bridge.written == 0);
+  CHECK(bridge.given_back == 1);
 }

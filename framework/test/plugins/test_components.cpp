@@ -205,6 +205,7 @@ class ImageSource : public Component {
     s.param("loan", false, "fill each image in a buffer from ctx.loan()");
     s.param("keep_every", 1, "with loan: publish every n-th loaned image, give the others back").at_least(1);
     s.param("twice", false, "with loan: publish each loan a second time (an error)");
+    s.param("publish_on", "image", "with loan: the output to publish it on (another name: an error)");
     s.timer("rate_hz");
   }
   void configure(const Params& p, Context&) override {
@@ -212,12 +213,13 @@ class ImageSource : public Component {
     loan_ = p.get<bool>("loan");
     keep_every_ = p.get<int>("keep_every");
     twice_ = p.get<bool>("twice");
+    publish_on_ = p.get<std::string>("publish_on");
   }
   void process(Context& ctx) override {
     if (loan_) {
       Loaned<msg::Image> m = ctx.loan<msg::Image>("image");
       fill(*m, ctx);
-      if (i_ % keep_every_ == 0) ctx.publish<msg::Image>("image", std::move(m));
+      if (i_ % keep_every_ == 0) ctx.publish<msg::Image>(publish_on_, std::move(m));
       if (twice_) ctx.publish<msg::Image>("image", std::move(m));
     } else {
       auto m = std::make_shared<msg::Image>();
@@ -236,6 +238,7 @@ class ImageSource : public Component {
   }
   int count_ = 0, i_ = 0, keep_every_ = 1;
   bool loan_ = false, twice_ = false;
+  std::string publish_on_ = "image";
 };
 
 class ImageCheck : public Component {
