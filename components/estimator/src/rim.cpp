@@ -147,14 +147,14 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<const 
   }();
   for (const FrameData* d : data) {
     const Eigen::Vector3d pc = d->f->T_cam_hand * centre;
-    if (pc.z() < 0.02) continue;
+    if (pc.z() < kMinViewDepth) continue;
     const double tau = std::max(kMinTruncation, trunc_radii * radius * fx / pc.z());
     // In the camera frame: the circle's in-plane axes, scaled by its radius.
     const Eigen::Vector3d ru = radius * (d->f->T_cam_hand.linear() * u), rw = radius * (d->f->T_cam_hand.linear() * w);
     for (const auto& [co, si] : kAngles) {
       const Eigen::Vector3d p = pc + co * ru + si * rw;
       const Eigen::Vector3d dp = -si * ru + co * rw;  // the tangent, up to the radius
-      if (p.z() < 0.02) continue;
+      if (p.z() < kMinViewDepth) continue;
       const Eigen::Vector2d px(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy);
       Eigen::Vector2d t(fx * (dp.x() - p.x() * dp.z() / p.z()) / p.z(), fy * (dp.y() - p.y() * dp.z() / p.z()) / p.z());
       if (t.norm() < 1e-9) continue;
@@ -182,7 +182,7 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
   std::vector<FrameData> data;
   for (const auto& f : frames) {
     const Eigen::Vector3d pc = f.T_cam_hand * centre;
-    if (pc.z() < 0.02) continue;
+    if (pc.z() < kMinViewDepth) continue;
     const double r_px = radius * camera.K(0, 0) / pc.z();
     data.push_back({&f, EdgeGrid(f, predict(camera, f.T_cam_hand, centre), kWindow * r_px,
                                  {std::max(kMinTruncation, kTruncation * r_px)})});
@@ -203,7 +203,7 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   const std::size_t stride = std::max<std::size_t>(1, frames.size() / kMaxFrames);
   for (std::size_t i = 0; i < frames.size(); i += stride) {
     const Eigen::Vector3d pc = frames[i].T_cam_hand * c;
-    if (pc.z() < 0.02) continue;
+    if (pc.z() < kMinViewDepth) continue;
     const double r_px = radius * camera.K(0, 0) / pc.z();
     // One level per truncation scale of the fit, with room for the circle
     // to grow and come nearer.
@@ -317,7 +317,7 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
   for (const auto& o : observations) {
     if (o.candidates.empty() || !(o.candidates.front().scale > 0)) continue;
     const double z = (o.T_cam_hand * c).z();
-    if (z > 0.02) radii.push_back(o.candidates.front().scale * z / focal);
+    if (z > kMinViewDepth) radii.push_back(o.candidates.front().scale * z / focal);
   }
   if (radii.empty()) return 0.0;
   std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());

@@ -57,7 +57,7 @@ std::optional<View> view_at(const Camera& camera, const EdgeFrame& f, const Eige
   View v;
   v.p = f.T_cam_hand * c;
   const Eigen::Vector3d& p = v.p;
-  if (p.z() < 0.02) return std::nullopt;
+  if (p.z() < kMinViewDepth) return std::nullopt;
   Eigen::Matrix<double, 2, 3> P;
   P << fx / p.z(), 0, -fx * p.x() / (p.z() * p.z()), 0, fy / p.z(), -fy * p.y() / (p.z() * p.z());
   v.J = P * f.T_cam_hand.linear();

@@ -16,6 +16,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A point counts as in front of the camera only this far along its optical
+// axis [m]: the estimator's default, and the least depth at which the tool-end
+// and rim fits project a point.
+inline constexpr double kMinViewDepth = 0.02;
+
 // Pinhole camera, distortion already removed (shared convention: OpenCV axes).
 struct Camera {
     Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
@@ -64,7 +69,7 @@ struct Config {
 
     double max_distance_from_hand = 1.0;   // prior support radius [m]
     std::vector<BodyVolume> body;          // prior ~zero inside these [m, {H}]
-    double min_depth = 0.02;               // in front of the camera when z > this [m]
+    double min_depth = kMinViewDepth;      // in front of the camera when z > this [m]
     double max_behind_fraction = 0.1;      // more frames than this behind: implausible
 
     int ransac_iterations = 200;
