@@ -348,6 +348,10 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
            << end->fit->face_radius * 1000 << " mm, the axis tilted "
            << end->fit->tilt_deg << " deg toward the line of sight";
     note << " -> [" << c.to.transpose() << "] m";
+    if (end->window_radius < estimate.tip_radius)
+      note << "; the axis seen through a window of " << std::lround(end->window_radius * 1000)
+           << " mm radius: the voter's disc of " << std::lround(estimate.tip_radius * 1000)
+           << " mm showed none along the tool";
     if (options.centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
     if (options.fit && !end->fit && !end->fit_note.empty()) note << "; no fit to every frame: " << end->fit_note;
     c.note = note.str();

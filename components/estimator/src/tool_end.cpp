@@ -15,6 +15,8 @@ constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line 
 constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direction in this frame
 constexpr double kDepthWeight = 0.005;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
 constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
+constexpr int kAxisRetries = 3;         // halvings of the window's radius when the axis fails
+constexpr double kRetryAxisAngle = 15.0;  // [deg] a retry's axis from that ray, at most
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
 constexpr double kMaxCentreShift = 1.5; // [tip radii] a larger move across the axis is not believed
@@ -579,28 +581,52 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     say(why, "nothing to move");
     return std::nullopt;
   }
-  const auto axis_fit = fit_axis(camera, frames, c, e.tip_radius, why);
+  // The radius that sizes every window below: the voter's, or the one a
+  // narrower retry found the axis at.
+  double radius = e.tip_radius;
+  const Eigen::Vector3d from_hand = c.normalized();
+  auto axis_fit = fit_axis(camera, frames, c, radius, why);
+  const auto across_tool = [&] {
+    return axis_fit && axis_fit->axis.dot(from_hand) < std::cos(kMaxAxisAngle * M_PI / 180.0);
+  };
+  if (!axis_fit || across_tool()) {
+    // The voter's disc may have taken in more than the tool's end (a thin
+    // tool's nib and the fist, as one disc several times the nib's size):
+    // its window then holds the fist's edges, which run every way. Narrower
+    // windows look at the end alone; an axis found so, on fewer edges, is
+    // taken only when it points nearly away from the hand.
+    double r = radius;
+    for (int k = 0; k < kAxisRetries; ++k) {
+      r *= 0.5;
+      auto f = fit_axis(camera, frames, c, r, nullptr);
+      if (f && f->axis.dot(from_hand) >= std::cos(kRetryAxisAngle * M_PI / 180.0)) {
+        axis_fit = std::move(f), radius = r;
+        break;
+      }
+    }
+  }
   if (!axis_fit) return std::nullopt;
-  if (axis_fit->axis.dot(c.normalized()) < std::cos(kMaxAxisAngle * M_PI / 180.0)) {
+  if (across_tool()) {
     say(why, "the axis from the images points across the tool");
     return std::nullopt;
   }
   ToolEnd t;
   t.disc_centre = c;
+  t.window_radius = radius;
   t.axis = axis_fit->axis;
-  t.shift = factor * e.tip_radius;
+  t.shift = factor * radius;
   t.frames = axis_fit->inliers;
   if (centre) {
     std::string centre_why;
-    if (const auto d = centre_across(camera, frames, c, t.axis, e.tip_radius, &t.centred_frames, &centre_why))
+    if (const auto d = centre_across(camera, frames, c, t.axis, radius, &t.centred_frames, &centre_why))
       t.across = *d;
     else
       t.centre_note = centre_why;
   }
   // The end is where the outline ends along the axis; the disc's radius is
   // the fallback when too few frames show it.
-  if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, e.tip_radius, &t.extent_frames))
-    t.shift = std::min(factor * *x, kMaxExtent * factor * e.tip_radius);
+  if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, radius, &t.extent_frames))
+    t.shift = std::min(factor * *x, kMaxExtent * factor * radius);
   else
     t.extent_frames = 0;
   t.end = c + t.across + t.shift * t.axis;
@@ -611,9 +637,9 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
   } else if (fit) {
     std::string fit_why;
-    if (auto f = fit_end(camera, frames, t.end, t.axis, e.tip_radius, &fit_why)) {
+    if (auto f = fit_end(camera, frames, t.end, t.axis, radius, &fit_why)) {
       // A refinement, not a new answer.
-      if (const double moved = (f->end - t.median_end).norm(); moved <= kMaxFitMove * e.tip_radius) {
+      if (const double moved = (f->end - t.median_end).norm(); moved <= kMaxFitMove * radius) {
         t.end = f->end;
         t.fit = std::move(f);
       } else {

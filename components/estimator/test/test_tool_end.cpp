@@ -52,6 +52,38 @@ std::vector<EdgeFrame> cylinder_frames(const Camera& cam, const std::vector<Eige
   return frames;
 }
 
+// A thin tool (radius R, `length` long behind its end along unit `axis`)
+// with its end, held in a fist: `fingers` lines across it, 40 mm long and 8 mm apart, the
+// first `fist_back` behind the end, as strong as the tool's sides.
+EdgeFrame fisted_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
+                       const Eigen::Vector3d& axis, double R, double length, double fist_back, int fingers) {
+  EdgeFrame f;
+  f.T_cam_hand = T;
+  const Eigen::Vector2d e = predict(cam, T, end), b = predict(cam, T, end - length * axis);
+  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
+  const double px_per_m = cam.K(0, 0) / (T * end).z();
+  const auto angle = [](const Eigen::Vector2d& v) {
+    return static_cast<float>(std::atan(v.y() / (std::abs(v.x()) > 1e-9 ? v.x() : 1e-9)));
+  };
+  for (double t = 0; t <= (e - b).norm(); t += 2.0)
+    for (const double side : {-1.0, 1.0}) {
+      const Eigen::Vector2d x = b + t * d + side * R * px_per_m * n;
+      f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()), angle(d), 1.0f});
+    }
+  for (double t = -R * px_per_m; t <= R * px_per_m; t += 1.0) {  // its end
+    const Eigen::Vector2d x = e + t * n;
+    f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()), angle(n), 1.0f});
+  }
+  for (int j = 0; j < fingers; ++j) {
+    const Eigen::Vector2d c = predict(cam, T, end - (fist_back + 0.008 * j) * axis);
+    for (double t = -0.02 * px_per_m; t <= 0.02 * px_per_m; t += 1.0) {
+      const Eigen::Vector2d x = c + t * n;
+      f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()), angle(n), 1.0f});
+    }
+  }
+  return f;
+}
+
 using synthetic::faced_frame;
 using synthetic::disc;
 
@@ -120,6 +152,30 @@ TEST_CASE("tool_end declines without a radius, without agreeing frames, and for 
   for (const auto& T : poses) across.push_back(cylinder_frame(cam, T, e.tip_hand + 0.01 * axis, axis, 0.01, 0, rng));
   CHECK_FALSE(tool_end(cam, across, e, 1.0, &why).has_value());
   CHECK_THAT(why, Catch::Contains("across"));
+}
+
+TEST_CASE("tool_end finds a thin tool's axis through a narrower window when the voter's disc took in the fist") {
+  const Camera cam = synthetic::camera();
+  const double R = 0.004;  // a marker's barrel
+  const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.0, 0.14);
+  const auto poses = synthetic::turning_hand_poses(120, 11, end);
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : poses) frames.push_back(fisted_frame(cam, T, end, axis, R, 0.1, 0.035, 5));
+  // The voter's disc: fist and end together, 45 mm, centred 15 mm short.
+  const Estimate e = disc(end - 0.015 * axis, 0.045);
+  std::string why;
+  // Through the voter's window the fingers outweigh the tool's sides.
+  const auto wide = tool_axis(cam, frames, e.tip_hand, e.tip_radius, &why);
+  REQUIRE(wide.has_value());
+  CHECK(std::abs(wide->dot(axis)) < std::cos(45.0 * M_PI / 180.0));
+  const auto t = tool_end(cam, frames, e, 1.0, &why, true, false);
+  INFO(why);
+  REQUIRE(t.has_value());
+  CAPTURE(t->window_radius, t->axis.transpose(), t->end.transpose());
+  CHECK(t->window_radius <= 0.5 * e.tip_radius);
+  CHECK(std::acos(std::min(1.0, t->axis.dot(axis))) < 5.0 * M_PI / 180.0);
+  CHECK((t->end - end).norm() < 0.004);
+  CHECK((e.tip_hand - end).norm() > 0.014);  // where it started
 }
 
 TEST_CASE("centre_across puts a disc centre that leans across the tool back on its axis line") {

@@ -49,6 +49,7 @@ struct ToolEnd {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
   Eigen::Vector3d end = Eigen::Vector3d::Zero();          // fit->end when fitted, else median_end
   Eigen::Vector3d across = Eigen::Vector3d::Zero();       // move onto the tool's axis line, {H} [m]
+  double window_radius = 0.0;                             // [m] sizing the windows: tip_radius, or a retry's
   double shift = 0.0;                                     // [m] along the axis: factor * outline extent (or radius)
   int extent_frames = 0;                                  // frames that showed the outline's end (0: radius used)
   int frames = 0;                                         // frames whose line agrees with the axis
@@ -86,6 +87,16 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // the ray from the hand frame's origin through the centre (a straight tool
 // held in the fist points away from the hand; a broad rim's edges, as on a
 // wide cup, then outvoted the sides, and no correction beats a wrong one).
+//
+// Before declining for want of an axis, it looks again through windows of
+// half, a quarter and an eighth of the radius: the voter's disc can take in
+// the fist with a thin tool's end (a marker's 1-2 px nib at 320x240 comes out
+// as a disc of 4-5 cm), and a window of 3 such radii holds mostly the fist's
+// edges. The first narrower axis within 15 degrees of that ray is taken, and
+// its radius (window_radius) then sizes every step below in place of the
+// voter's. Over 85 simulated sequences this moved 6 markers from 13.5-92 mm
+// to 3.4-8.2 mm, and no other sequence's detections changed
+// (docs/results-perception.md, seventh session).
 //
 // The move along the axis is `factor` times the outline's extent beyond the
 // centre (outline_extent), at most twice factor * radius; factor * radius when
