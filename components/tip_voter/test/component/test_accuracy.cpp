@@ -224,6 +224,19 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
   CHECK(without > 0.005);
 }
 
+TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the fist, a narrower window finds the axis") {
+  // The marker's nib is 1-2 px across here: the voter's disc holds nib and
+  // fist together, and through 3 of its radii the fingers hide the marker's
+  // sides. The estimate stopped 15.7 mm short along the marker before.
+  const auto dir = temp_dir("accuracy_marker");
+  std::string output;
+  const auto d = detect_sim(dir, "marker", sim_spec("marker", 8, 60, 4.0, 320, 240), "", &output);
+  CHECK(output.find("the axis seen through a window of") != std::string::npos);
+  const double error = estimate_error(d.seq, d.csv, dir / "marker.yaml");
+  CAPTURE(error);
+  CHECK(error < 0.010);
+}
+
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
   // A 320x240 cup whose edge-max first estimate lies on the forearm, 18 cm
   // from the hand and so "more distal" than the cup's rim; taken, it put the
