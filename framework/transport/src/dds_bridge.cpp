@@ -224,11 +224,15 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     // Which writers the reader has matched: announced with MATCHED, so that
     // a restarted writer waits for its own match, not its predecessor's.
     void on_subscription_matched(DataReader*, const SubscriptionMatchedStatus& st) override {
+      // `st` is the reader's own status, which get_subscription_matched_status
+      // resets: read it first. (Nothing here calls that; the wait reads
+      // `matched` instead.)
+      const int change = st.current_count_change;
       const WriterId id = writer_id(eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle));
       {
         std::lock_guard lk(impl->m);
-        if (st.current_count_change > 0) rd->matched.insert(id);
-        else if (st.current_count_change < 0) rd->matched.erase(id);
+        if (change > 0) rd->matched.insert(id);
+        else if (change < 0) rd->matched.erase(id);
         impl->matches_changed = true;
       }
       impl->announce_cv.notify_all();
@@ -676,13 +680,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // this one wait for (readers_not_matched). It is announced before this
   // process's own writers have matched, so that a chain of processes does
   // not wait hop by hop.
+  // The listener's record of the matches, the same one MATCHED announces
+  // (asking the reader for its status would reset the change the listener
+  // reads).
   std::vector<std::string> unmatched_readers() {
     std::vector<std::string> out;
-    for (auto& [name, r] : readers) {
-      SubscriptionMatchedStatus st;
-      r.r->get_subscription_matched_status(st);
-      if (st.current_count < 1) out.push_back("process '" + r.peer + "' (writer of " + name + ")");
-    }
+    std::lock_guard lk(m);
+    for (const auto& [name, r] : readers)
+      if (r.matched.empty()) out.push_back("process '" + r.peer + "' (writer of " + name + ")");
     return out;
   }
 
@@ -787,6 +792,7 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
   bool ready;
   {
     std::lock_guard lk(r.dm);
+    r.closed.store(false);  // a bridge detached from one executor may serve the next
     r.deliver.push_back(std::move(deliver));
     ready = r.ready = static_cast<int>(r.deliver.size()) >= r.local_targets;
   }

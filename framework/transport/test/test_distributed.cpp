@@ -357,14 +357,17 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   tt::Netns ns("restart");
   const std::string out = tmp("restart.txt");
   fs::remove(out);
-  // The chain with room on the recorder's edge for the burst a restarted
-  // relay forwards (what queued at its reader while it waited for its peers):
-  // a message dropped there would be the bounded queue's doing, not a match.
+  // The chain with room for the burst a restarted relay takes and forwards:
+  // what queued at its reader (up to 64) while it waited for its peers, and
+  // what arrives meanwhile, four times over at the recorder. A message
+  // dropped there would be the bounded queues' doing, not a match's.
   std::ifstream in(kGraphs + "dds_chain.yaml");
   std::string chain((std::istreambuf_iterator<char>(in)), {});
-  const std::string edge = "relay.out -> recorder.in: {depth: 16}";
-  REQUIRE(chain.find(edge) != std::string::npos);
-  chain.replace(chain.find(edge), edge.size(), "relay.out -> recorder.in: {depth: 64}");
+  for (const auto& [edge, depth] : {std::pair<std::string, std::string>{"source.out -> relay.in: {depth: 16}", "64"},
+                                    {"relay.out -> recorder.in: {depth: 16}", "256"}}) {
+    REQUIRE(chain.find(edge) != std::string::npos);
+    chain.replace(chain.find(edge) + edge.size() - 3, 2, depth);
+  }
   const std::string graph = write_file("restart_chain.yaml", chain);
   tt::Background run(ns.exec(kBin + " run " + graph + kPlugins +
                              " --no-status --arg count=100000 --arg rate=100 --arg out=" + out +
