@@ -396,6 +396,31 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   CHECK(recorded_seq(out, firsts[1]));
 }
 
+TEST_CASE("a process that stops while its peers still send to it exits cleanly, its executor detached first") {
+  // The recorder's process asks to stop after 50 of 3000 messages sent at
+  // 1 kHz: its executor goes away while messages keep arriving on its DDS
+  // reader, which outlives it. Before the executor detached, such a message
+  // reached the destroyed executor: with detach() left out, the sink's
+  // process died of SIGSEGV (exit 139) in each of 9 runs.
+  tt::Netns ns("detach");
+  const std::string out = tmp("detach.txt");
+  const std::string log = tmp("detach.log");
+  const std::string cmd = ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
+                                  " --no-status --arg count=3000 --arg rate=1000 --arg out=" + out +
+                                  " --set recorder.stop_after=50 >" + log + " 2>&1");
+  INFO(cmd);
+  for (int run = 0; run < 3; ++run) {
+    fs::remove(out);
+    const int code = tt::sh(cmd);
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    INFO(text);
+    CHECK(code == 0);
+    CHECK(text.find("process sink            exit code 0") != std::string::npos);
+    CHECK(tt::lines(out).size() == 50);
+  }
+}
+
 TEST_CASE("processes that disagree on an edge's message type refuse each other, naming both sides") {
   tt::Netns ns("mismatch");
   tt::Background a(ns.exec(kBin + " run " + kGraphs + "dds_mismatch_a.yaml" + kPlugins + " --process a"), tmp("mm_a.log"));
