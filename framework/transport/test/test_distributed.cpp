@@ -400,8 +400,9 @@ TEST_CASE("a process that stops while its peers still send to it exits cleanly, 
   // The recorder's process asks to stop after 50 of 3000 messages sent at
   // 1 kHz: its executor goes away while messages keep arriving on its DDS
   // reader, which outlives it. Before the executor detached, such a message
-  // reached the destroyed executor: with detach() left out, the sink's
-  // process died of SIGSEGV (exit 139) in each of 9 runs.
+  // reached the destroyed executor: with detach() left out, this test failed
+  // 4 times in 4, the sink's process dying of SIGSEGV (exit 139) in at least
+  // one of its three runs each time.
   tt::Netns ns("detach");
   const std::string out = tmp("detach.txt");
   const std::string log = tmp("detach.log");
