@@ -1,5 +1,11 @@
 # Helper functions shared by every package of the tree.
 
+# A CTest entry whose name Catch cannot match runs nothing and exits 0: a
+# test case named with a ';' (CMake's list separator, which Catch2 v2's
+# discovery does not escape) was cut there and passed without running. Such
+# an entry fails instead.
+set(TIPFLOW_NO_TESTS_RAN "No tests ran")
+
 # tipflow_add_test(NAME <name> SOURCES <files...> LIBS <targets...>)
 # A Catch2 v2 test executable linked with the shared test main and
 # registered with CTest, one CTest entry per test case. Tests see the paths
@@ -13,7 +19,8 @@ function(tipflow_add_test)
     TIPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TIPFLOW_BINARY_DIR="${PROJECT_BINARY_DIR}"
     TIPFLOW_SAMPLE_DIR="${TIPFLOW_SAMPLE_SEQUENCE_DIR}")
-  catch_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:" PROPERTIES TIMEOUT 600)
+  catch_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}:" PROPERTIES TIMEOUT 600
+    FAIL_REGULAR_EXPRESSION "${TIPFLOW_NO_TESTS_RAN}")
 endfunction()
 
 # tipflow_add_component(NAME <type-library> SOURCES <files...> LIBS <targets...>)

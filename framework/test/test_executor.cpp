@@ -108,7 +108,7 @@ TEST_CASE("a cycle through a latched input runs and feeds back") {
   }
 }
 
-TEST_CASE("inputs of a sync group are paired by stamp; unpaired ones are dropped") {
+TEST_CASE("inputs of a sync group are paired by stamp, and unpaired ones are dropped") {
   const auto out = temp_path("pairs.txt");
   const std::string g = "components:\n  src: {type: counter_source, params: {count: 12, rate_hz: 10}}\n"
                         "  poses: {type: pose_source, params: {count: 12, rate_hz: 10, skip: 3}}\n"
@@ -302,7 +302,7 @@ class LendingBridge final : public EdgeBridge {
 
 }  // namespace
 
-TEST_CASE("a loaned image whose reader is another process goes to the transport's buffer, uncopied; one not published goes back") {
+TEST_CASE("a loaned image whose reader is another process goes to the transport's buffer, uncopied, and one not published goes back") {
   const std::string g = "components:\n  cam: {type: image_source, process: a, params: {count: 6, loan: true, keep_every: 2}}\n"
                         "  check: {type: image_check, process: b, params: {path: /dev/null}}\n"
                         "connections: [cam.image -> check.image]\n";

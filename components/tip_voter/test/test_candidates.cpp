@@ -68,7 +68,7 @@ TEST_CASE("non-maximum suppression keeps candidates nms_radius apart", "[candida
   REQUIRE(d.size() == 20);
 }
 
-TEST_CASE("no edges, no candidates; min_score filters weak ones", "[candidates]") {
+TEST_CASE("no edges, no candidates, and min_score filters weak ones", "[candidates]") {
   TipVoter voter = calibrated_voter();
   CHECK(voter.detect({}).empty());
   const double best = voter.detect(three_discs()).at(0).score;

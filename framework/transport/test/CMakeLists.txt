@@ -10,7 +10,7 @@ target_compile_definitions(tipflow_dds_tests PRIVATE
   TIPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TIPFLOW_BINARY_DIR="${PROJECT_BINARY_DIR}")
 catch_discover_tests(tipflow_dds_tests TEST_PREFIX "tipflow_dds_tests:"
-  PROPERTIES TIMEOUT 300 RESOURCE_LOCK tipflow_netns)
+  PROPERTIES TIMEOUT 300 RESOURCE_LOCK tipflow_netns FAIL_REGULAR_EXPRESSION "${TIPFLOW_NO_TESTS_RAN}")
 # The distributed tests run the tipflow command with the framework's test components.
 add_dependencies(tipflow_dds_tests tipflow test_components)
 

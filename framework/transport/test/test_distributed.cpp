@@ -260,7 +260,7 @@ transport:
   CHECK(sent < plain / 2);
 }
 
-TEST_CASE("an image filled in a loan goes to its reader on this host from the writer's own buffer, intact; with a reader in its own process too, from the heap") {
+TEST_CASE("an image filled in a loan goes to its reader on this host from the writer's own buffer, intact, and with a reader in its own process too, from the heap") {
   tt::Netns ns("loan");
   for (const bool local_reader : {false, true}) {
     const std::string tag = local_reader ? "loan_mixed" : "loan_only";

@@ -85,7 +85,7 @@ TEST_CASE("sequence_writer: a connected truth stream gives each frame's truth pi
   }
 }
 
-TEST_CASE("sequence_writer: max_frames finishes the sequence and stops the graph; joints come from the HAL") {
+TEST_CASE("sequence_writer: max_frames finishes the sequence and stops the graph, and joints come from the HAL") {
   const auto dir = temp_dir("writer_max");
   std::string g = writer_graph(dir, 30, "max_frames: 6");
   g.replace(g.find("connections: ["), 14,

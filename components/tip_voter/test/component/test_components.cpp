@@ -61,7 +61,7 @@ TEST_CASE("camera: clear errors for a missing sequence, a missing video file and
   CHECK_THAT(t.reason, Catch::Contains("spoon"));
 }
 
-TEST_CASE("detector chain: one detection per frame; swapping the detector is one --set") {
+TEST_CASE("detector chain: one detection per frame, and swapping the detector is one --set") {
   const auto dir = temp_dir("swap");
   REQUIRE(run(chain_graph(dir, 6)).exit_code == 0);
   const auto voter = read_rows(dir / "dets.txt");
