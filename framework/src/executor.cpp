@@ -49,6 +49,9 @@ struct Route {
 struct OutputPort {
   const PortSpec* spec = nullptr;
   std::vector<Route> routes;
+  // Gathered from the routes when wiring, for loan() on every message:
+  bool local_reader = false;                       // a route into this process
+  std::vector<const ConnectionDecl*> remote_edges;  // the remote routes' edges, in order
 };
 
 struct SyncGroup {
@@ -249,9 +252,13 @@ struct Executor::Impl {
     }
     if (from) {
       auto& out = from->outputs[from->output_index(e.from.port)];
-      if (to) out.routes.push_back({to, to->input_index(e.to.port), nullptr, edge_index(e), me});
-      else if (bridge)
+      if (to) {
+        out.routes.push_back({to, to->input_index(e.to.port), nullptr, edge_index(e), me});
+        out.local_reader = true;
+      } else if (bridge) {
         out.routes.push_back({nullptr, -1, &e, edge_index(e), process_index(e.to.component), input_wakes(e.to)});
+        out.remote_edges.push_back(&e);
+      }
     }
   }
 
@@ -376,11 +383,15 @@ struct Executor::Impl {
     schedule_locked(*n, arrival);
   }
 
-  OutputPort& checked_output(Node* n, std::string_view port, std::string_view type, const char* verb) {
+  OutputPort& declared_output(Node* n, std::string_view port, const char* verb) {
     const int op = n->output_index(port);
     if (op < 0)
       throw std::logic_error("component '" + n->name + "' " + verb + " on undeclared output '" + std::string(port) + "'");
-    auto& out = n->outputs[op];
+    return n->outputs[op];
+  }
+
+  OutputPort& checked_output(Node* n, std::string_view port, std::string_view type, const char* verb) {
+    auto& out = declared_output(n, port, verb);
     if (type != out.spec->type)
       throw std::logic_error("component '" + n->name + "' " + verb + " " + std::string(type) + " on output '" +
                              std::string(port) + "', declared as " + out.spec->type);
@@ -392,24 +403,21 @@ struct Executor::Impl {
   // not lock-step (whose publishes the token numbers, one path for all).
   LoanAny loan(Node* n, std::string_view port, std::string_view type) {
     auto& out = checked_output(n, port, type, "asked for a loan");
-    if (!bridge || bridge->lockstep() || out.routes.empty()) return {};
-    std::vector<const ConnectionDecl*> edges;
-    for (const auto& r : out.routes) {
-      if (r.node) return {};
-      edges.push_back(r.remote);
-    }
-    LoanAny a = bridge->loan(edges, type);
+    if (!bridge || bridge->lockstep() || out.local_reader || out.remote_edges.empty()) return {};
+    LoanAny a = bridge->loan(out.remote_edges, type);
     a.origin = &out;
     return a;
   }
 
   void publish_loan(Node* n, std::string_view port, LoanAny a) {
-    const int op = n->output_index(port);
-    if (op < 0) {
+    OutputPort* out = nullptr;
+    try {
+      out = &declared_output(n, port, "published");
+    } catch (...) {
       a.finish(false);
-      throw std::logic_error("component '" + n->name + "' published on undeclared output '" + std::string(port) + "'");
+      throw;
     }
-    if (a.origin != &n->outputs[op]) {
+    if (a.origin != out) {
       a.finish(false);
       throw std::logic_error("component '" + n->name + "' published on output '" + std::string(port) +
                              "' a message loaned for another output");
