@@ -200,7 +200,6 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::map<std::string, std::set<std::string>> tipflow_readers;
   // Process -> the writers its readers had matched at its last MATCHED.
   std::map<std::string, std::set<WriterId>> matched_by;
-  bool announced_matched = false;  // only wait_for_peers's thread reads and sets it
 
   // This process's own announcements: one at a time (announce_m, taken
   // before m), so that a MATCHED sent again when a reader matches a new
@@ -502,6 +501,18 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     ctl_writer->write(&s);
   }
 
+  // Says MATCHED, with the writers matched now, if this process's state is
+  // still `from`: RUNNING for the first time (wait_for_peers), MATCHED for
+  // each later change (the announcer). FINISHED or REFUSED, once said, stand.
+  void announce_matched_if(std::uint32_t from) {
+    std::lock_guard once(announce_m);
+    {
+      std::lock_guard lk(m);
+      if (my_state != from) return;
+    }
+    write_state(control::STATE_MATCHED);
+  }
+
   // The announcer thread: once this process has said MATCHED, it says it
   // again, with the new list, whenever one of its readers matches or loses
   // a writer (a peer restarted by its supervisor).
@@ -511,15 +522,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       announce_cv.wait(lk, [&] { return quitting || (matches_changed && my_state == control::STATE_MATCHED); });
       if (quitting) return;
       lk.unlock();
-      {
-        std::lock_guard once(announce_m);
-        bool still;
-        {
-          std::lock_guard again(m);
-          still = my_state == control::STATE_MATCHED;  // FINISHED or REFUSED, said meanwhile, stand
-        }
-        if (still) write_state(control::STATE_MATCHED);
-      }
+      announce_matched_if(control::STATE_MATCHED);
       lk.lock();
     }
   }
@@ -679,10 +682,9 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // reader has matched its writer, which is what the processes writing to
   // this one wait for (readers_not_matched). It is announced before this
   // process's own writers have matched, so that a chain of processes does
-  // not wait hop by hop.
-  // The listener's record of the matches, the same one MATCHED announces
-  // (asking the reader for its status would reset the change the listener
-  // reads).
+  // not wait hop by hop. From the listener's record of the matches, the one
+  // MATCHED announces (asking the reader for its status would reset the
+  // change the listener reads).
   std::vector<std::string> unmatched_readers() {
     std::vector<std::string> out;
     std::lock_guard lk(m);
@@ -822,10 +824,7 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
     lk.unlock();
     auto miss = impl_->unmatched_token_and_writers();
     const auto unread = impl_->unmatched_readers();
-    if (!impl_->announced_matched && unread.empty()) {
-      impl_->announce(control::STATE_MATCHED);
-      impl_->announced_matched = true;
-    }
+    if (unread.empty()) impl_->announce_matched_if(control::STATE_RUNNING);
     miss.insert(miss.end(), unread.begin(), unread.end());
     lk.lock();
     if (miss.empty()) miss = impl_->readers_not_matched();
