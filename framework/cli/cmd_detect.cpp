@@ -451,8 +451,9 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // estimates are made, and the paper's assumption that the tip is the most
 // distal moving part chooses: edge-max's is taken only when it lies clearly
 // farther from the hand, out along the same tool (est::farther_along_same_tool:
-// edge-max also finds the forearm); the re-detection passes stay the voter's. (Weaving edge-max's candidates into the voter's list
-// instead pulled broad tips' first estimates onto their rims, measured.)
+// edge-max also finds the forearm); the re-detection passes stay the voter's.
+// (Weaving edge-max's candidates into the voter's list instead pulled broad
+// tips' first estimates onto their rims, measured.)
 std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
                                                const sio::Sequence& seq, const Sink& pass1,
                                                std::optional<est::Estimate> voter) {
@@ -529,8 +530,10 @@ void add_detect_options(po::options_description& desc) {
       "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "
       "(on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
-      "robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is clearly the "
-      "more distal tip, out along the same tool (within 30 deg of the voter's, seen from the hand) (on or off)")(
+      (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
+                   "clearly the more distal tip, out along the same tool (within ") +
+       std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg of the voter's, seen from the hand) (on or off)")
+          .c_str())(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "

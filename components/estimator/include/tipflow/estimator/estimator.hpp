@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -76,7 +77,7 @@ constexpr double kSameToolAngleDeg = 30.0;
 // The angle between two estimates' directions from the hand [deg].
 inline double angle_from_hand_deg(const Estimate& a, const Estimate& b) {
   const double c = a.tip_hand.normalized().dot(b.tip_hand.normalized());
-  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi;
 }
 inline bool farther_along_same_tool(const Estimate& candidate, const Estimate& current,
                                     double margin = kDistalMargin) {
