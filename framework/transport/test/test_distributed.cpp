@@ -361,8 +361,7 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   // what queued at its reader (up to 64) while it waited for its peers, and
   // what arrives meanwhile, four times over at the recorder. A message
   // dropped there would be the bounded queues' doing, not a match's.
-  std::ifstream in(kGraphs + "dds_chain.yaml");
-  std::string chain((std::istreambuf_iterator<char>(in)), {});
+  std::string chain = file_bytes(kGraphs + "dds_chain.yaml");
   for (const auto& [edge, depth] : {std::pair<std::string, std::string>{"source.out -> relay.in: {depth: 16}", "64"},
                                     {"relay.out -> recorder.in: {depth: 16}", "256"}}) {
     REQUIRE(chain.find(edge) != std::string::npos);
@@ -413,8 +412,7 @@ TEST_CASE("a process that stops while its peers still send to it exits cleanly, 
   for (int run = 0; run < 3; ++run) {
     fs::remove(out);
     const int code = tt::sh(cmd);
-    std::ifstream in(log);
-    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    const std::string text = file_bytes(log);
     INFO(text);
     CHECK(code == 0);
     CHECK(text.find("process sink            exit code 0") != std::string::npos);

@@ -70,6 +70,25 @@ Again detect_and_estimate_again(const SimDetection& d, const std::filesystem::pa
   return a;
 }
 
+// A simulated sequence of `spec` in a fresh directory `dir_name`, `tipflow
+// detect` run on it (default options), its report checked for `note`, and
+// the 3D error [m] of the estimate from its detections.
+struct Noted {
+  std::filesystem::path dir;
+  SimDetection d;
+  double error = 0;
+};
+Noted detect_noting(const std::string& dir_name, const std::string& name, const pe::SimSequenceSpec& spec,
+                    const std::string& note) {
+  Noted n{temp_dir(dir_name), {}, 0};
+  std::string output;
+  n.d = detect_sim(n.dir, name, spec, "", &output);
+  INFO(output);
+  CHECK(output.find(note) != std::string::npos);
+  n.error = estimate_error(n.d.seq, n.d.csv, n.dir / (name + ".yaml"));
+  return n;
+}
+
 pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s,
                              int width = 640, int height = 480) {
   pe::SimSequenceSpec spec;
@@ -195,12 +214,9 @@ TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: w
 TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circle puts the tip within 5 mm") {
   // The voter's disc sits on the cup's body and its rim and print outvote
   // its sides; the rim is a circle in the hand frame that every frame shows.
-  const auto dir = temp_dir("accuracy_cup");
-  std::string output;
-  const auto d = detect_sim(dir, "cup", sim_spec("cup", 31, 100, 7.5), "", &output);
-  CHECK(output.find("the end's rim instead") != std::string::npos);
-  const double with = estimate_error(d.seq, d.csv, dir / "cup.yaml");
-  const double without = detect_and_estimate_again(d, dir, "off", "--end-rim off").error;
+  const Noted cup = detect_noting("accuracy_cup", "cup", sim_spec("cup", 31, 100, 7.5), "the end's rim instead");
+  const double with = cup.error;
+  const double without = detect_and_estimate_again(cup.d, cup.dir, "off", "--end-rim off").error;
   CAPTURE(with, without);
   CHECK(with < 0.005);
   CHECK(without > 0.02);
@@ -210,12 +226,10 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
   // The mouth is a disc 14.5 mm in radius: seen tilted, the outline reaches
   // past its centre by R |sin tilt|, which the one move in {H} turns into
   // depth along the line of sight (7.3 mm off without the fit).
-  const auto dir = temp_dir("accuracy_face");
-  std::string output;
-  const auto d = detect_sim(dir, "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "", &output);
-  CHECK(output.find("fitted to every frame") != std::string::npos);
-  const double with = estimate_error(d.seq, d.csv, dir / "fit.yaml");
-  const Again off = detect_and_estimate_again(d, dir, "off", "--end-fit off");
+  const Noted fit =
+      detect_noting("accuracy_face", "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "fitted to every frame");
+  const double with = fit.error;
+  const Again off = detect_and_estimate_again(fit.d, fit.dir, "off", "--end-fit off");
   INFO(off.detect.output);
   CHECK(off.detect.output.find("fitted to every frame") == std::string::npos);
   const double without = off.error;
@@ -228,13 +242,10 @@ TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the 
   // The marker's nib is 1-2 px across here: the voter's disc holds nib and
   // fist together, and through 3 of its radii the fingers hide the marker's
   // sides. The estimate stopped 15.7 mm short along the marker before.
-  const auto dir = temp_dir("accuracy_marker");
-  std::string output;
-  const auto d = detect_sim(dir, "marker", sim_spec("marker", 8, 60, 4.0, 320, 240), "", &output);
-  CHECK(output.find("the axis seen through a window of") != std::string::npos);
-  const double error = estimate_error(d.seq, d.csv, dir / "marker.yaml");
-  CAPTURE(error);
-  CHECK(error < 0.010);
+  const Noted marker = detect_noting("accuracy_marker", "marker", sim_spec("marker", 8, 60, 4.0, 320, 240),
+                                     "the axis seen through a window of");
+  CAPTURE(marker.error);
+  CHECK(marker.error < 0.010);
 }
 
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
@@ -244,11 +255,11 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   // no tip farther out along the same tool, so it is refused. The robot
   // file's forearm capsule rules the forearm out as well, in detect's guiding
   // estimates and in the final one (eq 2's prior).
-  const auto dir = temp_dir("accuracy_body");
-  std::string output;
-  const auto d = detect_sim(dir, "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "", &output);
-  CHECK(output.find("deg away from the voter's") != std::string::npos);
-  const double without = estimate_error(d.seq, d.csv, dir / "cup.yaml");
+  const Noted cup =
+      detect_noting("accuracy_body", "cup", sim_spec("cup", 8, 60, 4.0, 320, 240), "deg away from the voter's");
+  const auto& d = cup.d;
+  const auto& dir = cup.dir;
+  const double without = cup.error;
   const std::string robot = " --robot-yaml " + std::string(TIPFLOW_SOURCE_DIR) + "/hal/robots/domo.yaml";
   const Again body = detect_and_estimate_again(d, dir, "body", robot, robot);
   INFO(body.detect.output);
