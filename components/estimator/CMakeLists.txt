@@ -17,13 +17,15 @@ add_library(tipflow_estimator STATIC
   src/online.cpp
   src/tool_end.cpp
   src/rim.cpp
+  src/end_profile.cpp
   src/estimate_file.cpp)
 target_include_directories(tipflow_estimator PUBLIC include PRIVATE src)
-target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen tipflow_sequence_io PRIVATE ${TIPFLOW_NLOPT_TARGET})
+target_link_libraries(tipflow_estimator PUBLIC Eigen3::Eigen opencv_core tipflow_sequence_io
+                                         PRIVATE ${TIPFLOW_NLOPT_TARGET} opencv_imgproc)
 
 tipflow_add_test(NAME tipflow_estimator_tests
   SOURCES test/synthetic.cpp test/test_estimator.cpp test/test_multi.cpp test/test_online.cpp
-          test/test_prior.cpp test/test_tool_end.cpp test/test_rim.cpp
+          test/test_prior.cpp test/test_tool_end.cpp test/test_rim.cpp test/test_end_profile.cpp
   LIBS tipflow_estimator)
 target_include_directories(tipflow_estimator_tests PRIVATE src test)
 

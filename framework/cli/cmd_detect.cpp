@@ -23,6 +23,7 @@
 
 #include "options.hpp"
 #include "tipflow/edge_motion/edge_motion.hpp"
+#include "tipflow/estimator/end_profile.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/rim.hpp"
 #include "tipflow/estimator/tool_end.hpp"
@@ -208,6 +209,7 @@ struct DetectOptions {
   double border = 0.02;  // robust: of the frame's larger side
   bool fuse_edge_max = true;
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
+  bool end_profile = true;  // then follow the end in each frame's pixels (--end-profile)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
@@ -384,13 +386,39 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
   }
 }
 
+// With `profile`, each frame's move then follows where that frame's own
+// pixels put the end (estimator/end_profile.hpp): the axis's end always, its
+// sides' midline where they are seen. Not for a rim: a cup's rolled lip has
+// two edges a few pixels apart, and the stronger one changes round the rim
+// (measured on the simulated cup: a mean prediction error of 1.45 px instead
+// of 0.98).
+void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const est::ToolEnd& end,
+                          const Eigen::Vector3d& to, std::map<std::uint64_t, Eigen::Vector2d>& shift) {
+  est::EndModel model;
+  model.end = to;
+  model.axis = end.fit ? end.fit->axis : end.axis;
+  model.face_radius = end.fit ? end.fit->face_radius : 0.0;
+  model.width = end.fit ? end.fit->width : 0.0;
+  std::map<std::uint64_t, est::FrameProfile> profiles;
+  for (const auto& [frame, move] : shift) {
+    Eigen::Isometry3d T;
+    T.matrix() = seq.frames[frame].T_cam_hand;
+    if (const auto p = est::profile_end(seq.load_image(frame), cam, T, model)) profiles[frame] = *p;
+  }
+  int sided = 0;
+  for (const auto& [frame, m] : est::profile_moves(profiles, {}, &sided)) shift[frame] += m;
+  std::cerr << "tipflow detect: end in the images: the outline's end found in " << profiles.size() << " of "
+            << shift.size() << " frames, the sides' midline in " << sided << "\n";
+}
+
 // The voter's maximum is the centre of the disc that fits the tool's end,
 // about a tip radius inside it (estimator/tool_end.hpp): estimate that centre,
 // fit the tool's axis to the final pass's edges (or, with `rim`, the end's
 // rim when they show no axis: estimator/rim.hpp), and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
 // left alone, with a note, when that cannot be done.
-void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options, Sink& s) {
+void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options,
+                         bool profile, Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
@@ -421,6 +449,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
       return;
     }
   }
+  if (profile && end->end) follow_end_in_images(seq, cam, *end->end, end->to, shift);
   for (auto& [frame, cands] : s.candidates)
     if (const auto it = shift.find(frame); it != shift.end())
       for (auto& k : cands) {
@@ -529,6 +558,10 @@ void add_detect_options(po::options_description& desc) {
       "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
       "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "
       "(on or off)")(
+      "end-profile", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-correction and an axis: then follow the end in each frame's own pixels: "
+      "the strongest grey-level step along the projected axis near the end, and the tool's two sides just behind "
+      "it (estimator/end_profile.hpp; on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
                    "clearly the more distal tip, out along the same tool (within ") +
@@ -582,6 +615,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.end.centre = on_off(vm, "end-centring");
   o.end.fit = on_off(vm, "end-fit");
   o.end.rim = on_off(vm, "end-rim");
+  o.end_profile = on_off(vm, "end-profile");
   if (!(o.end.factor >= 0) || o.end.factor > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -668,7 +702,8 @@ int detect(const po::variables_map& vm) {
                    o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip, o.estimate)) correct_to_tool_end(seq, *last, o.end, result);
+    if (const auto last = estimate(seq, result, tip, o.estimate))
+      correct_to_tool_end(seq, *last, o.end, o.end_profile, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   const auto rows = to_rows(result, o.detector == "tip_voter");

@@ -248,6 +248,21 @@ TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the 
   CHECK(marker.error < 0.010);
 }
 
+TEST_CASE("tipflow detect reads the end again in each frame's pixels: a marker's nib, short in the subsampled edges") {
+  // Edge motion keeps about 1 Canny edge in 17 on these frames, so the
+  // outline's farthest kept edge stops short of a thin end, and the one
+  // rigid move in {H} leaves every frame short by as much. With each frame's
+  // grey levels read along and across the tool near the end, the estimate
+  // came 2.1 mm from the nib; without, 5.7 mm.
+  const Noted marker = detect_noting("accuracy_profile", "marker", sim_spec("marker", 44, 200, 15.0),
+                                     "end in the images: the outline's end found in");
+  const Again off = detect_and_estimate_again(marker.d, marker.dir, "off", "--end-profile off");
+  CHECK(off.detect.output.find("end in the images") == std::string::npos);
+  CAPTURE(marker.error, off.error);
+  CHECK(marker.error < 0.0035);
+  CHECK(off.error > 0.0045);
+}
+
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
   // A 320x240 cup whose edge-max first estimate lies on the forearm, 18 cm
   // from the hand and so "more distal" than the cup's rim; taken, it put the
