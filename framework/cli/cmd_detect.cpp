@@ -398,7 +398,7 @@ void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, cons
   model.end = to;
   model.axis = end.fit ? end.fit->axis : end.axis;
   model.face_radius = end.fit ? end.fit->face_radius : 0.0;
-  model.width = end.fit ? end.fit->width : 0.0;
+  model.width = end.fit ? end.fit->width : end.width_seen;  // a declined fit may still have seen the width
   std::map<std::uint64_t, est::FrameProfile> profiles;
   for (const auto& [frame, move] : shift) {
     Eigen::Isometry3d T;

@@ -20,6 +20,8 @@ constexpr double kBand = 1.0;           // [px] each profile averages this far t
 constexpr double kMinBack = 2.0;        // [px] the sides are read at least this far behind the end
 constexpr double kMinSideSearch = 4.0;  // [px] and searched at least this far to either side
 constexpr double kMinSides = 0.5, kMaxSides = 1.6;  // sides' distance over the model's width, kept
+constexpr double kThinBack = 4.0;       // [px] a thin tool's sides are read this far behind the model's end
+constexpr double kMinThinPx = 1.0;      // [px] and must lie at least this far apart
 
 // A blurred float crop of the image and bilinear reads from it in image pixels.
 class Crop {
@@ -69,6 +71,38 @@ std::optional<double> strongest_step(const Crop& c, const Eigen::Vector2d& from,
   return lo + (static_cast<double>(i) + offset) * kStep;
 }
 
+// A thin tool's two sides across `dir` through `from` (s in [-reach, reach]):
+// the strongest rising and the strongest falling step, a tool darker or
+// lighter than what lies behind it, at least min_px apart. Returns their
+// midline and distance.
+std::optional<std::pair<double, double>> opposite_steps(const Crop& c, const Eigen::Vector2d& from,
+                                                        const Eigen::Vector2d& dir, const Eigen::Vector2d& band,
+                                                        double reach, double min_step, double min_px) {
+  auto mean_at = [&](double s) {
+    double sum = 0;
+    int k = 0;
+    for (double b = -kBand; b <= kBand + 1e-9; b += 0.5, ++k) sum += c.at(from + s * dir + b * band);
+    return sum / k;
+  };
+  std::vector<double> g, at;
+  for (double s = -reach; s <= reach + 1e-9; s += kStep) {
+    g.push_back(mean_at(s + 0.5) - mean_at(s - 0.5));
+    at.push_back(s);
+  }
+  if (g.size() < 3) return std::nullopt;
+  const auto peak = [&](double sign) -> std::optional<double> {
+    std::size_t i = 0;
+    for (std::size_t j = 1; j < g.size(); ++j)
+      if (sign * g[j] > sign * g[i]) i = j;
+    if (sign * g[i] < min_step || i == 0 || i + 1 == g.size()) return std::nullopt;
+    const double curvature = sign * (g[i - 1] - 2 * g[i] + g[i + 1]);
+    return at[i] + (curvature < 0 ? 0.5 * sign * (g[i - 1] - g[i + 1]) / curvature : 0.0) * kStep;
+  };
+  const auto rise = peak(1.0), fall = peak(-1.0);
+  if (!rise || !fall || std::abs(*rise - *fall) < min_px) return std::nullopt;
+  return std::make_pair(0.5 * (*rise + *fall), std::abs(*rise - *fall));
+}
+
 }  // namespace
 
 std::optional<FrameProfile> profile_end(const cv::Mat& image, const Camera& camera,
@@ -101,10 +135,13 @@ std::optional<FrameProfile> profile_end(const cv::Mat& image, const Camera& came
       }
     }
   }
-  const double search = options.along_px * std::max(1.0, camera.width / 640.0);
+  const double scale = std::max(1.0, camera.width / 640.0);
+  const double search = options.along_px * scale;
   const double z = (T_cam_hand * model.end).z();
   const double width_px = model.width > 0 ? model.width * camera.K(0, 0) / z : 0.0;
-  const double back = std::max(kMinBack, 0.5 * width_px), side_search = std::max(kMinSideSearch, width_px);
+  const bool thin = width_px <= 0;
+  const double back = thin ? kThinBack : std::max(kMinBack, 0.5 * width_px);
+  const double side_search = thin ? options.thin_side_px * scale : std::max(kMinSideSearch, width_px);
   // Everything read lies within this of the end's pixel (plus the blur's reach).
   const double extent = reach + search + back + side_search + kBand + 1.0 + 3.0 * options.blur_sigma;
   const cv::Rect roi(static_cast<int>(std::floor(p.x() - extent)), static_cast<int>(std::floor(p.y() - extent)),
@@ -112,6 +149,19 @@ std::optional<FrameProfile> profile_end(const cv::Mat& image, const Camera& came
   if ((roi & cv::Rect(0, 0, image.cols, image.rows)) != roi) return std::nullopt;
   const Crop crop(image, roi, options.blur_sigma);
 
+  if (thin) {
+    // No width known: a thin tool, whose sides few frames' edges showed. The
+    // model's axis may then pass beside it, so the sides come first, looked
+    // for farther out, and the end is read along the midline they give.
+    const auto sides = opposite_steps(crop, p + (reach - back) * out.d, out.n, out.d, side_search,
+                                      options.min_step, kMinThinPx);
+    const Eigen::Vector2d line = p + (sides ? sides->first : 0.0) * out.n;
+    const auto along = strongest_step(crop, line + reach * out.d, out.d, out.n, -search, search, options.min_step);
+    if (!along) return std::nullopt;
+    out.along = *along;
+    if (sides) out.sides = true, out.mid = sides->first, out.width = sides->second;
+    return out;
+  }
   const auto along = strongest_step(crop, p + reach * out.d, out.d, out.n, -search, search, options.min_step);
   if (!along) return std::nullopt;
   out.along = *along;

@@ -395,7 +395,7 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
 // One round of fit_end: the frames measured along and across axis `a`.
 std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                     const Eigen::Vector3d& end, const Eigen::Vector3d& a, double radius,
-                                    std::string* why) {
+                                    std::string* why, double* width_seen) {
   std::vector<EndObservation> obs;
   EndFit out;
   Eigen::Vector3d sight = Eigen::Vector3d::Zero();
@@ -430,6 +430,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
     out.width = widths[widths.size() / 2];
     face_max = kFaceOfWidth * out.width;
+    if (width_seen) *width_seen = out.width;
   }
   const EndSolution untilted = solve_end(camera, obs, end, a, face_max, radius);
   if (!std::isfinite(untilted.cost)) {
@@ -481,14 +482,15 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
 }  // namespace
 
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
-                              const Eigen::Vector3d& axis, double radius, std::string* why) {
+                              const Eigen::Vector3d& axis, double radius, std::string* why, double* width_seen) {
   const Eigen::Vector3d a = axis.normalized();
-  auto fit = fit_end_round(camera, frames, end, a, radius, why);
+  if (width_seen) *width_seen = 0.0;
+  auto fit = fit_end_round(camera, frames, end, a, radius, why, width_seen);
   // A tilted axis changes what each frame measures (the band along the
   // axis, the sides' direction): measure again along it, from the same end.
   if (fit && fit->tilt_deg != 0.0) {
     std::string again_why;
-    const auto again = fit_end_round(camera, frames, end, fit->axis, radius, &again_why);
+    const auto again = fit_end_round(camera, frames, end, fit->axis, radius, &again_why, nullptr);
     const auto angle = [&](const EndFit& f) { return std::acos(std::clamp(f.axis.dot(a), -1.0, 1.0)) * 180.0 / M_PI; };
     if (again && angle(*again) <= kMaxTilt) fit = again;
     fit->tilt_deg = angle(*fit);
@@ -637,7 +639,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
   } else if (fit) {
     std::string fit_why;
-    if (auto f = fit_end(camera, frames, t.end, t.axis, radius, &fit_why)) {
+    if (auto f = fit_end(camera, frames, t.end, t.axis, radius, &fit_why, &t.width_seen)) {
       // A refinement, not a new answer.
       if (const double moved = (f->end - t.median_end).norm(); moved <= kMaxFitMove * radius) {
         t.end = f->end;

@@ -51,14 +51,21 @@ cv::Mat bar_image(const Camera& cam, const Eigen::Vector2d& end, const Eigen::Ve
   return img;
 }
 
+// The camera, the pose, the tool's axis and end in {H}, and the end's pixel
+// with the axis's image direction and normal there.
+struct Scene {
+  Camera cam = synthetic::camera();
+  Eigen::Isometry3d T = pose();
+  Eigen::Vector3d a = Eigen::Vector3d::UnitZ(), end{0, 0, 0.2};
+  Eigen::Vector2d e = predict(cam, T, end);
+  Eigen::Vector2d d = (predict(cam, T, end + 0.005 * a) - e).normalized();
+  Eigen::Vector2d n{-d.y(), d.x()};
+};
+
 }  // namespace
 
 TEST_CASE("end_profile finds a bar's square end and its sides to a quarter pixel", "[end_profile]") {
-  const Camera cam = synthetic::camera();
-  const Eigen::Isometry3d T = pose();
-  const Eigen::Vector3d a = Eigen::Vector3d::UnitZ(), end(0, 0, 0.2);
-  const Eigen::Vector2d e = predict(cam, T, end);
-  const Eigen::Vector2d d = (predict(cam, T, end + 0.005 * a) - e).normalized(), n(-d.y(), d.x());
+  const auto [cam, T, a, end, e, d, n] = Scene{};
   const double width_px = 8.0;
   const cv::Mat img = bar_image(cam, e, d, width_px);
 
@@ -91,6 +98,29 @@ TEST_CASE("end_profile finds a bar's square end and its sides to a quarter pixel
     const double reach = 0.002 * std::sin(kTilt) * cam.K(0, 0) / (T * faced.end).z();
     CHECK(g->along == Approx(f->along - reach).margin(0.2));
   }
+}
+
+TEST_CASE("end_profile finds a thin tool's sides first when no width is known, the axis passing beside it", "[end_profile]") {
+  // A blade 3 px wide; the model's end lies 5 px to one side of it and 2 mm
+  // short, and no frame measured the tool's width.
+  const auto [cam, T, a, end, e, d, n] = Scene{};
+  const cv::Mat img = bar_image(cam, e, d, 3.0);
+  EndModel model;
+  model.end = end - 0.002 * a + Eigen::Vector3d(0, 0.005, 0);
+  model.axis = a;
+  const Eigen::Vector2d p = predict(cam, T, model.end);
+  REQUIRE(std::abs(n.dot(e - p)) > 4.0);  // the model's axis misses the blade
+  const auto f = profile_end(img, cam, T, model);
+  REQUIRE(f);
+  REQUIRE(f->sides);
+  CHECK(f->mid == Approx(n.dot(e - p)).margin(0.3));
+  CHECK(f->width == Approx(3.0).margin(0.5));  // in pixels: no width to compare with
+  CHECK(f->along == Approx(d.dot(e - p)).margin(0.3));
+  // Read the wide tool's way (a width of 8 px known), the line along the
+  // model's axis passes beside the blade and finds no end there.
+  model.width = 8.0 * (T * end).z() / cam.K(0, 0);
+  const auto wide = profile_end(img, cam, T, model);
+  CHECK((!wide || !wide->sides));
 }
 
 TEST_CASE("end_profile declines what it cannot read", "[end_profile]") {

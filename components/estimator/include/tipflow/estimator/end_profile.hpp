@@ -43,6 +43,8 @@ struct EndProfileOptions {
   double min_step = 6.0;     // weakest grey-level step per pixel taken for the outline (8-bit units)
   double blur_sigma = 1.0;   // Gaussian blur before reading [px], as edge motion's
   double width_tolerance = 0.3;  // sides kept where their distance is within this fraction of the frames' median
+  double thin_side_px = 12.0;    // with no width known, the sides are looked for this far to either side of the
+                                 // model's axis [px of 640 px wide frames; never less in smaller ones]
 };
 
 // One frame's reading.
@@ -52,11 +54,18 @@ struct FrameProfile {
   double along = 0.0;   // [px] where the outline ends, along d, from where the model puts it
   bool sides = false;   // both sides found across the axis, behind the end
   double mid = 0.0;     // [px] with sides: their midline along n, from the model's axis
-  double width = 0.0;   // [px] with sides: their distance, over the model's width in this frame
+  double width = 0.0;   // with sides: their distance over the model's width in this frame; with no width known,
+                        // their distance [px]
 };
 
 // Reads frame `image` (CV_8UC1 or CV_8UC3 BGR, the camera's size) seen from
-// T_cam_hand. Nullopt when the end is behind the camera, the axis is
+// T_cam_hand. With the model's width known, the end is read along the
+// model's axis and the sides just behind it, within about a width of the
+// axis. With none (model.width 0: a thin tool whose sides few frames'
+// edges showed, where the model's axis can pass a few pixels beside it), the
+// sides come first: the strongest rising and falling steps within
+// thin_side_px of the axis, 4 px behind the model's end, and the end is
+// then read along their midline. Nullopt when the end is behind the camera, the axis is
 // foreshortened (5 mm of it under a pixel), the end lies too near the
 // image's border, or no step along the axis reaches min_step inside the
 // search (the end is not seen: it is then left where the model puts it).

@@ -58,6 +58,7 @@ struct ToolEnd {
   Eigen::Vector3d median_end = Eigen::Vector3d::Zero();   // disc_centre + across + shift * axis
   std::optional<EndFit> fit;                              // fit_end's answer, when it was taken
   std::string fit_note;                                   // why it was not, with `fit`
+  double width_seen = 0.0;  // [m] the tool's median width near its end as fit_end measured it, taken or not (0: unseen)
 };
 
 // The tool's axis from the images. Near the disc centre's projection the
@@ -141,8 +142,12 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // the model fits as neither (not applied where the width is unseen), and
 // where the fit was as often worse as better over 53 simulated sequences
 // (docs/results-perception.md, fifth session).
+// `width_seen`, when given, receives the tool's median width near its end
+// wherever at least 5 frames showed both sides, whether or not the fit is
+// then taken (0 otherwise).
 std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& end,
-                              const Eigen::Vector3d& axis, double radius, std::string* why = nullptr);
+                              const Eigen::Vector3d& axis, double radius, std::string* why = nullptr,
+                              double* width_seen = nullptr);
 
 // How far beyond c, along unit `axis` in {H} [m], the tool's outline ends:
 // in each frame where the axis is not foreshortened, the farthest edge along
