@@ -353,6 +353,18 @@ bool recorded_seq(const std::string& path, const std::string& seq) {
   return false;
 }
 
+// graphs/dds_chain.yaml written as `name` with the depths of its two edges
+// (source -> relay, relay -> recorder) set to these.
+std::string chain_with_depths(const std::string& name, const std::string& to_relay, const std::string& to_recorder) {
+  std::string chain = file_bytes(kGraphs + "dds_chain.yaml");
+  for (const auto& [edge, depth] : {std::pair<std::string, std::string>{"source.out -> relay.in: {depth: 16}", to_relay},
+                                    {"relay.out -> recorder.in: {depth: 16}", to_recorder}}) {
+    REQUIRE(chain.find(edge) != std::string::npos);
+    chain.replace(chain.find(edge) + edge.size() - 3, 2, depth);
+  }
+  return write_file(name, chain);
+}
+
 TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {
   tt::Netns ns("restart");
   const std::string out = tmp("restart.txt");
@@ -361,13 +373,7 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   // what queued at its reader (up to 64) while it waited for its peers, and
   // what arrives meanwhile, four times over at the recorder. A message
   // dropped there would be the bounded queues' doing, not a match's.
-  std::string chain = file_bytes(kGraphs + "dds_chain.yaml");
-  for (const auto& [edge, depth] : {std::pair<std::string, std::string>{"source.out -> relay.in: {depth: 16}", "64"},
-                                    {"relay.out -> recorder.in: {depth: 16}", "256"}}) {
-    REQUIRE(chain.find(edge) != std::string::npos);
-    chain.replace(chain.find(edge) + edge.size() - 3, 2, depth);
-  }
-  const std::string graph = write_file("restart_chain.yaml", chain);
+  const std::string graph = chain_with_depths("restart_chain.yaml", "64", "256");
   tt::Background run(ns.exec(kBin + " run " + graph + kPlugins +
                              " --no-status --arg count=100000 --arg rate=100 --arg out=" + out +
                              " --set relay.say_first=true"),
@@ -402,10 +408,17 @@ TEST_CASE("a process that stops while its peers still send to it exits cleanly, 
   // reached the destroyed executor: with detach() left out, this test failed
   // 4 times in 4, the sink's process dying of SIGSEGV (exit 139) in at least
   // one of its three runs each time.
+  //
+  // Both edges hold every message: the relay's process starts only when the
+  // recorder's reader has matched its writer, and meanwhile the source may
+  // already send (it waits for the relay's reader, not for the whole chain).
+  // With the graph's depth of 16, a slow match on a loaded machine once let
+  // all but 16 of the 3000 messages be replaced before the relay ran.
   tt::Netns ns("detach");
   const std::string out = tmp("detach.txt");
   const std::string log = tmp("detach.log");
-  const std::string cmd = ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
+  const std::string graph = chain_with_depths("detach_chain.yaml", "3000", "3000");
+  const std::string cmd = ns.exec(kBin + " run " + graph + kPlugins +
                                   " --no-status --arg count=3000 --arg rate=1000 --arg out=" + out +
                                   " --set recorder.stop_after=50 >" + log + " 2>&1");
   INFO(cmd);
