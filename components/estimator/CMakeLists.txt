@@ -31,7 +31,7 @@ target_include_directories(tipflow_estimator_tests PRIVATE src test)
 
 add_executable(tipflow_estimator_bench_estimator bench/estimator_bench.cpp test/synthetic.cpp)
 target_include_directories(tipflow_estimator_bench_estimator PRIVATE test)
-target_link_libraries(tipflow_estimator_bench_estimator PRIVATE tipflow_estimator)
+target_link_libraries(tipflow_estimator_bench_estimator PRIVATE tipflow_estimator opencv_imgproc)
 set_target_properties(tipflow_estimator_bench_estimator PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 

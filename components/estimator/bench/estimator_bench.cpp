@@ -1,8 +1,12 @@
 // Median wall time of one batch estimate (200 observations) on one core,
-// and of the tool-end fit to every frame (fit_end) on 200 frames.
+// of the tool-end fit to every frame (fit_end) on 200 frames, and of reading
+// one 640x480 frame's end again in its pixels (profile_end).
 #include "synthetic.hpp"
+#include "tipflow/estimator/end_profile.hpp"
 #include "tipflow/estimator/estimator.hpp"
 #include "tipflow/estimator/tool_end.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -62,5 +66,29 @@ int main() {
             std::printf("fit_end, 200 frames, %s end, axis leaning %.2f rad: median %.2f ms (error %.2f mm)\n",
                         face > 0 ? "flat" : "pointed", lean, ms[ms.size() / 2], err);
         }
+    // profile_end on one frame: a dark bar 4 px wide ending at the tool's
+    // end, the model's end 1 mm short; the width known, and not (a thin tool).
+    const Eigen::Isometry3d T = syn::turning_hand_poses(1, 17, end).front();
+    const Eigen::Vector2d e = predict(syn::camera(), T, end);
+    const Eigen::Vector2d b = predict(syn::camera(), T, end - Eigen::Vector3d(0, 0, 0.1));
+    cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
+    cv::line(frame, cv::Point2d(b.x(), b.y()), cv::Point2d(e.x(), e.y()), cv::Scalar(60, 60, 60), 4);
+    for (const double width : {0.004, 0.0}) {
+        EndModel model;
+        model.end = end - Eigen::Vector3d(0, 0, 0.001);
+        model.width = width;
+        std::vector<double> us;
+        bool read = false;
+        for (int r = 0; r < 1001; ++r) {
+            const auto t0 = std::chrono::steady_clock::now();
+            read = profile_end(frame, syn::camera(), T, model).has_value();
+            const auto t1 = std::chrono::steady_clock::now();
+            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+        }
+        std::nth_element(us.begin(), us.begin() + us.size() / 2, us.end());
+        std::printf("profile_end, one 640x480 frame, %s: median %.1f us (%s)\n",
+                    width > 0 ? "width known" : "thin tool, sides first", us[us.size() / 2],
+                    read ? "end read" : "no end read");
+    }
     return 0;
 }
