@@ -48,13 +48,11 @@ class Crop {
   cv::Mat f_;
 };
 
-// The strongest grey-level step along `dir` through `from` + s dir for s in
-// [lo, hi], each read averaged over +-kBand along `band`: its position s to
-// a fraction of kStep (a parabola through the peak of |step|). Nullopt when
-// the peak is under min_step or at either end of the search (the step lies
-// beyond it).
-std::optional<double> strongest_step(const Crop& c, const Eigen::Vector2d& from, const Eigen::Vector2d& dir,
-                                     const Eigen::Vector2d& band, double lo, double hi, double min_step) {
+// The grey-level steps along `dir` through `from`: one every kStep for s in
+// [lo, hi], each the difference of two reads a pixel apart (at s + 0.5 and
+// s - 0.5), each read averaged over +-kBand along `band`.
+std::vector<double> steps_along(const Crop& c, const Eigen::Vector2d& from, const Eigen::Vector2d& dir,
+                                const Eigen::Vector2d& band, double lo, double hi) {
   auto mean_at = [&](double s) {
     double sum = 0;
     int k = 0;
@@ -62,13 +60,28 @@ std::optional<double> strongest_step(const Crop& c, const Eigen::Vector2d& from,
     return sum / k;
   };
   std::vector<double> g;
-  for (double s = lo; s <= hi + 1e-9; s += kStep) g.push_back(std::abs(mean_at(s + 0.5) - mean_at(s - 0.5)));
-  if (g.size() < 3) return std::nullopt;
-  const auto i = static_cast<std::size_t>(std::max_element(g.begin(), g.end()) - g.begin());
-  if (g[i] < min_step || i == 0 || i + 1 == g.size()) return std::nullopt;
-  const double curvature = g[i - 1] - 2 * g[i] + g[i + 1];
-  const double offset = curvature < 0 ? 0.5 * (g[i - 1] - g[i + 1]) / curvature : 0.0;
+  for (double s = lo; s <= hi + 1e-9; s += kStep) g.push_back(mean_at(s + 0.5) - mean_at(s - 0.5));
+  return g;
+}
+
+// Where the largest of `v` (sampled every kStep from lo) lies, to a
+// fraction of kStep by a parabola through its peak. Nullopt when it is
+// under `least` or at either end (the peak lies beyond the samples).
+std::optional<double> peak_at(const std::vector<double>& v, double lo, double least) {
+  if (v.size() < 3) return std::nullopt;
+  const auto i = static_cast<std::size_t>(std::max_element(v.begin(), v.end()) - v.begin());
+  if (v[i] < least || i == 0 || i + 1 == v.size()) return std::nullopt;
+  const double curvature = v[i - 1] - 2 * v[i] + v[i + 1];
+  const double offset = curvature < 0 ? 0.5 * (v[i - 1] - v[i + 1]) / curvature : 0.0;
   return lo + (static_cast<double>(i) + offset) * kStep;
+}
+
+// The strongest step either way along `dir` for s in [lo, hi].
+std::optional<double> strongest_step(const Crop& c, const Eigen::Vector2d& from, const Eigen::Vector2d& dir,
+                                     const Eigen::Vector2d& band, double lo, double hi, double min_step) {
+  std::vector<double> g = steps_along(c, from, dir, band, lo, hi);
+  for (double& x : g) x = std::abs(x);
+  return peak_at(g, lo, min_step);
 }
 
 // A thin tool's two sides across `dir` through `from` (s in [-reach, reach]):
@@ -78,27 +91,10 @@ std::optional<double> strongest_step(const Crop& c, const Eigen::Vector2d& from,
 std::optional<std::pair<double, double>> opposite_steps(const Crop& c, const Eigen::Vector2d& from,
                                                         const Eigen::Vector2d& dir, const Eigen::Vector2d& band,
                                                         double reach, double min_step, double min_px) {
-  auto mean_at = [&](double s) {
-    double sum = 0;
-    int k = 0;
-    for (double b = -kBand; b <= kBand + 1e-9; b += 0.5, ++k) sum += c.at(from + s * dir + b * band);
-    return sum / k;
-  };
-  std::vector<double> g, at;
-  for (double s = -reach; s <= reach + 1e-9; s += kStep) {
-    g.push_back(mean_at(s + 0.5) - mean_at(s - 0.5));
-    at.push_back(s);
-  }
-  if (g.size() < 3) return std::nullopt;
-  const auto peak = [&](double sign) -> std::optional<double> {
-    std::size_t i = 0;
-    for (std::size_t j = 1; j < g.size(); ++j)
-      if (sign * g[j] > sign * g[i]) i = j;
-    if (sign * g[i] < min_step || i == 0 || i + 1 == g.size()) return std::nullopt;
-    const double curvature = sign * (g[i - 1] - 2 * g[i] + g[i + 1]);
-    return at[i] + (curvature < 0 ? 0.5 * sign * (g[i - 1] - g[i + 1]) / curvature : 0.0) * kStep;
-  };
-  const auto rise = peak(1.0), fall = peak(-1.0);
+  std::vector<double> g = steps_along(c, from, dir, band, -reach, reach);
+  const auto rise = peak_at(g, -reach, min_step);
+  for (double& x : g) x = -x;
+  const auto fall = peak_at(g, -reach, min_step);
   if (!rise || !fall || std::abs(*rise - *fall) < min_px) return std::nullopt;
   return std::make_pair(0.5 * (*rise + *fall), std::abs(*rise - *fall));
 }
@@ -165,18 +161,16 @@ std::optional<FrameProfile> profile_end(const cv::Mat& image, const Camera& came
   const auto along = strongest_step(crop, p + reach * out.d, out.d, out.n, -search, search, options.min_step);
   if (!along) return std::nullopt;
   out.along = *along;
-  if (width_px > 0) {
-    // Across, behind the end just found: one step each side of the axis.
-    const Eigen::Vector2d at = p + (reach + out.along - back) * out.d;
-    const auto left = strongest_step(crop, at, out.n, out.d, -side_search, 0.0, options.min_step);
-    const auto right = strongest_step(crop, at, out.n, out.d, 0.0, side_search, options.min_step);
-    if (left && right) {
-      const double ratio = (*right - *left) / width_px;
-      if (ratio > kMinSides && ratio < kMaxSides) {
-        out.sides = true;
-        out.mid = 0.5 * (*left + *right);
-        out.width = ratio;
-      }
+  // Across, behind the end just found: one step each side of the axis.
+  const Eigen::Vector2d at = p + (reach + out.along - back) * out.d;
+  const auto left = strongest_step(crop, at, out.n, out.d, -side_search, 0.0, options.min_step);
+  const auto right = strongest_step(crop, at, out.n, out.d, 0.0, side_search, options.min_step);
+  if (left && right) {
+    const double ratio = (*right - *left) / width_px;
+    if (ratio > kMinSides && ratio < kMaxSides) {
+      out.sides = true;
+      out.mid = 0.5 * (*left + *right);
+      out.width = ratio;
     }
   }
   return out;
