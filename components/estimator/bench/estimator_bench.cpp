@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 using namespace tipflow::estimator;
@@ -19,14 +20,14 @@ namespace syn = tipflow::estimator::synthetic;
 
 namespace {
 
-double median_ms(const std::vector<Observation>& obs, int repeats, double* error_mm) {
+// Median wall time of `runs` calls of `step` [ms].
+double median_ms(int runs, const std::function<void()>& step) {
     std::vector<double> ms;
-    for (int r = 0; r < repeats; ++r) {
+    for (int r = 0; r < runs; ++r) {
         const auto t0 = std::chrono::steady_clock::now();
-        const Estimate e = estimate_tip(syn::camera(), obs);
+        step();
         const auto t1 = std::chrono::steady_clock::now();
         ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        *error_mm = 1e3 * (e.tip_hand - syn::kTip).norm();
     }
     std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
     return ms[ms.size() / 2];
@@ -38,7 +39,7 @@ int main() {
     for (double outliers : {0.0, 0.2, 0.4}) {
         const auto obs = syn::single_candidate_sequence(200, syn::kTip, 2.0, outliers, 99u);
         double err = 0.0;
-        const double ms = median_ms(obs, 101, &err);
+        const double ms = median_ms(101, [&] { err = 1e3 * (estimate_tip(syn::camera(), obs).tip_hand - syn::kTip).norm(); });
         std::printf("200 observations, %2.0f%% outliers: median %.3f ms per estimate (error %.2f mm)\n",
                     100 * outliers, ms, err);
     }
@@ -52,19 +53,14 @@ int main() {
             std::vector<EdgeFrame> frames;
             for (const auto& T : syn::turning_hand_poses(200, 17, end))
                 frames.push_back(syn::faced_frame(syn::camera(), T, end, axis, face, face > 0 ? face : 0.008));
-            std::vector<double> ms;
             double err = 0.0;
-            for (int r = 0; r < 21; ++r) {
-                const auto t0 = std::chrono::steady_clock::now();
+            const double ms = median_ms(21, [&] {
                 const auto f = fit_end(syn::camera(), frames, end - Eigen::Vector3d(0.004, 0, 0),
                                        Eigen::Vector3d::UnitZ(), face > 0 ? face : 0.008);
-                const auto t1 = std::chrono::steady_clock::now();
-                ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
                 err = f ? 1e3 * (f->end - end).norm() : -1.0;
-            }
-            std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+            });
             std::printf("fit_end, 200 frames, %s end, axis leaning %.2f rad: median %.2f ms (error %.2f mm)\n",
-                        face > 0 ? "flat" : "pointed", lean, ms[ms.size() / 2], err);
+                        face > 0 ? "flat" : "pointed", lean, ms, err);
         }
     // profile_end on one frame: a dark bar 4 px wide ending at the tool's
     // end, the model's end 1 mm short; the width known, and not (a thin tool).
@@ -77,18 +73,10 @@ int main() {
         EndModel model;
         model.end = end - Eigen::Vector3d(0, 0, 0.001);
         model.width = width;
-        std::vector<double> us;
         bool read = false;
-        for (int r = 0; r < 1001; ++r) {
-            const auto t0 = std::chrono::steady_clock::now();
-            read = profile_end(frame, syn::camera(), T, model).has_value();
-            const auto t1 = std::chrono::steady_clock::now();
-            us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-        }
-        std::nth_element(us.begin(), us.begin() + us.size() / 2, us.end());
+        const double ms = median_ms(1001, [&] { read = profile_end(frame, syn::camera(), T, model).has_value(); });
         std::printf("profile_end, one 640x480 frame, %s: median %.1f us (%s)\n",
-                    width > 0 ? "width known" : "thin tool, sides first", us[us.size() / 2],
-                    read ? "end read" : "no end read");
+                    width > 0 ? "width known" : "thin tool, sides first", 1e3 * ms, read ? "end read" : "no end read");
     }
     return 0;
 }
