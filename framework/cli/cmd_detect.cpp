@@ -13,10 +13,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -399,12 +401,26 @@ void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, cons
   model.axis = end.fit ? end.fit->axis : end.axis;
   model.face_radius = end.fit ? end.fit->face_radius : 0.0;
   model.width = end.fit ? end.fit->width : end.width_seen;  // a declined fit may still have seen the width
+  // Each frame's PNG is decoded once more, which is nearly all of this
+  // step's time: the frames are shared out among the cores.
+  std::vector<std::uint64_t> frames;
+  for (const auto& [frame, move] : shift) frames.push_back(frame);
+  std::vector<std::optional<est::FrameProfile>> read(frames.size());
+  const std::size_t workers =
+      std::max<std::size_t>(1, std::min<std::size_t>(std::thread::hardware_concurrency(), frames.size()));
+  std::vector<std::future<void>> done;
+  for (std::size_t w = 0; w < workers; ++w)
+    done.push_back(std::async(std::launch::async, [&, w] {
+      for (std::size_t i = w; i < frames.size(); i += workers) {
+        Eigen::Isometry3d T;
+        T.matrix() = seq.frames[frames[i]].T_cam_hand;
+        read[i] = est::profile_end(seq.load_image(frames[i]), cam, T, model);
+      }
+    }));
+  for (auto& f : done) f.get();  // rethrows a frame's decoding error
   std::map<std::uint64_t, est::FrameProfile> profiles;
-  for (const auto& [frame, move] : shift) {
-    Eigen::Isometry3d T;
-    T.matrix() = seq.frames[frame].T_cam_hand;
-    if (const auto p = est::profile_end(seq.load_image(frame), cam, T, model)) profiles[frame] = *p;
-  }
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (read[i]) profiles[frames[i]] = *read[i];
   int sided = 0;
   for (const auto& [frame, m] : est::profile_moves(profiles, {}, &sided)) shift[frame] += m;
   std::cerr << "tipflow detect: end in the images: the outline's end found in " << profiles.size() << " of "
