@@ -1,6 +1,6 @@
 # The tipflow command: each cmd_*.cpp file registers one subcommand.
 file(GLOB TIPFLOW_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(tipflow main.cpp options.cpp ${TIPFLOW_CLI_COMMANDS})
+add_executable(tipflow main.cpp options.cpp crash_report.cpp ${TIPFLOW_CLI_COMMANDS})
 target_link_libraries(tipflow PRIVATE tipflow_framework Boost::program_options)
 # The offline commands call the framework-free libraries directly.
 foreach(lib tipflow_sequence_io tipflow_estimator tipflow_tip_voter tipflow_edge_motion tipflow_edge_max tipflow_hal tipflow_behaviour)

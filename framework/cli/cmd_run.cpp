@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "crash_report.hpp"
 #include "options.hpp"
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/transport/dds_bridge.hpp"
@@ -135,11 +136,16 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
     std::cerr << "\n";
     if (o.exit_code != 0 && !stop.load()) code = std::max(code, o.exit_code);
   }
+  // A lock-step run stopped for one process's failure ends with that code:
+  // the others' codes (4: a peer left; a crash is named above) follow from it.
+  for (const auto& o : out)
+    if (o.ended_run && !stop.load()) code = o.exit_code;
   return code;
 }
 
 // One process of the graph, its remote edges on DDS.
 int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& host, const tr::TransportConfig& cfg) {
+  install_crash_report("tipflow run [" + opts.process + "]");
   tr::BridgeOptions bo{opts.process, host, cfg, opts.deterministic};
   std::unique_ptr<tr::DdsBridge> bridge;
   try {

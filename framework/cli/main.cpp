@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "crash_report.hpp"
 #include "tipflow/framework/version.hpp"
 
 namespace tipflow::cli {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : tipflow::cli::commands()) {
     if (name != c.name) continue;
+    tipflow::cli::install_crash_report("tipflow " + name);
     tipflow::cli::Args args(argv + 1, argv + argc);
     try {
       return c.run(args);

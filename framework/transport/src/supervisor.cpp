@@ -23,6 +23,7 @@ struct Child {
   int restarts = 0;
   int code = 0;
   bool done = false;
+  bool ended_run = false;
 };
 
 pid_t launch(const ChildSpec& s) {
@@ -100,7 +101,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
   for (auto& c : children) c.pid = launch(*c.spec);
   const auto outcomes = [&] {
     std::vector<ChildOutcome> out;
-    for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts});
+    for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts, c.ended_run});
     return out;
   };
   // Poll the children: a short period keeps restarts prompt without a
@@ -132,7 +133,14 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
         continue;
       }
       say(log, ended + "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
+      c.ended_run = true;
       stop_all(children, log, grace_s);
+      // A crash while stopping is the peer's own fault, not the stop's:
+      // named, so that it is not lost behind the process that ended the run.
+      for (const auto& o : children)
+        if (!o.ended_run && o.code > 128 && o.code != 128 + SIGTERM && o.code != 128 + SIGKILL)
+          say(log, "tipflow: process '" + o.spec->process.name + "' died of signal " + std::to_string(o.code - 128) +
+                       " (" + strsignal(o.code - 128) + ") while the others stopped");
       return outcomes();
     }
     if (!any) return outcomes();

@@ -38,26 +38,48 @@ inline void remove_stale_namespaces() {
     if (owner > 0 && owner != getpid() && kill(owner, 0) != 0 && errno == ESRCH) stale.push_back(name);
   }
   pclose(p);
-  for (const auto& n : stale) sh("ip netns del " + n + " 2>/dev/null");
+  for (const auto& n : stale) sh("ip netns del " + n + " 2>/dev/null && rm -rf /dev/shm/" + n + ".shm");
 }
 
-// A namespace with only `lo` up, removed in the destructor (also when a test fails).
+// A namespace with only `lo` up, removed in the destructor (also when a test
+// fails): a "machine" of its own, its network and its shared memory.
+//
+// Fast DDS's shared-memory transport and data-sharing keep their ports and
+// segments as files in /dev/shm, which network namespaces do not separate:
+// without this, the participants of two "machines" (or of two tests) with
+// the same participant id listened on the same port file, and the files a
+// killed process leaves behind (a SIGKILL test makes them on purpose) stayed
+// for every later test to open. Each command run here therefore sees, as its
+// /dev/shm, a directory of this namespace's own (bind-mounted in the mount
+// namespace `ip netns exec` makes for the command), removed with it.
 class Netns {
  public:
-  explicit Netns(const std::string& tag) : name_("tfdds_" + std::to_string(getpid()) + "_" + tag) {
+  explicit Netns(const std::string& tag)
+      : name_("tfdds_" + std::to_string(getpid()) + "_" + tag), shm_("/dev/shm/" + name_ + ".shm") {
     remove_stale_namespaces();
     sh("ip netns del " + name_ + " 2>/dev/null");
     if (sh("ip netns add " + name_) != 0) throw std::runtime_error("cannot create network namespace " + name_);
     sh("ip -n " + name_ + " link set lo up");
+    sh("rm -rf " + shm_);
+    if (sh("mkdir -m 1777 " + shm_) != 0) throw std::runtime_error("cannot create " + shm_);
   }
-  ~Netns() { sh("ip netns del " + name_ + " 2>/dev/null"); }
+  ~Netns() {
+    sh("ip netns del " + name_ + " 2>/dev/null");
+    sh("rm -rf " + shm_);
+  }
   Netns(const Netns&) = delete;
   Netns& operator=(const Netns&) = delete;
   const std::string& name() const { return name_; }
-  std::string exec(const std::string& cmd) const { return "ip netns exec " + name_ + " " + cmd; }
+  // Its own /dev/shm where Fast DDS keeps its ports and segments.
+  const std::string& shm_dir() const { return shm_; }
+  // `cmd` (words and quotes as a shell reads them; a redirection after it
+  // applies to the whole) run in this namespace, with its own /dev/shm.
+  std::string exec(const std::string& cmd) const {
+    return "ip netns exec " + name_ + " sh -c 'mount --bind " + shm_ + " /dev/shm && exec \"$@\"' tfdds " + cmd;
+  }
 
  private:
-  std::string name_;
+  std::string name_, shm_;
 };
 
 // Waits (polling, bounded) until `pred` holds; false on timeout.

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include "netns.hpp"
@@ -174,24 +175,60 @@ TEST_CASE("the demo on two machines (network namespaces), camera and detection o
   check_same_demo("screwdriver", one, one_log, two, a.log() + b.log());
 }
 
+namespace {
+
+// graphs/dds_chain.yaml (src -> mid -> sink) in lock-step in `ns`, with no
+// end in sight, once 20 of its messages have been recorded; `tag` names its
+// files.
+std::unique_ptr<tt::Background> endless_lockstep_chain(const tt::Netns& ns, const std::string& tag) {
+  const std::string out = tmp(tag + ".txt");
+  fs::remove(out);
+  auto run = std::make_unique<tt::Background>(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
+                                                      " --deterministic --arg count=100000000 --arg out=" + out),
+                                              tmp(tag + ".log"));
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
+  return run;
+}
+
+}  // namespace
+
 TEST_CASE("a deterministic run whose process is killed stops the others, naming it, instead of hanging") {
   tt::Netns ns("lockkill");
-  const std::string out = tmp("lockkill.txt");
-  fs::remove(out);
-  tt::Background run(ns.exec(kBin + " run " + kGraphs + "dds_chain.yaml" + kPlugins +
-                             " --deterministic --arg count=100000000 --arg out=" + out),
-                     tmp("lockkill.log"));
-  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
+  const auto run = endless_lockstep_chain(ns, "lockkill");
   pid_t mid = -1;
-  REQUIRE(tt::eventually([&] { return (mid = child_running(run.pid(), "mid")) > 0; }, 5));
+  REQUIRE(tt::eventually([&] { return (mid = child_running(run->pid(), "mid")) > 0; }, 5));
   kill(mid, SIGKILL);
-  const int code = run.wait(60);
-  INFO(run.log());
+  const int code = run->wait(60);
+  INFO(run->log());
   CHECK(code == 128 + SIGKILL);
   // Its restart policy (on_failure) does not apply: a fresh process cannot rejoin the steps.
-  CHECK(run.log().find("process 'mid' ended with code 137; a deterministic (lock-step) run cannot take a restarted "
-                       "process back") != std::string::npos);
-  CHECK(run.log().find("restarting it") == std::string::npos);
+  CHECK(run->log().find("process 'mid' ended with code 137; a deterministic (lock-step) run cannot take a restarted "
+                        "process back") != std::string::npos);
+  CHECK(run->log().find("restarting it") == std::string::npos);
+}
+
+TEST_CASE("a process that crashes reports its stack, the run ends with its code, and a peer that crashes while the others stop is named") {
+  tt::Netns ns("crash");
+  const auto run = endless_lockstep_chain(ns, "crash");
+  pid_t mid = -1, sink = -1;
+  REQUIRE(tt::eventually([&] { return (mid = child_running(run->pid(), "mid")) > 0; }, 5));
+  REQUIRE(tt::eventually([&] { return (sink = child_running(run->pid(), "sink")) > 0; }, 5));
+  // mid first: the supervisor polls its children in the graph's order
+  // (src, mid, sink), so mid is the one found to have ended the run even
+  // when sink has died by then too.
+  kill(mid, SIGSEGV);
+  kill(sink, SIGSEGV);
+  const int code = run->wait(60);
+  const std::string log = run->log();
+  INFO(log);
+  CHECK(code == 128 + SIGSEGV);
+  CHECK(log.find("process 'mid' ended with code 139; a deterministic (lock-step) run cannot take a restarted") !=
+        std::string::npos);
+  CHECK(log.find("tipflow run [mid]: fatal signal SIGSEGV; the stack of the thread it hit:") != std::string::npos);
+  CHECK(log.find("tipflow run [sink]: fatal signal SIGSEGV; the stack of the thread it hit:") != std::string::npos);
+  CHECK(log.find("(end of the crash report)") != std::string::npos);
+  CHECK(log.find("process 'sink' died of signal 11 (Segmentation fault) while the others stopped") != std::string::npos);
+  CHECK(log.find("process 'src' died of signal") == std::string::npos);
 }
 
 TEST_CASE("two machines (network namespaces) discover each other by initial peers and run the chain") {

@@ -22,12 +22,15 @@ struct ChildOutcome {
   std::string process;
   int exit_code = 0;     // of its last run; 128+signal if killed
   int restarts = 0;
+  bool ended_run = false;  // its failure stopped a lock-step run (the others were stopped for it)
 };
 
 // Runs the children until all have ended for good or `stop` becomes true
 // (then stops them). Returns each child's outcome. In a `lockstep`
 // (deterministic) run no process is restarted: the others are at a step
-// that a fresh process cannot rejoin, so one that fails stops them all.
+// that a fresh process cannot rejoin, so one that fails stops them all;
+// its outcome is marked `ended_run`, and any other that then dies of a
+// signal other than the SIGTERM or SIGKILL sent to stop it is named in `log`.
 std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& children, const std::atomic<bool>& stop,
                                     std::ostream& log, double grace_s = 5.0, bool lockstep = false);
 
