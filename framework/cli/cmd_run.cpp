@@ -69,6 +69,7 @@ void print_summary(const RunResult& r, const std::string& process) {
     out << "  " << std::left << std::setw(16) << s.name << std::setw(20) << s.type << s.activations << " runs, "
         << s.published << " published";
     if (s.dropped) out << ", " << s.dropped << " dropped";
+    if (s.ticks_missed) out << ", " << s.ticks_missed << " ticks missed (running behind)";
     if (s.failures) out << ", " << s.failures << " failures";
     if (s.restarts) out << ", " << s.restarts << " restarts";
     out << "\n";
@@ -143,6 +144,27 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   return code;
 }
 
+// What this process's DDS readers never took, by their writers' sequence
+// numbers (seq_gaps.hpp): DDS itself says nothing of a KEEP_LAST queue that
+// replaced messages, or of a writer that did. One line per reader that
+// missed any, one write each (the processes share stderr).
+void print_reader_losses(const tr::DdsBridge& bridge, const std::string& process) {
+  for (const auto& t : bridge.reader_tallies()) {
+    if (t.missing == 0 && t.before_first == 0) continue;
+    std::ostringstream out;
+    out << "tipflow run [" << process << "]: the DDS reader of " << t.topic << " (from process '" << t.peer_process
+        << "', depth " << t.depth << ") took " << t.taken << " messages";
+    if (t.missing)
+      out << "; " << t.missing << " others in between never reached it (replaced in a full KEEP_LAST queue, here or "
+          << "at the writer, or lost on a best-effort edge)";
+    if (t.before_first)
+      out << "; " << t.before_first << " had been written before the first it took from "
+          << (t.writers > 1 ? "each of its " + std::to_string(t.writers) + " writers (in all)" : std::string("its writer"))
+          << " (it joined a running writer, or its queue was replaced while this process waited for its peers)";
+    std::cerr << out.str() + "\n";
+  }
+}
+
 // One process of the graph, its remote edges on DDS.
 int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& host, const tr::TransportConfig& cfg) {
   install_crash_report("tipflow run [" + opts.process + "]");
@@ -181,8 +203,12 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     std::thread watch([&] {
       std::unique_lock lk(wm);
       while (!wcv.wait_for(lk, std::chrono::milliseconds(50), [&] { return done; })) {
-        if (!bridge->refusal().empty() || (!opts.deterministic && bridge->has_remote_inputs() && bridge->upstreams_finished())) {
-          ex.request_stop();
+        if (!bridge->refusal().empty()) {
+          ex.request_stop("a peer was refused");
+          return;
+        }
+        if (!opts.deterministic && bridge->has_remote_inputs() && bridge->upstreams_finished()) {
+          ex.request_stop("every process feeding this one has finished");
           return;
         }
       }
@@ -203,6 +229,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   }
   if (r.exit_code == 0 && !signalled) bridge->finish();
   print_summary(r, opts.process);
+  print_reader_losses(*bridge, opts.process);
   return r.exit_code;
 }
 

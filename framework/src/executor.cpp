@@ -571,7 +571,7 @@ struct Executor::Impl {
   void fire_timer(Node& n) {
     std::lock_guard lk(n.m);
     if (!n.timer_active) return;
-    if (n.timer_pending) ++n.stats.dropped;  // overrun: the previous tick is still waiting
+    if (n.timer_pending) ++n.stats.ticks_missed;  // overrun: the previous tick is still waiting
     n.timer_pending = true;
     n.timer_arrival = arrivals.fetch_add(1);
     n.next_due += n.period_ns;
@@ -935,5 +935,6 @@ Executor::~Executor() {
 }
 RunResult Executor::run() { return impl_->run(); }
 void Executor::request_stop() { impl_->stop_run("stop requested (signal)", 0); }
+void Executor::request_stop(const std::string& reason) { impl_->stop_run(reason, 0); }
 
 }  // namespace tipflow

@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "participant.hpp"
+#include "tipflow/transport/seq_gaps.hpp"
 #include "tipflow_controlPubSubTypes.h"
 #include "type_table.hpp"
 
@@ -158,6 +159,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::uint64_t last_key = UINT64_MAX;  // the publish the last sample handed out belongs to
     AnyMessage last;
     std::set<WriterId> matched;  // the writers it has matched now; guarded by Impl::m
+    // What it took, by each writer's sequence numbers (seq_gaps.hpp); its own
+    // mutex, because Fast DDS may call the listener from several threads.
+    std::mutex gaps_m;
+    SeqGaps<eprosima::fastrtps::rtps::GUID_t> gaps;
+    int depth = 0;  // the edge's history depth, for the report
   };
 
   DdsBridge* self;
@@ -335,6 +341,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       reader_of_edge[&e] = &r;
       if (!fresh) return;
       r.peer = pf;
+      r.depth = e.depth;
       Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
       auto l = std::make_unique<DataListener>();
       l->impl = this;
@@ -471,8 +478,19 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     }
   }
 
+  // One sample from the reader, counted by its writer's sequence number.
+  static AnyMessage take_counted(Reader& rd) {
+    SampleInfo info;
+    AnyMessage msg = rd.ops->take(*rd.r, info);
+    if (msg) {
+      std::lock_guard lk(rd.gaps_m);
+      rd.gaps.saw(info.sample_identity.writer_guid(), info.sample_identity.sequence_number().to64long());
+    }
+    return msg;
+  }
+
   void enqueue(Reader& rd) {
-    while (AnyMessage msg = rd.ops->take(*rd.r)) {
+    while (AnyMessage msg = take_counted(rd)) {
       std::lock_guard lk(m);
       rd.queued.push_back(std::move(msg));
       cv.notify_all();
@@ -557,7 +575,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     }
     while (true) {
       while (!rd.closed.load())
-        if (AnyMessage msg = rd.ops->take(*rd.r)) {
+        if (AnyMessage msg = take_counted(rd)) {
           for (auto& d : rd.deliver) d(msg);
         } else {
           break;
@@ -963,6 +981,15 @@ AnyMessage DdsBridge::take(const ConnectionDecl& edge, std::uint64_t publish_key
   r.queued.pop_front();
   r.last_key = publish_key;
   return r.last;
+}
+
+std::vector<ReaderTally> DdsBridge::reader_tallies() const {
+  std::vector<ReaderTally> out;
+  for (auto& [name, r] : impl_->readers) {
+    std::lock_guard lk(r.gaps_m);
+    out.push_back({name, r.peer, r.depth, r.gaps.taken(), r.gaps.missing(), r.gaps.before_first(), r.gaps.writers()});
+  }
+  return out;
 }
 
 std::vector<RemoteEdgeInfo> DdsBridge::edges() const {

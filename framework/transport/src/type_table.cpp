@@ -98,7 +98,7 @@ bool write_image(DataWriter& w, const AnyMessage& m) {
   return true;
 }
 
-AnyMessage take_image(DataReader& r) {
+AnyMessage take_image(DataReader& r, SampleInfo& info) {
   LoanableSequence<msg::Image> data;
   SampleInfoSeq infos;
   while (ok(r.take(data, infos, 1))) {
@@ -106,8 +106,10 @@ AnyMessage take_image(DataReader& r) {
     if (infos[0].valid_data) {
       out = image_pool()->get();
       // A data-shared sample may be overwritten by a fast writer while we
-      // copy it: check after copying and drop it rather than pass it garbled.
+      // copy it: check after copying and drop it rather than pass it garbled
+      // (its sequence number is then missing from what the reader took).
       if (!copy_image(data[0], *out) || !r.is_sample_valid(&data[0], &infos[0])) out.reset();
+      else info = infos[0];
     }
     r.return_loan(data, infos);
     if (out) return make_any<msg::Image>(std::move(out));
@@ -183,8 +185,7 @@ bool write_compact_image(DataWriter& w, const AnyMessage& m) {
   return w.write(const_cast<void*>(m.ptr.get()));  // serialised by ImageAsCompactType
 }
 
-AnyMessage take_compact_image(DataReader& r) {
-  SampleInfo info;
+AnyMessage take_compact_image(DataReader& r, SampleInfo& info) {
   while (true) {
     std::shared_ptr<msg::Image> out = image_pool()->get();
     if (!ok(r.take_next_sample(out.get(), &info))) return {};
@@ -201,9 +202,8 @@ bool write_value(DataWriter& w, const AnyMessage& m) {
 // a valid sample: a drain ends with a take that finds nothing, and that one
 // should not cost an allocation.
 template <class T>
-AnyMessage take_value(DataReader& r) {
+AnyMessage take_value(DataReader& r, SampleInfo& info) {
   thread_local T scratch;
-  SampleInfo info;
   while (ok(r.take_next_sample(&scratch, &info)))
     if (info.valid_data) return make_any<T>(std::make_shared<T>(std::move(scratch)));
   return {};

@@ -21,8 +21,9 @@ struct TypeOps {
   eprosima::fastdds::dds::TopicDataType* (*make)();
   // Writes the message; false on failure (e.g. timed out while the history is full).
   bool (*write)(eprosima::fastdds::dds::DataWriter&, const AnyMessage&);
-  // Takes one valid sample; an empty AnyMessage when there is none.
-  AnyMessage (*take)(eprosima::fastdds::dds::DataReader&);
+  // Takes one valid sample, its SampleInfo into `info` (which writer sent
+  // it, its sequence number); an empty AnyMessage when there is none.
+  AnyMessage (*take)(eprosima::fastdds::dds::DataReader&, eprosima::fastdds::dds::SampleInfo& info);
   // The IDL type on the wire when it is not the message's own ("" = derived
   // from `name`): set for compact forms.
   std::string_view idl = {};

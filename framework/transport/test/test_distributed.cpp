@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <sstream>
 
 #include "netns.hpp"
@@ -213,14 +214,19 @@ TEST_CASE("a process that crashes reports its stack, the run ends with its code,
   pid_t mid = -1, sink = -1;
   REQUIRE(tt::eventually([&] { return (mid = child_running(run->pid(), "mid")) > 0; }, 5));
   REQUIRE(tt::eventually([&] { return (sink = child_running(run->pid(), "sink")) > 0; }, 5));
-  // mid first: the supervisor polls its children in the graph's order
-  // (src, mid, sink), so mid is the one found to have ended the run even
-  // when sink has died by then too.
+  // sink is frozen first, so that it is still there to crash once mid's
+  // crash has made the supervisor stop the others; thawed, its pending
+  // SIGSEGV comes before the SIGTERM it was sent (lower signals first, and
+  // SIGTERM is blocked, taken only by its signal thread).
+  kill(sink, SIGSTOP);
   kill(mid, SIGSEGV);
+  const bool mid_ended = tt::eventually([&] { return run->log().find("process 'mid' ended with code") != std::string::npos; }, 30);
   kill(sink, SIGSEGV);
+  kill(sink, SIGCONT);
   const int code = run->wait(60);
   const std::string log = run->log();
   INFO(log);
+  REQUIRE(mid_ended);
   CHECK(code == 128 + SIGSEGV);
   CHECK(log.find("process 'mid' ended with code 139; a deterministic (lock-step) run cannot take a restarted") !=
         std::string::npos);
@@ -402,19 +408,52 @@ std::string chain_with_depths(const std::string& name, const std::string& to_rel
   return write_file(name, chain);
 }
 
+// A reader's report line of `process` on `topic` in a run's log, its three
+// counts (cmd_run.cpp, print_reader_losses); found false when there is none.
+struct ReaderReport {
+  bool found = false;
+  long long taken = 0, missing = 0, before_first = 0;
+  std::string line;
+};
+ReaderReport reader_report(const std::string& log, const std::string& process, const std::string& topic) {
+  ReaderReport r;
+  const std::string head = "tipflow run [" + process + "]: the DDS reader of " + topic + " ";
+  const auto at = log.find(head);
+  if (at == std::string::npos) return r;
+  r.found = true;
+  r.line = log.substr(at, log.find('\n', at) - at);
+  std::smatch m;
+  if (std::regex_search(r.line, m, std::regex(R"(took (\d+) messages)"))) r.taken = std::stoll(m[1]);
+  if (std::regex_search(r.line, m, std::regex(R"(; (\d+) others in between never reached it)"))) r.missing = std::stoll(m[1]);
+  if (std::regex_search(r.line, m, std::regex(R"(; (\d+) had been written before the first)"))) r.before_first = std::stoll(m[1]);
+  return r;
+}
+
+// The chain of chain_with_depths run live (supervised) in `ns` with `args`;
+// `tag` names its graph, its recording (`out`) and its log.
+struct LiveChain {
+  std::string out;
+  std::unique_ptr<tt::Background> run;
+};
+LiveChain live_chain(const tt::Netns& ns, const std::string& tag, const std::string& to_relay,
+                     const std::string& to_recorder, const std::string& args) {
+  LiveChain c{tmp(tag + ".txt"), nullptr};
+  fs::remove(c.out);
+  const std::string graph = chain_with_depths(tag + "_chain.yaml", to_relay, to_recorder);
+  c.run = std::make_unique<tt::Background>(
+      ns.exec(kBin + " run " + graph + kPlugins + " --no-status " + args + " --arg out=" + c.out), tmp(tag + ".log"));
+  return c;
+}
+
 TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the pipeline resumes") {
   tt::Netns ns("restart");
-  const std::string out = tmp("restart.txt");
-  fs::remove(out);
   // The chain with room for the burst a restarted relay takes and forwards:
   // what queued at its reader (up to 64) while it waited for its peers, and
   // what arrives meanwhile, four times over at the recorder. A message
   // dropped there would be the bounded queues' doing, not a match's.
-  const std::string graph = chain_with_depths("restart_chain.yaml", "64", "256");
-  tt::Background run(ns.exec(kBin + " run " + graph + kPlugins +
-                             " --no-status --arg count=100000 --arg rate=100 --arg out=" + out +
-                             " --set relay.say_first=true"),
-                     tmp("restart.log"));
+  const auto chain = live_chain(ns, "restart", "64", "256", "--arg count=100000 --arg rate=100 --set relay.say_first=true");
+  const std::string& out = chain.out;
+  tt::Background& run = *chain.run;
   REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
   pid_t mid = -1;
   REQUIRE(tt::eventually([&] { return (mid = child_running(run.pid(), "mid")) > 0; }, 5));
@@ -428,10 +467,20 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   INFO(run.log());
   CHECK(code == 0);
   CHECK(run.log().find("process mid             exit code 0, 1 restarts") != std::string::npos);
-  CHECK(run.log().find("dropped") == std::string::npos);
+  // No message replaced in a queue: the executors' (a summary's "dropped";
+  // a source's ticks missed under load are not messages) and the DDS
+  // readers' (a reader joining the running source is counted apart).
+  CHECK(run.log().find(" dropped") == std::string::npos);
+  CHECK(run.log().find("never reached it") == std::string::npos);
   // Not one message is lost to a reader that has not yet matched the
   // relay's writer: the restarted relay waits for the recorder to match its
   // own writer, not the killed one's, so even its first message arrives.
+  // The restarted relay's reader joined the running source: what the source
+  // wrote before is reported apart from any loss.
+  const auto joined = reader_report(run.log(), "mid", "tipflow/dds_chain/source/out");
+  CHECK(joined.found);
+  CHECK(joined.before_first > 0);
+  CHECK(joined.missing == 0);
   const auto firsts = first_forwarded(run.log());
   REQUIRE(firsts.size() == 2);
   CHECK(recorded_seq(out, firsts[0]));
@@ -467,6 +516,58 @@ TEST_CASE("a process that stops while its peers still send to it exits cleanly, 
     CHECK(code == 0);
     CHECK(text.find("process sink            exit code 0") != std::string::npos);
     CHECK(tt::lines(out).size() == 50);
+  }
+}
+
+namespace {
+
+// The number after `key` in `text` (the first such), or -1.
+long long number_after(const std::string& text, const std::string& key) {
+  const auto p = text.find(key);
+  return p == std::string::npos ? -1 : std::atoll(text.c_str() + p + key.size());
+}
+
+}  // namespace
+
+TEST_CASE("what a DDS reader never took is reported: a recorder stopped (SIGSTOP) while its writer goes on") {
+  // The live chain at 2 kHz, depth 16 to the recorder. The recorder's
+  // process is frozen after 20 messages, so what the relay writes meanwhile
+  // overflows the shared-memory port and the writer's KEEP_LAST 16; it thaws
+  // once the source has sent all 1500 and left. DDS says nothing of the
+  // replaced messages; the recorder's process must. The relay's input holds
+  // 3000, so that it forwards them all even after a slow start (with 16, the
+  // relay once forwarded only 337, which the port held through the freeze).
+  tt::Netns ns("lost");
+  const auto chain = live_chain(ns, "lost", "3000", "16", "--arg count=1500 --arg rate=2000");
+  const std::string& out = chain.out;
+  tt::Background& run = *chain.run;
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
+  pid_t sink = -1;
+  REQUIRE(tt::eventually([&] { return (sink = child_running(run.pid(), "sink")) > 0; }, 5));
+  kill(sink, SIGSTOP);
+  const bool src_left = tt::eventually([&] { return child_running(run.pid(), "src") < 0; }, 60);
+  kill(sink, SIGCONT);
+  REQUIRE(src_left);
+  const int code = run.wait(120);
+  const std::string log = run.log();
+  INFO(log);
+  CHECK(code == 0);
+  const auto sink_report = reader_report(log, "sink", "tipflow/dds_chain/relay/out");
+  REQUIRE(sink_report.found);
+  INFO(sink_report.line);
+  CHECK(sink_report.line.find("(from process 'mid', depth 16)") != std::string::npos);
+  CHECK(sink_report.missing > 0);
+  CHECK(sink_report.taken >= static_cast<long long>(tt::lines(out).size()));
+  // Everything the relay wrote is taken or reported, and so is everything
+  // the source wrote to the relay (whose reader was never frozen, but may
+  // have had its queue replaced while its process waited for the recorder:
+  // then it says so too).
+  const long long forwarded = number_after(log.substr(log.find("  relay ")), " runs, ");
+  CHECK(sink_report.taken + sink_report.missing + sink_report.before_first == forwarded);
+  const auto mid_report = reader_report(log, "mid", "tipflow/dds_chain/source/out");
+  if (mid_report.found) {
+    INFO(mid_report.line);
+    CHECK(mid_report.taken + mid_report.missing + mid_report.before_first == 1500);
   }
 }
 

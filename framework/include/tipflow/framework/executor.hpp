@@ -32,6 +32,7 @@ struct ComponentStats {
   std::uint64_t activations = 0;
   std::uint64_t published = 0;
   std::uint64_t dropped = 0;   // queue overflow and unpaired sync messages
+  std::uint64_t ticks_missed = 0;  // timer ticks that found the last one still waiting (running behind): no message lost
   std::uint64_t failures = 0;
   std::uint64_t restarts = 0;
 };
@@ -130,6 +131,8 @@ class Executor {
   RunResult run();
   // Thread-safe, signal-safe (sets a flag): ends the run soon.
   void request_stop();
+  // Thread-safe: ends the run soon, exit code 0, `reason` its summary's.
+  void request_stop(const std::string& reason);
 
   struct Impl;
 

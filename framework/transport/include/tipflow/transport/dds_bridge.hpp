@@ -35,6 +35,17 @@ struct RemoteEdgeInfo {
   bool outgoing = false;
 };
 
+// What one DDS reader of this process took (seq_gaps.hpp).
+struct ReaderTally {
+  std::string topic;
+  std::string peer_process;  // the process writing it
+  int depth = 0;             // the edge's history depth
+  std::uint64_t taken = 0;
+  std::uint64_t missing = 0;       // skipped between samples of one writer: never reached this process
+  std::uint64_t before_first = 0;  // written before the first sample taken from each writer
+  std::size_t writers = 0;         // writers it took from (a restarted peer is a new one)
+};
+
 class DdsBridge final : public EdgeBridge {
  public:
   // Creates the participant and one writer (reader) per topic that this
@@ -80,6 +91,8 @@ class DdsBridge final : public EdgeBridge {
   AnyMessage take(const ConnectionDecl& edge, std::uint64_t publish_key, std::string& why) override;
 
   std::vector<RemoteEdgeInfo> edges() const;
+  // Each reader's tally so far (callable while it runs).
+  std::vector<ReaderTally> reader_tallies() const;
 
   struct Impl;
 
