@@ -11,6 +11,7 @@
 #include <functional>
 #include <iomanip>
 #include <sstream>
+#include <cstdlib>
 #include <mutex>
 #include <thread>
 
@@ -37,7 +38,9 @@ class SignalWatcher {
     thread_ = std::thread([this, f = std::move(on_signal)] {
       timespec tick{0, 100'000'000};
       while (!done_.load()) {
-        if (sigtimedwait(&set_, nullptr, &tick) > 0) {
+        siginfo_t info{};
+        if (sigtimedwait(&set_, &info, &tick) > 0) {
+          peer_died_.store(info.si_code == SI_QUEUE && info.si_value.sival_int == tr::kStopAfterPeerDied);
           fired_.store(true);
           f();
           return;
@@ -52,10 +55,12 @@ class SignalWatcher {
     thread_.join();
   }
   bool fired() const { return fired_.load(); }
+  // The signal was the supervisor's stop after a process of this host died.
+  bool peer_died() const { return peer_died_.load(); }
 
  private:
   sigset_t set_;
-  std::atomic<bool> done_{false}, fired_{false};
+  std::atomic<bool> done_{false}, fired_{false}, peer_died_{false};
   std::thread thread_;
 };
 
@@ -177,17 +182,30 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     return 2;
   }
   // Deterministic: the processes run in lock-step, passing the bridge's token.
-  Executor ex(g, Registry::global(), opts, bridge.get());
+  auto ex = std::make_unique<Executor>(g, Registry::global(), opts, bridge.get());
+  // Stopped by the supervisor after a process of this host died of a
+  // signal: the components are stopped and destroyed (their files closed),
+  // then the process ends without deleting its DDS participant, which Fast
+  // DDS 2.9 can crash on when the dead peer was writing into one of its
+  // shared-memory ports (tr::kStopAfterPeerDied). Its peers see it leave by
+  // its lease; the OS frees the rest, and Fast DDS reclaims the port files.
+  const auto leave_without_dds = [&](int code) -> int {
+    ex.reset();
+    std::cerr << "tipflow run [" + opts.process + "]: a process of this host died: leaving without closing DDS\n";
+    std::cout.flush();
+    std::cerr.flush();
+    std::_Exit(code);
+  };
   RunResult r;
-  bool signalled = false;
+  bool signalled = false, peer_died = false;
   {
     SignalWatcher signals([&] {
       bridge->stop();
-      ex.request_stop();
+      ex->request_stop();
     });
     if (!bridge->wait_for_peers(std::cerr)) {
       const std::string why = bridge->refusal();
-      if (signals.fired()) return 0;
+      if (signals.fired()) return signals.peer_died() ? leave_without_dds(0) : 0;
       if (why.empty()) return 4;
       std::cerr << "tipflow run [" + opts.process + "]: refused to run: " + why + "\n";
       bridge->linger_after_refusal(5.0);
@@ -204,16 +222,16 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
       std::unique_lock lk(wm);
       while (!wcv.wait_for(lk, std::chrono::milliseconds(50), [&] { return done; })) {
         if (!bridge->refusal().empty()) {
-          ex.request_stop("a peer was refused");
+          ex->request_stop("a peer was refused");
           return;
         }
         if (!opts.deterministic && bridge->has_remote_inputs() && bridge->upstreams_finished()) {
-          ex.request_stop("every process feeding this one has finished");
+          ex->request_stop("every process feeding this one has finished");
           return;
         }
       }
     });
-    r = ex.run();
+    r = ex->run();
     {
       std::lock_guard lk(wm);
       done = true;
@@ -221,6 +239,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     wcv.notify_all();
     watch.join();
     signalled = signals.fired();
+    peer_died = signals.peer_died();
   }
   if (const std::string why = bridge->refusal(); !why.empty()) {
     std::cerr << "tipflow run [" + opts.process + "]: " + why + "\n";
@@ -230,6 +249,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   if (r.exit_code == 0 && !signalled) bridge->finish();
   print_summary(r, opts.process);
   print_reader_losses(*bridge, opts.process);
+  if (peer_died) return leave_without_dds(r.exit_code);
   return r.exit_code;
 }
 

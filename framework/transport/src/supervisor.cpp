@@ -61,9 +61,19 @@ bool wants_restart(const Child& c) {
   return p.restart == "always" || (p.restart == "on_failure" && c.code != 0);
 }
 
-void stop_all(std::vector<Child>& children, std::ostream& log, double grace_s) {
+// SIGTERM, carrying kStopAfterPeerDied once a process has died of a signal.
+void terminate(pid_t pid, bool peer_died) {
+  sigval v{};
+  v.sival_int = peer_died ? kStopAfterPeerDied : 0;
+  if (sigqueue(pid, SIGTERM, v) != 0) kill(pid, SIGTERM);
+}
+
+// Died of a signal that was not the supervisor's own stop.
+bool died(int code) { return code > 128 && code != 128 + SIGTERM; }
+
+void stop_all(std::vector<Child>& children, std::ostream& log, double grace_s, bool peer_died) {
   for (auto& c : children)
-    if (!c.done) kill(c.pid, SIGTERM);
+    if (!c.done) terminate(c.pid, peer_died);
   const auto deadline = Clock::now() + std::chrono::duration<double>(grace_s);
   bool killed = false;
   while (true) {
@@ -106,9 +116,10 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
   };
   // Poll the children: a short period keeps restarts prompt without a
   // SIGCHLD handler competing with the caller's signal handling.
+  bool peer_died = false;  // a process of this run died of a signal (SIGKILL included)
   while (true) {
     if (stop.load()) {
-      stop_all(children, log, grace_s);
+      stop_all(children, log, grace_s, peer_died);
       return outcomes();
     }
     bool any = false;
@@ -118,6 +129,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       int st = 0;
       if (waitpid(c.pid, &st, WNOHANG) != c.pid) continue;
       c.code = exit_code(st);
+      peer_died = peer_died || died(c.code);
       const std::string ended = "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code);
       if (!lockstep && wants_restart(c) && !stop.load()) {
         ++c.restarts;
@@ -134,7 +146,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       }
       say(log, ended + "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
       c.ended_run = true;
-      stop_all(children, log, grace_s);
+      stop_all(children, log, grace_s, peer_died);
       // A crash while stopping is the peer's own fault, not the stop's:
       // named, so that it is not lost behind the process that ended the run.
       for (const auto& o : children)

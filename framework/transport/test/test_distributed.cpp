@@ -206,6 +206,12 @@ TEST_CASE("a deterministic run whose process is killed stops the others, naming 
   CHECK(run->log().find("process 'mid' ended with code 137; a deterministic (lock-step) run cannot take a restarted "
                         "process back") != std::string::npos);
   CHECK(run->log().find("restarting it") == std::string::npos);
+  // Stopped after a process of this host died, the others leave without
+  // closing DDS (Fast DDS 2.9 once crashed closing a port the dead one wrote to).
+  CHECK(run->log().find("tipflow run [src]: a process of this host died: leaving without closing DDS") !=
+        std::string::npos);
+  CHECK(run->log().find("died of signal") == std::string::npos);
+  CHECK(run->log().find("fatal signal") == std::string::npos);
 }
 
 TEST_CASE("a process that crashes reports its stack, the run ends with its code, and a peer that crashes while the others stop is named") {
@@ -467,6 +473,10 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   INFO(run.log());
   CHECK(code == 0);
   CHECK(run.log().find("process mid             exit code 0, 1 restarts") != std::string::npos);
+  // A process of this host was killed: each leaves without closing DDS, and none crashes.
+  CHECK(run.log().find("tipflow run [src]: a process of this host died: leaving without closing DDS") !=
+        std::string::npos);
+  CHECK(run.log().find("fatal signal") == std::string::npos);
   // No message replaced in a queue: the executors' (a summary's "dropped";
   // a source's ticks missed under load are not messages) and the DDS
   // readers' (a reader joining the running source is counted apart).

@@ -13,6 +13,13 @@
 
 namespace tipflow::transport {
 
+// The value a supervisor's SIGTERM carries (sigqueue) once a process of
+// this host has died of a signal: the process stopped by it then leaves
+// without closing its DDS participant. Fast DDS 2.9 can crash closing a
+// shared-memory port that a dying peer was writing into (seen in CI: SIGSEGV
+// in SharedMemTransport::CloseInputChannel under delete_participant).
+constexpr int kStopAfterPeerDied = 0x74666c77;
+
 struct ChildSpec {
   ProcessDecl process;
   std::vector<std::string> argv;  // argv[0] is the program
