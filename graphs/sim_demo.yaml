@@ -4,7 +4,10 @@ description: >
   The paper's experiment on the simulated Domo (Kemp & Edsinger 2006, §6): a
   tool is placed in the hand; the arm explores it for about 15 s (200 frames)
   while the multi-scale detector watches it move; the batch estimator puts its
-  tip in the hand frame; the controller then servoes the tip to an image
+  tip in the hand frame; tipflow then has the arm explore once more while the
+  detectors look near the tip that estimate predicts, and estimates again
+  (sweeps: 2, passes: 2; 1 and 1 are the paper's single pass); the
+  controller then servoes the tip to an image
   target, still for a while and then moving on a circle. It prints the
   estimate and its errors against the simulator's truth, writes plots, and
   exits.
@@ -31,20 +34,21 @@ components:
   tip:
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
-    params: {top_k: 5}
+    params: {top_k: 5, prior_sigma: 10, refine: true}
   tip_alt:
     type: edge_max_detector
     doc: "tipflow: the 2005 detector alongside; the estimator keeps its estimate when clearly more distal (a sharp tip)"
     params: {top_k: 5}
   estimator:
     type: estimator
-    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
+    params: {mode: batch, samples: 200, passes: 2, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
   controller:
     type: controller
   behaviour:
     type: tool_use_behaviour
     params:
       label: "${tool}"
+      sweeps: 2   # tipflow: explore again, detecting near the first estimate's tip (docs/results.md)
       report_dir: "${report}"
       target_u: 319.5
       target_v: 239.5
@@ -72,4 +76,6 @@ connections:
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate
+  - estimator.estimate -> tip.estimate
+  - estimator.estimate -> tip_alt.estimate
   - camera.truth -> behaviour.truth

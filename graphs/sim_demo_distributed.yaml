@@ -6,7 +6,10 @@ description: >
   behaviour; the SEA HAL. The paper's experiment on the simulated Domo (Kemp & Edsinger 2006, §6): a
   tool is placed in the hand; the arm explores it for about 15 s (200 frames)
   while the multi-scale detector watches it move; the batch estimator puts its
-  tip in the hand frame; the controller then servoes the tip to an image
+  tip in the hand frame; tipflow then has the arm explore once more while the
+  detectors look near the tip that estimate predicts, and estimates again
+  (sweeps: 2, passes: 2; 1 and 1 are the paper's single pass); the
+  controller then servoes the tip to an image
   target, still for a while and then moving on a circle. It prints the
   estimate and its errors against the simulator's truth, writes plots, and
   exits.
@@ -37,7 +40,7 @@ components:
     process: perception
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
-    params: {top_k: 5}
+    params: {top_k: 5, prior_sigma: 10, refine: true}
   tip_alt:
     process: perception
     type: edge_max_detector
@@ -46,7 +49,7 @@ components:
   estimator:
     process: control
     type: estimator
-    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
+    params: {mode: batch, samples: 200, passes: 2, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
   controller:
     process: control
     type: controller
@@ -55,6 +58,7 @@ components:
     type: tool_use_behaviour
     params:
       label: "${tool}"
+      sweeps: 2   # tipflow: explore again, detecting near the first estimate's tip (docs/results.md)
       report_dir: "${report}"
       target_u: 319.5
       target_v: 239.5
@@ -82,6 +86,8 @@ connections:
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate
+  - estimator.estimate -> tip.estimate
+  - estimator.estimate -> tip_alt.estimate
   - camera.truth -> behaviour.truth
 processes:
   perception: {restart: on_failure, max_restarts: 2}

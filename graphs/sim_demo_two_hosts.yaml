@@ -36,7 +36,7 @@ components:
     process: perception
     type: tip_voter
     doc: swap with --set tip.type=edge_max_detector
-    params: {top_k: 5}
+    params: {top_k: 5, prior_sigma: 10, refine: true}
   tip_alt:
     process: perception
     type: edge_max_detector
@@ -45,7 +45,7 @@ components:
   estimator:
     process: control
     type: estimator
-    params: {mode: batch, samples: 200, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
+    params: {mode: batch, samples: 200, passes: 2, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
   controller:
     process: control
     type: controller
@@ -54,6 +54,7 @@ components:
     type: tool_use_behaviour
     params:
       label: "${tool}"
+      sweeps: 2   # tipflow: explore again, detecting near the first estimate's tip (docs/results.md)
       report_dir: "${report}"
       target_u: 319.5
       target_v: 239.5
@@ -81,6 +82,8 @@ connections:
   - camera.pose -> estimator.hand_pose
   - estimator.estimate -> controller.estimate
   - estimator.estimate -> behaviour.estimate
+  - estimator.estimate -> tip.estimate
+  - estimator.estimate -> tip_alt.estimate
   - camera.truth -> behaviour.truth
 processes:
   perception: {host: alpha, restart: on_failure, max_restarts: 2}

@@ -26,7 +26,7 @@ ImageGoal target_at(double t, const TargetSchedule& s) {
   return g;
 }
 
-ToolUse::Step ToolUse::step(double now, bool have_estimate) {
+ToolUse::Step ToolUse::step(double now, int estimates) {
   Step out;
   switch (phase_) {
     case Phase::wait_for_tool:
@@ -41,10 +41,18 @@ ToolUse::Step ToolUse::step(double now, bool have_estimate) {
     }
     case Phase::estimate:
       out.command = home_;
-      if (have_estimate) {
-        enter(Phase::servo, now);
+      // The estimate of this sweep (it may arrive before the sweep ends: the
+      // estimator counts frames, not the motion).
+      if (estimates >= sweep_) {
+        if (sweep_ < p_.sweeps) {
+          ++sweep_;
+          enter(Phase::explore, now);
+        } else {
+          enter(Phase::servo, now);
+        }
       } else if (now - phase_start_ > p_.estimate_timeout_s) {
-        failure_ = "no tip estimate arrived within " + std::to_string(p_.estimate_timeout_s) + " s of exploring";
+        failure_ = "no tip estimate arrived within " + std::to_string(p_.estimate_timeout_s) + " s of exploring" +
+                   (p_.sweeps > 1 ? " (sweep " + std::to_string(sweep_) + " of " + std::to_string(p_.sweeps) + ")" : "");
         enter(Phase::done, now);
       }
       break;

@@ -46,6 +46,10 @@ class ToolUseComponent : public Component {
     s.param("explore_duration", 15.0, "s of exploration motion (paper: ~200 samples over ~15 s)").range(1, 600);
     s.param("explore_scale", 1.0, "scales the exploration amplitudes").range(0, 3);
     s.param("estimate_timeout", 20.0, "s to wait for the estimate after exploring").at_least(0);
+    s.param("sweeps", 1,
+            "explorations, each followed by an estimate (the paper: 1). tipflow: with 2 or more and the estimate "
+            "connected back to the detectors, each later sweep re-detects near the tip the last estimate predicts")
+        .range(1, 10);
     s.param("servo_duration", 10.0, "s of servoing").range(0, 3600);
     s.param("target_u", 319.5, "px: target tip position").at_least(0);
     s.param("target_v", 239.5, "px").at_least(0);
@@ -70,6 +74,7 @@ class ToolUseComponent : public Component {
     b.explore.duration_s = p.get<double>("explore_duration");
     for (auto& a : b.explore.amplitude) a *= p.get<double>("explore_scale");
     b.estimate_timeout_s = p.get<double>("estimate_timeout");
+    b.sweeps = p.get<int>("sweeps");
     b.servo_duration_s = p.get<double>("servo_duration");
     b.target.goal = {p.get<double>("target_u"), p.get<double>("target_v"), p.get<double>("target_theta")};
     b.target.hold_s = hold_s_ = p.get<double>("target_hold");
@@ -95,7 +100,12 @@ class ToolUseComponent : public Component {
     if (auto truth = ctx.input<msg::GroundTruth>("truth"))
       truth_ = Eigen::Vector3d(truth->tip_hand()[0], truth->tip_hand()[1], truth->tip_hand()[2]);
     const bool have_estimate = estimate && estimate->valid();
-    const auto step = behaviour_->step(ctx.now(), have_estimate);
+    // A latched input keeps handing back the last message: a new one is a new object.
+    if (have_estimate && estimate.get() != counted_.get()) {
+      counted_ = estimate;
+      ++estimates_;
+    }
+    const auto step = behaviour_->step(ctx.now(), estimates_);
     const Eigen::VectorXd q = to_vector(state->position());
     if (step.command) publish_command(ctx, *step.command);
     if (step.target) publish_target(ctx, *step.target);
@@ -134,8 +144,16 @@ class ToolUseComponent : public Component {
   }
 
   void on_phase_change(Context& ctx, Phase from, const std::shared_ptr<const msg::TipEstimate>& estimate) {
-    ctx.info(std::string("phase ") + to_string(from) + " -> " + to_string(behaviour_->phase()));
+    ctx.info(std::string("phase ") + to_string(from) + " -> " + to_string(behaviour_->phase()) +
+             (behaviour_->sweep() > 1 && behaviour_->phase() == Phase::explore
+                  ? " (sweep " + std::to_string(behaviour_->sweep()) + ", near the estimated tip)"
+                  : ""));
     if (explore_only_ && from == Phase::explore) return ctx.request_stop("exploration done", 0);
+    if (from == Phase::estimate && behaviour_->phase() == Phase::explore) {
+      report_estimate(ctx, *estimate, "sweep " + std::to_string(behaviour_->sweep() - 1) + "'s ");
+      explored_.clear();  // the prediction error is measured over the last sweep
+      return;
+    }
     if (behaviour_->phase() == Phase::servo) report_estimate(ctx, *estimate);
     if (behaviour_->phase() != Phase::done) return;
     if (!behaviour_->failure().empty()) return ctx.request_stop("experiment failed: " + behaviour_->failure(), 1);
@@ -143,11 +161,12 @@ class ToolUseComponent : public Component {
     ctx.request_stop("experiment complete", 0);
   }
 
-  void report_estimate(Context& ctx, const msg::TipEstimate& e) {
+  void report_estimate(Context& ctx, const msg::TipEstimate& e, const std::string& which = "") {
     const Eigen::Vector3d tip = tip_of(e);
-    char line[256];
-    std::snprintf(line, sizeof line, "estimate: tip in {H} = (%.4f, %.4f, %.4f) m from %u of %u detections, rms %.2f px",
-                  tip.x(), tip.y(), tip.z(), e.detections_used(), e.detections_total(), e.reprojection_rms_px());
+    char line[320];
+    std::snprintf(line, sizeof line, "%sestimate: tip in {H} = (%.4f, %.4f, %.4f) m from %u of %u detections, rms %.2f px",
+                  which.c_str(), tip.x(), tip.y(), tip.z(), e.detections_used(), e.detections_total(),
+                  e.reprojection_rms_px());
     ctx.info(line);
     if (!e.note().empty()) ctx.info("estimator says: " + e.note());
     if (!truth_) return;
@@ -159,8 +178,8 @@ class ToolUseComponent : public Component {
       px.push_back((a.head<2>() / a.z() - b.head<2>() / b.z()).norm());
     }
     prediction_px_ = mean_of(px);
-    std::snprintf(line, sizeof line, "truth: tip in {H} = (%.4f, %.4f, %.4f) m; 3D error %.1f mm; mean prediction "
-                  "error %.2f px over %zu exploration samples", truth_->x(), truth_->y(), truth_->z(), error_3d_mm_,
+    std::snprintf(line, sizeof line, "%struth: tip in {H} = (%.4f, %.4f, %.4f) m; 3D error %.1f mm; mean prediction "
+                  "error %.2f px over %zu exploration samples", which.c_str(), truth_->x(), truth_->y(), truth_->z(), error_3d_mm_,
                   prediction_px_, px.size());
     ctx.info(line);
   }
@@ -217,6 +236,8 @@ class ToolUseComponent : public Component {
   std::string report_dir_, label_;
   bool explore_only_ = false;
   std::vector<Eigen::VectorXd> explored_;
+  std::shared_ptr<const msg::TipEstimate> counted_;  // the last estimate counted
+  int estimates_ = 0;
   std::vector<ServoSample> servo_;
   double error_3d_mm_ = std::nan(""), prediction_px_ = std::nan("");
   double hold_s_ = 4.0;  // the still-target phase, whose last second Figure 11 measures

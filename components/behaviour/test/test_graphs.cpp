@@ -92,3 +92,22 @@ TEST_CASE("sim_demo on the cup: the live estimator finds the rim and puts the ti
   const YAML::Node without = YAML::LoadFile((report / "report_cup.yaml").string());
   CHECK(without["estimate_error_mm"].as<double>() > 20.0);
 }
+
+TEST_CASE("sim_demo on the screwdriver: the second sweep, detecting near the first estimate, puts the tip within 3 mm") {
+  // A sharp tip is a poor disc for the voter: from the first sweep's
+  // detections alone the estimate is 9.6 mm off. The second sweep's
+  // detectors, given that estimate, look near the tip it predicts.
+  const fs::path report = fs::temp_directory_path() / "tipflow_sim_demo_sweeps";
+  fs::remove_all(report);
+  LoadOptions o;
+  o.args = {"tool=screwdriver", "report=" + report.string()};
+  o.sets = {"behaviour.servo_duration=1", "behaviour.target_circle_px=0"};
+  REQUIRE(run("sim_demo.yaml", o).exit_code == 0);
+  const double two = YAML::LoadFile((report / "report_screwdriver.yaml").string())["estimate_error_mm"].as<double>();
+  o.sets.push_back("behaviour.sweeps=1");
+  o.sets.push_back("estimator.passes=1");
+  REQUIRE(run("sim_demo.yaml", o).exit_code == 0);
+  const double one = YAML::LoadFile((report / "report_screwdriver.yaml").string())["estimate_error_mm"].as<double>();
+  CHECK(two < 3.0);
+  CHECK(one > 5.0);
+}

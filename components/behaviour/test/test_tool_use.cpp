@@ -26,6 +26,45 @@ TEST_CASE("the behaviour runs through all its phases") {
   CHECK(b.failure().empty());
 }
 
+TEST_CASE("with two sweeps the behaviour explores again after the first estimate and servos after the second") {
+  BehaviourParams p;
+  p.explore.duration_s = 3;
+  p.servo_duration_s = 2;
+  p.sweeps = 2;
+  ToolUse b(p, Eigen::VectorXd::Zero(6));
+  std::vector<std::pair<Phase, int>> seen{{b.phase(), b.sweep()}};
+  int estimates = 0;
+  for (double t = 0; t < 30 && b.phase() != Phase::done; t += 0.01) {
+    // Each estimate arrives a second after its sweep's exploration ended.
+    if (b.phase() == Phase::estimate && t - b.phase_start() > 1.0) estimates = b.sweep();
+    b.step(t, estimates);
+    if (std::make_pair(b.phase(), b.sweep()) != seen.back()) seen.push_back({b.phase(), b.sweep()});
+  }
+  const std::vector<std::pair<Phase, int>> want{{Phase::wait_for_tool, 1}, {Phase::explore, 1}, {Phase::estimate, 1},
+                                                {Phase::explore, 2},       {Phase::estimate, 2}, {Phase::servo, 2},
+                                                {Phase::done, 2}};
+  CHECK(seen == want);
+  CHECK(b.failure().empty());
+}
+
+TEST_CASE("an estimate that arrives before its sweep has ended is taken when it ends, and a missing second one fails it") {
+  BehaviourParams p;
+  p.explore.duration_s = 2;
+  p.estimate_timeout_s = 1;
+  p.sweeps = 2;
+  ToolUse b(p, Eigen::VectorXd::Zero(6));
+  // The first estimate is there from the start (the estimator counts frames,
+  // and may finish before the motion does); no second one ever comes.
+  std::vector<Phase> seen{b.phase()};
+  for (double t = 0; t < 20 && b.phase() != Phase::done; t += 0.01) {
+    b.step(t, 1);
+    if (b.phase() != seen.back()) seen.push_back(b.phase());
+  }
+  CHECK(seen == std::vector<Phase>{Phase::wait_for_tool, Phase::explore, Phase::estimate, Phase::explore,
+                                   Phase::estimate, Phase::done});
+  CHECK(b.failure().find("(sweep 2 of 2)") != std::string::npos);
+}
+
 TEST_CASE("without an estimate the behaviour gives up with a reason") {
   BehaviourParams p;
   p.explore.duration_s = 1;

@@ -66,6 +66,11 @@ class EstimatorComponent : public Component {
         .one_of({"batch", "online"});
     s.param("samples", 200, "batch: frames collected before the estimate (paper: about 200)").at_least(1);
     s.param("publish_every", 10, "online: frames between re-estimates").at_least(1);
+    s.param("passes", 1,
+            "batch: estimates, each from its own `samples` frames (the paper: 1). tipflow: with the estimate "
+            "connected back to the detectors, each later batch is of detections made near the tip the last one "
+            "predicts (estimate-guided re-detection, as the behaviour's `sweeps`)")
+        .range(1, 10);
     s.param("sigma_t", 3.0, "sigma_t of N_t, detection noise [px] (eq 1)").range(1e-3, 1e4);
     s.param("sigma_f", -1.0, "sigma_f of N_f, false detections [px] (eq 1); < 0: max(width, height) / 2");
     s.param("m", 0.3, "mixing parameter m, probability of a false detection (eq 1)").range(1e-6, 1.0 - 1e-6);
@@ -104,6 +109,7 @@ class EstimatorComponent : public Component {
     samples_ = p.get<std::size_t>("samples");
     min_detections_ = static_cast<std::size_t>(config.min_detections);
     every_ = p.get<std::size_t>("publish_every");
+    passes_ = p.get<int>("passes");
     out_ = p.get<std::string>("out");
     alt_margin_ = p.get<double>("alt_margin");
     end_.factor = p.get<double>("end_correction");
@@ -133,8 +139,16 @@ class EstimatorComponent : public Component {
     }
     batch_.push_back(std::move(o));
     if (batch_.size() < samples_) return;
-    done_ = true;
     estimate_batch(ctx, true);
+    if (++pass_ >= passes_) {
+      done_ = true;
+      return;
+    }
+    ctx.info("pass " + std::to_string(pass_) + " of " + std::to_string(passes_) + " estimated; collecting " +
+             std::to_string(samples_) + " more frames for the next");
+    batch_.clear();
+    batch_alt_.clear();
+    edge_frames_.clear();
   }
 
   // A batch cut short keeps what it has: estimate from it if it can.
@@ -252,6 +266,7 @@ class EstimatorComponent : public Component {
   Config config_;
   bool online_ = false, done_ = false;
   std::size_t samples_ = 200, min_detections_ = 5, every_ = 10;
+  int passes_ = 1, pass_ = 0;  // batch passes asked for, and done
   std::string out_;
   std::vector<Observation> batch_, batch_alt_;
   double alt_margin_ = kDistalMargin;

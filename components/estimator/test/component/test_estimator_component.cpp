@@ -42,6 +42,23 @@ TEST_CASE("estimator (batch): recovers the tip after `samples` frames, once") {
   CHECK((file.tip_hand - tip_of(log[0])).norm() < 1e-12);
 }
 
+TEST_CASE("estimator (batch, passes: 2): a second estimate from the next `samples` frames alone, then no more") {
+  const auto dir = temp_dir("estimator_passes");
+  const Eigen::Vector3d truth(0.02, -0.01, 0.22);
+  const RunResult r = run(estimator_graph(dir, 300, "tip_hand: [0.02, -0.01, 0.22], outlier_fraction: 0.2",
+                                          "samples: 120, passes: 2"));
+  REQUIRE(r.exit_code == 0);
+  const auto log = read_rows(dir / "log.txt");
+  REQUIRE(log.size() == 2);
+  CHECK(log[0][0] == Approx(119 / 15.0 * 1e9).margin(1));
+  CHECK(log[1][0] == Approx(239 / 15.0 * 1e9).margin(1));  // the 240th frame: none after it
+  for (const auto& row : log) {
+    CHECK(row[1] == 1);
+    CHECK(row[3] == 120);  // its own batch only
+    CHECK((tip_of(row) - truth).norm() < 0.005);
+  }
+}
+
 TEST_CASE("estimator (batch): a second detector's clearly more distal estimate wins, a nearer one does not") {
   const auto dir = temp_dir("estimator_alt");
   // Same poses in both sources (same count); the main detector sees a handle,
