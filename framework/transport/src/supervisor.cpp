@@ -150,7 +150,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       // A crash while stopping is the peer's own fault, not the stop's:
       // named, so that it is not lost behind the process that ended the run.
       for (const auto& o : children)
-        if (!o.ended_run && o.code > 128 && o.code != 128 + SIGTERM && o.code != 128 + SIGKILL)
+        if (!o.ended_run && died(o.code) && o.code != 128 + SIGKILL)  // SIGKILL: stop_all's own, past the grace
           say(log, "tipflow: process '" + o.spec->process.name + "' died of signal " + std::to_string(o.code - 128) +
                        " (" + strsignal(o.code - 128) + ") while the others stopped");
       return outcomes();

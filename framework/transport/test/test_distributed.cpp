@@ -73,6 +73,13 @@ pid_t child_running(pid_t parent, const std::string& process) {
   return found;
 }
 
+// The pid of `process`, a child of the supervisor `run`, once it is running.
+pid_t running_child(const tt::Background& run, const std::string& process) {
+  pid_t pid = -1;
+  REQUIRE(tt::eventually([&] { return (pid = child_running(run.pid(), process)) > 0; }, 5));
+  return pid;
+}
+
 }  // namespace
 
 TEST_CASE("split into three processes, a lock-step run records what the one-process run records") {
@@ -196,9 +203,7 @@ std::unique_ptr<tt::Background> endless_lockstep_chain(const tt::Netns& ns, cons
 TEST_CASE("a deterministic run whose process is killed stops the others, naming it, instead of hanging") {
   tt::Netns ns("lockkill");
   const auto run = endless_lockstep_chain(ns, "lockkill");
-  pid_t mid = -1;
-  REQUIRE(tt::eventually([&] { return (mid = child_running(run->pid(), "mid")) > 0; }, 5));
-  kill(mid, SIGKILL);
+  kill(running_child(*run, "mid"), SIGKILL);
   const int code = run->wait(60);
   INFO(run->log());
   CHECK(code == 128 + SIGKILL);
@@ -217,9 +222,7 @@ TEST_CASE("a deterministic run whose process is killed stops the others, naming 
 TEST_CASE("a process that crashes reports its stack, the run ends with its code, and a peer that crashes while the others stop is named") {
   tt::Netns ns("crash");
   const auto run = endless_lockstep_chain(ns, "crash");
-  pid_t mid = -1, sink = -1;
-  REQUIRE(tt::eventually([&] { return (mid = child_running(run->pid(), "mid")) > 0; }, 5));
-  REQUIRE(tt::eventually([&] { return (sink = child_running(run->pid(), "sink")) > 0; }, 5));
+  const pid_t mid = running_child(*run, "mid"), sink = running_child(*run, "sink");
   // sink is frozen first, so that it is still there to crash once mid's
   // crash has made the supervisor stop the others; thawed, its pending
   // SIGSEGV comes before the SIGTERM it was sent (lower signals first, and
@@ -435,8 +438,9 @@ ReaderReport reader_report(const std::string& log, const std::string& process, c
   return r;
 }
 
-// The chain of chain_with_depths run live (supervised) in `ns` with `args`;
-// `tag` names its graph, its recording (`out`) and its log.
+// The chain of chain_with_depths run live (supervised) in `ns` with `args`,
+// once 20 of its messages have been recorded; `tag` names its graph, its
+// recording (`out`) and its log.
 struct LiveChain {
   std::string out;
   std::unique_ptr<tt::Background> run;
@@ -448,6 +452,7 @@ LiveChain live_chain(const tt::Netns& ns, const std::string& tag, const std::str
   const std::string graph = chain_with_depths(tag + "_chain.yaml", to_relay, to_recorder);
   c.run = std::make_unique<tt::Background>(
       ns.exec(kBin + " run " + graph + kPlugins + " --no-status " + args + " --arg out=" + c.out), tmp(tag + ".log"));
+  REQUIRE(tt::eventually([&] { return tt::lines(c.out).size() >= 20; }));
   return c;
 }
 
@@ -460,10 +465,7 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   const auto chain = live_chain(ns, "restart", "64", "256", "--arg count=100000 --arg rate=100 --set relay.say_first=true");
   const std::string& out = chain.out;
   tt::Background& run = *chain.run;
-  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
-  pid_t mid = -1;
-  REQUIRE(tt::eventually([&] { return (mid = child_running(run.pid(), "mid")) > 0; }, 5));
-  kill(mid, SIGKILL);
+  kill(running_child(run, "mid"), SIGKILL);
   REQUIRE(tt::eventually([&] { return run.log().find("restarting it (1 of 3)") != std::string::npos; }, 10));
   const std::size_t after_kill = tt::lines(out).size();
   // The restarted relay matches again and messages flow on.
@@ -551,9 +553,7 @@ TEST_CASE("what a DDS reader never took is reported: a recorder stopped (SIGSTOP
   const auto chain = live_chain(ns, "lost", "3000", "16", "--arg count=1500 --arg rate=2000");
   const std::string& out = chain.out;
   tt::Background& run = *chain.run;
-  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 20; }));
-  pid_t sink = -1;
-  REQUIRE(tt::eventually([&] { return (sink = child_running(run.pid(), "sink")) > 0; }, 5));
+  const pid_t sink = running_child(run, "sink");
   kill(sink, SIGSTOP);
   const bool src_left = tt::eventually([&] { return child_running(run.pid(), "src") < 0; }, 60);
   kill(sink, SIGCONT);
