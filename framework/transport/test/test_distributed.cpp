@@ -2,6 +2,8 @@
 // through the `tipflow` command as a user would.
 #include <dirent.h>
 
+// For the listener below, which removes this run's files when it passes.
+#define CATCH_CONFIG_EXTERNAL_INTERFACES
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -23,11 +25,29 @@ const std::string kGraphs = std::string(TIPFLOW_SOURCE_DIR) + "/graphs/";
 // The transport's own test components (pattern_image_source, pattern_image_check).
 const std::string kDdsPlugins = " --plugin-path " + std::string(TIPFLOW_BINARY_DIR) + "/tests/plugins/dds";
 
+// This test process's files (graphs, logs, recordings): one directory per
+// process, because ctest runs each test case in a process of its own.
+fs::path tmp_dir() { return fs::temp_directory_path() / ("tipflow_dds_test_" + std::to_string(getpid())); }
+
 std::string tmp(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("tipflow_dds_test_" + std::to_string(getpid()));
+  const fs::path dir = tmp_dir();
   fs::create_directories(dir);
   return (dir / name).string();
 }
+
+// When the run passes, its files go; when it fails they stay for reading, and
+// the run says where they are.
+struct TmpDirCleanup : Catch::TestEventListenerBase {
+  using TestEventListenerBase::TestEventListenerBase;
+  void testRunEnded(const Catch::TestRunStats& stats) override {
+    std::error_code ec;
+    if (!fs::exists(tmp_dir(), ec)) return;
+    if (stats.totals.assertions.failed == 0 && stats.totals.testCases.failed == 0)
+      fs::remove_all(tmp_dir(), ec);
+    else
+      Catch::cout() << "this run's files are kept in " << tmp_dir().string() << "\n";
+  }
+};
 
 std::string write_file(const std::string& name, const std::string& text) {
   const std::string path = tmp(name);
@@ -81,6 +101,8 @@ pid_t running_child(const tt::Background& run, const std::string& process) {
 }
 
 }  // namespace
+
+CATCH_REGISTER_LISTENER(TmpDirCleanup)
 
 TEST_CASE("split into three processes, a lock-step run records what the one-process run records") {
   tt::Netns ns("chain");
