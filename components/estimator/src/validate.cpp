@@ -42,6 +42,9 @@ void validate(const Camera& camera, const Config& c) {
     require(std::isfinite(c.min_viewpoint_change) && c.min_viewpoint_change >= 0.0,
             "config: min_viewpoint_change must be >= 0");
     require(positive(c.hessian_step), "config: hessian_step must be positive");
+    require(std::isfinite(c.distal_margin) && c.distal_margin >= 0.0, "config: distal_margin must be >= 0");
+    require(c.distal_posterior_ratio >= 0.0 && c.distal_posterior_ratio <= 1.0,
+            "config: distal_posterior_ratio must lie in [0, 1]");
     for (std::size_t i = 0; i < c.body.size(); ++i) {
         const BodyVolume& v = c.body[i];
         const std::string name = "config: body[" + std::to_string(i) + "]";

@@ -205,3 +205,87 @@ TEST_CASE("a second estimate replaces the first only when it lies farther out al
     CHECK(farther_along_same_tool(side, edge));
     CHECK_FALSE(farther_along_same_tool(edge, side));
 }
+
+namespace {
+
+// `always` in every frame; `second` in a share `second_share` of them, as the
+// first or the second candidate by turns. The hand turns about syn::kTip.
+std::vector<Observation> one_always_one_partly(const Eigen::Vector3d& always, const Eigen::Vector3d& second,
+                                               double second_share, unsigned seed) {
+    const Camera cam = syn::camera();
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    std::vector<Observation> obs;
+    int i = 0;
+    for (const Eigen::Isometry3d& T : syn::turning_hand_poses(200, seed, syn::kTip)) {
+        Observation o{T, {syn::noisy_projection(cam, T, always, 2.0, rng), syn::uniform_outlier(cam, rng)}};
+        if (u01(rng) < second_share) {
+            const Candidate c = syn::noisy_projection(cam, T, second, 2.0, rng);
+            o.candidates.insert(o.candidates.begin() + (i++ % 2), c);
+        }
+        obs.push_back(o);
+    }
+    return obs;
+}
+
+}  // namespace
+
+TEST_CASE("optima a few millimetres apart are told apart by the posterior, not by their distance from the hand",
+          "[estimator][multi]") {
+    // A point 25 mm beside the tip (across the line of sight, y_H) and 11 mm
+    // farther from the hand, seen in 60 %
+    // of the frames: well supported (over half the tip's support), but within
+    // the distal margin of the tip, at well under 0.75 of its posterior.
+    const Eigen::Vector3d beside = syn::kTip + Eigen::Vector3d(0.0, 0.025, 0.010);
+    REQUIRE(beside.norm() > syn::kTip.norm() + 0.005);
+    REQUIRE(beside.norm() < syn::kTip.norm() + Config{}.distal_margin);
+    const auto obs = one_always_one_partly(syn::kTip, beside, 0.6, 71u);
+    // A start at the second point, as a previous estimate would be: the
+    // search's own seeds are 20 mm apart (seed_separation).
+    const Estimate e = estimate_tip(syn::camera(), obs, Config{}, {beside});
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.004);
+    const auto other = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                    [&](const Alternative& a) { return (a.tip_hand - beside).norm() < 0.004; });
+    REQUIRE(other != e.alternatives.end());
+    CHECK(other->well_supported);
+    CHECK_FALSE(other->chosen);
+    CHECK(other->outweighed);
+    const auto chosen = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                     [](const Alternative& a) { return a.chosen; });
+    REQUIRE(chosen != e.alternatives.end());
+    CHECK(other->log_posterior < Config{}.distal_posterior_ratio * chosen->log_posterior);
+    REQUIRE_FALSE(e.warnings.empty());
+    CHECK_THAT(e.warnings.front(), Catch::Contains("mm farther from the hand, but a far more probable optimum"));
+
+    SECTION("with no margin, the paper's rule alone takes the farther point") {
+        Config c;
+        c.distal_margin = 0.0;
+        CHECK((estimate_tip(syn::camera(), obs, c, {beside}).tip_hand - beside).norm() < 0.004);
+    }
+    SECTION("a ratio out of [0, 1] is refused") {
+        Config c;
+        c.distal_posterior_ratio = 1.5;
+        CHECK_THROWS_WITH(estimate_tip(syn::camera(), obs, c), Catch::Contains("distal_posterior_ratio"));
+    }
+}
+
+TEST_CASE("beyond the distal margin the farther well-supported optimum wins though less probable",
+          "[estimator][multi]") {
+    // The tip seen in 60 % of the frames, and a label 40 mm nearer the hand
+    // along the tool seen in all of them: the paper's most distal part wins.
+    const Eigen::Vector3d label = syn::kTip * ((syn::kTip.norm() - 0.04) / syn::kTip.norm());
+    const auto obs = one_always_one_partly(label, syn::kTip, 0.6, 72u);
+    const Estimate e = estimate_tip(syn::camera(), obs, Config{}, {syn::kTip});
+    const auto near = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                   [&](const Alternative& a) { return (a.tip_hand - label).norm() < 0.004; });
+    REQUIRE(near != e.alternatives.end());
+    CHECK(near->well_supported);
+    CHECK_FALSE(near->chosen);
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.004);
+    const auto chosen = std::find_if(e.alternatives.begin(), e.alternatives.end(),
+                                     [](const Alternative& a) { return a.chosen; });
+    REQUIRE(chosen != e.alternatives.end());
+    CHECK(chosen->log_posterior < near->log_posterior);
+    REQUIRE_FALSE(e.warnings.empty());
+    CHECK_THAT(e.warnings.front(), Catch::Contains("chose the more distal"));
+}

@@ -86,6 +86,8 @@ struct Config {
     double merge_radius = 0.005;           // optima closer than this are one [m]
     double min_support_fraction = 0.2;     // well supported: share of detections...
     double support_ratio = 0.5;            // ...and share of the best optimum's support
+    double distal_margin = 0.03;           // optima this close in distance from the hand...
+    double distal_posterior_ratio = 0.75;  // ...are out of the distal race below this share of the other's posterior
     double boundary_margin = 0.003;        // optimum this close to the prior edge [m]
     double hessian_step = 1e-4;            // finite-difference step [m]
 };
@@ -98,6 +100,7 @@ struct Alternative {
     double distance_from_hand = 0.0;
     double in_view = 1.0;         // fraction of frames it projects well inside the image
     bool well_supported = false;
+    bool outweighed = false;      // a far more probable optimum lies within distal_margin of its distance
     bool chosen = false;
 };
 
