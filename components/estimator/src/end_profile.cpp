@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "tipflow/estimator/estimator.hpp"
+#include "median.hpp"
 
 namespace tipflow::estimator {
 
@@ -183,8 +184,7 @@ std::map<std::uint64_t, Eigen::Vector2d> profile_moves(const std::map<std::uint6
     if (f.sides) ratios.push_back(f.width);
   double median = 0;
   if (!ratios.empty()) {
-    std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-    median = ratios[ratios.size() / 2];
+    median = detail::upper_median(ratios);
   }
   std::map<std::uint64_t, Eigen::Vector2d> moves;
   int across = 0;

@@ -2,6 +2,7 @@
 
 #include "cost_model.hpp"
 #include "initialisation.hpp"
+#include "median.hpp"
 #include "search.hpp"
 #include "validate.hpp"
 
@@ -160,8 +161,7 @@ void fill_inliers(const CostModel& model, const std::vector<Observation>& observ
     e.detections_total = model.frames();
     e.reprojection_rms_px = e.detections_used > 0 ? std::sqrt(sq / e.detections_used) : 0.0;
     if (!radii.empty()) {
-        std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-        e.tip_radius = radii[radii.size() / 2];
+        e.tip_radius = detail::upper_median(radii);
     }
 }
 

@@ -2,6 +2,7 @@
 #include "tipflow/estimator/rim.hpp"
 
 #include "tipflow/estimator/estimator.hpp"
+#include "median.hpp"
 
 #include <algorithm>
 #include <array>
@@ -320,8 +321,7 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
     if (z > kMinViewDepth) radii.push_back(o.candidates.front().scale * z / focal);
   }
   if (radii.empty()) return 0.0;
-  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
-  return radii[radii.size() / 2];
+  return detail::upper_median(radii);
 }
 
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,

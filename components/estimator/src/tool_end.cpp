@@ -2,6 +2,8 @@
 // images, and the move from the voter's disc centre to the tool's end.
 #include "tipflow/estimator/tool_end.hpp"
 
+#include "median.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -427,8 +429,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   // the tip radius where fewer than 5 frames show both sides).
   double face_max = radius;
   if (widths.size() >= 5) {
-    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-    out.width = widths[widths.size() / 2];
+    out.width = detail::upper_median(widths);
     face_max = kFaceOfWidth * out.width;
     if (width_seen) *width_seen = out.width;
   }
@@ -568,8 +569,7 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
   }
   if (used) *used = static_cast<int>(shifts.size());
   if (shifts.size() < std::max<std::size_t>(5, frames.size() / 4)) return std::nullopt;
-  std::nth_element(shifts.begin(), shifts.begin() + shifts.size() / 2, shifts.end());
-  return shifts[shifts.size() / 2];
+  return detail::upper_median(shifts);
 }
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
