@@ -194,6 +194,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     std::cerr << "tipflow run [" + opts.process + "]: a process of this host died: leaving without closing DDS\n";
     std::cout.flush();
     std::cerr.flush();
+    end_process_if_crashing();
     std::_Exit(code);
   };
   RunResult r;

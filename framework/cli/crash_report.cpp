@@ -4,7 +4,10 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <thread>
 
 namespace tipflow::cli {
 namespace {
@@ -12,6 +15,10 @@ namespace {
 // Written by install_crash_report before any handler can run, read only by
 // the handler: a fixed buffer, because a handler may not allocate.
 char g_who[128] = "tipflow";
+// The fatal signal whose report is being written (0: none). Set first thing
+// in the handler, so that another thread about to end the process knows
+// that it must end it by that signal instead (see end_process).
+volatile sig_atomic_t g_fatal = 0;
 
 void put(const char* s) {
   for (std::size_t n = std::strlen(s); n > 0;) {
@@ -25,6 +32,7 @@ void put(const char* s) {
 // Only async-signal-safe calls, bar backtrace(), whose first call may load
 // libgcc: install_crash_report calls it once beforehand for that reason.
 void on_fatal(int sig) {
+  g_fatal = sig;
   char head[256];
   // sigabbrev_np is glibc 2.32+ and safe (a table lookup).
   const char* name = sigabbrev_np(sig);
@@ -44,7 +52,31 @@ void on_fatal(int sig) {
   raise(sig);
 }
 
+// Ends the process by the fatal signal another thread is reporting.
+[[noreturn]] void die_of(int sig) {
+  put("(the stack walk did not finish: the process ends of the signal now)\n");
+  struct sigaction sa {};
+  sa.sa_handler = SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  sigaction(sig, &sa, nullptr);
+  sigset_t one;
+  sigemptyset(&one);
+  sigaddset(&one, sig);
+  pthread_sigmask(SIG_UNBLOCK, &one, nullptr);
+  raise(sig);
+  std::_Exit(128 + sig);  // not reached: the default action of every signal handled here ends the process
+}
+
 }  // namespace
+
+void end_process_if_crashing() {
+  if (g_fatal == 0) return;
+  // The report's thread may still be walking its stack (backtrace takes the
+  // dynamic loader's lock, which a thread of a process stopping may hold):
+  // it ends the process itself when it is done; give it two seconds.
+  for (int i = 0; i < 200; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  die_of(g_fatal);
+}
 
 void install_crash_report(const std::string& who) {
   std::strncpy(g_who, who.c_str(), sizeof g_who - 1);

@@ -14,4 +14,12 @@ namespace tipflow::cli {
 // Installs the handlers; `who` heads the report ("tipflow run [src]").
 void install_crash_report(const std::string& who);
 
+// For a thread about to end the process normally (return from main, or
+// _Exit): if a fatal signal's report is being written on another thread,
+// the process must not end as if nothing had happened. It waits for the
+// report to end the process, and after two seconds ends it by that signal
+// itself. Measured: a process stopping in an orderly way while a SIGSEGV's
+// report walked its stack exited 0, its crash unreported to the supervisor.
+void end_process_if_crashing();
+
 }  // namespace tipflow::cli

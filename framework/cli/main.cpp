@@ -49,12 +49,14 @@ int main(int argc, char** argv) {
     if (name != c.name) continue;
     tipflow::cli::install_crash_report("tipflow " + name);
     tipflow::cli::Args args(argv + 1, argv + argc);
+    int code = 1;
     try {
-      return c.run(args);
+      code = c.run(args);
     } catch (const std::exception& e) {
       std::cerr << "tipflow " << name << ": error: " << e.what() << "\n";
-      return 1;
     }
+    tipflow::cli::end_process_if_crashing();
+    return code;
   }
   std::cerr << "tipflow: unknown command '" << name << "'\n\n";
   usage(std::cerr);
