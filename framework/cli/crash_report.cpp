@@ -17,7 +17,7 @@ namespace {
 char g_who[128] = "tipflow";
 // The fatal signal whose report is being written (0: none). Set first thing
 // in the handler, so that another thread about to end the process knows
-// that it must end it by that signal instead (see end_process).
+// that it must end it by that signal instead (end_process_if_crashing).
 volatile sig_atomic_t g_fatal = 0;
 
 void put(const char* s) {
@@ -71,10 +71,10 @@ void on_fatal(int sig) {
 
 void end_process_if_crashing() {
   if (g_fatal == 0) return;
-  // The report's thread may still be walking its stack (backtrace takes the
-  // dynamic loader's lock, which a thread of a process stopping may hold):
-  // it ends the process itself when it is done; give it two seconds.
-  for (int i = 0; i < 200; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  // The report's thread is still walking its stack (preempted, or waiting
+  // for a lock a stopping thread holds). It ends the process itself when it
+  // is done: give it two seconds, then end the process for it.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
   die_of(g_fatal);
 }
 
