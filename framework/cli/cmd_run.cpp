@@ -30,7 +30,8 @@ namespace tr = tipflow::transport;
 // stopping happens in ordinary thread context.
 class SignalWatcher {
  public:
-  explicit SignalWatcher(std::function<void()> on_signal) {
+  // `on_signal(peer_died)`: peer_died as peer_died() below.
+  explicit SignalWatcher(std::function<void(bool)> on_signal) {
     sigemptyset(&set_);
     sigaddset(&set_, SIGINT);
     sigaddset(&set_, SIGTERM);
@@ -40,9 +41,10 @@ class SignalWatcher {
       while (!done_.load()) {
         siginfo_t info{};
         if (sigtimedwait(&set_, &info, &tick) > 0) {
-          peer_died_.store(info.si_code == SI_QUEUE && info.si_value.sival_int == tr::kStopAfterPeerDied);
+          const bool died = info.si_code == SI_QUEUE && info.si_value.sival_int == tr::kStopAfterPeerDied;
+          peer_died_.store(died);
           fired_.store(true);
-          f();
+          f(died);
           return;
         }
       }
@@ -103,7 +105,7 @@ int run_in_process(const ResolvedGraph& g, const RunOptions& opts) {
   Executor ex(g, Registry::global(), opts);
   RunResult r;
   {
-    SignalWatcher signals([&] { ex.request_stop(); });
+    SignalWatcher signals([&](bool) { ex.request_stop(); });
     r = ex.run();
   }
   print_summary(r, "");
@@ -131,7 +133,7 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   std::atomic<bool> stop{false};
   std::vector<tr::ChildOutcome> out;
   {
-    SignalWatcher signals([&] { stop.store(true); });
+    SignalWatcher signals([&](bool) { stop.store(true); });
     out = tr::supervise(children, stop, std::cerr, 5.0, lockstep);
   }
   int code = 0;
@@ -200,8 +202,8 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   RunResult r;
   bool signalled = false, peer_died = false;
   {
-    SignalWatcher signals([&] {
-      bridge->stop();
+    SignalWatcher signals([&](bool peer_died) {
+      bridge->stop(peer_died);
       ex->request_stop();
     });
     if (!bridge->wait_for_peers(std::cerr)) {

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <iostream>
 #include <map>
 #include <mutex>
 #include <ostream>
@@ -23,6 +24,7 @@
 
 #include "participant.hpp"
 #include "tipflow/transport/seq_gaps.hpp"
+#include "tipflow/transport/supervisor.hpp"
 #include "tipflow_controlPubSubTypes.h"
 #include "type_table.hpp"
 
@@ -273,6 +275,20 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
     participant = DomainParticipantFactory::get_instance()->create_participant(
         static_cast<DomainId_t>(c.domain), qos, this, StatusMask::none());
+    if (!participant && qos.wire_protocol().participant_id >= 0) {
+      // The number a restarted process chose (kRestartEnv) was taken meanwhile: Fast DDS chooses.
+      qos.wire_protocol().participant_id = -1;
+      participant = DomainParticipantFactory::get_instance()->create_participant(
+          static_cast<DomainId_t>(c.domain), qos, this, StatusMask::none());
+    }
+    if (const int restart = restart_number(); participant && restart > 0) {
+      const int id = qos.wire_protocol().participant_id;
+      std::cerr << "tipflow run [" + opts.process + "]: restarted (" + std::to_string(restart) + "): " +
+                       (id >= 0 ? "DDS participant number " + std::to_string(id) +
+                                      ", a shared-memory port of its own, not its predecessor's\n"
+                                : std::string("every nearby participant number has a shared-memory port file: "
+                                              "Fast DDS chose one\n"));
+    }
     if (!participant) throw TransportError("cannot create the DDS participant of process '" + opts.process + "' (domain " +
                                            std::to_string(c.domain) + "); see the Fast DDS log above");
     pub = participant->create_publisher(PUBLISHER_QOS_DEFAULT);
@@ -873,7 +889,8 @@ void DdsBridge::finish() {
   impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
 }
 
-void DdsBridge::stop() {
+void DdsBridge::stop(bool peer_died) {
+  if (peer_died) peer_died_.store(true);
   stop_.store(true);
   { std::lock_guard lk(impl_->m); }
   impl_->cv.notify_all();
@@ -934,7 +951,7 @@ void DdsBridge::pass_token(const StepToken& t) {
   while (!impl_->token_writer->write(&c))
     if (stop_.load()) return;
   // The last token must reach every process before this one goes away.
-  if (t.stop) impl_->token_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5.0));
+  if (t.stop && !peer_died_.load()) impl_->token_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5.0));
 }
 
 bool DdsBridge::next_token(std::uint64_t round, StepToken& out, std::string& why) {

@@ -5,7 +5,10 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <filesystem>
 #include <sstream>
+
+#include "tipflow/transport/supervisor.hpp"
 
 namespace tipflow::transport {
 namespace {
@@ -31,6 +34,21 @@ std::string server_address(const TransportConfig& c, const std::string& server_h
   return it == c.host_address.end() ? "127.0.0.1" : it->second;
 }
 
+// The lowest participant number among those the initial peers cover whose
+// user-traffic shared-memory port has no file in /dev/shm: neither a live
+// participant's nor one left by a killed process. -1 (Fast DDS chooses) if
+// every one has a file.
+int fresh_participant_id(const DomainParticipantQos& q, int domain, int count) {
+  const auto& port = q.wire_protocol().port;
+  for (int id = 0; id < count; ++id) {
+    const unsigned n = port.portBase + port.domainIDGain * static_cast<unsigned>(domain) + port.offsetd3 +
+                       port.participantIDGain * static_cast<unsigned>(id);
+    std::error_code ec;
+    if (!std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(n), ec) && !ec) return id;
+  }
+  return -1;
+}
+
 }  // namespace
 
 DomainParticipantQos participant_qos(const TransportConfig& c, const std::string& name, const std::string& host,
@@ -50,6 +68,10 @@ DomainParticipantQos participant_qos(const TransportConfig& c, const std::string
   udp->receiveBufferSize = static_cast<uint32_t>(c.socket_buffer_bytes);
   udp->maxInitialPeersRange = 32;  // several processes (participants) per host
   q.transport().user_transports = {shm, udp};
+  // A restarted process (kRestartEnv): a shared-memory port of its own, not
+  // the one its killed predecessor left.
+  if (restart_number() > 0)
+    q.wire_protocol().participant_id = fresh_participant_id(q, c.domain, static_cast<int>(udp->maxInitialPeersRange));
   q.transport().send_socket_buffer_size = static_cast<uint32_t>(c.socket_buffer_bytes);
   q.transport().listen_socket_buffer_size = static_cast<uint32_t>(c.socket_buffer_bytes);
 

@@ -26,10 +26,24 @@ struct Child {
   bool ended_run = false;
 };
 
-pid_t launch(const ChildSpec& s) {
+// `restart`: how many times this process has been started before (0: the
+// first start). A restarted process is told so in its environment
+// (kRestartEnv): it then keeps off the shared-memory port its killed
+// predecessor left (participant.cpp, fresh_participant_id).
+pid_t launch(const ChildSpec& s, int restart) {
   std::vector<char*> argv;
   for (const auto& a : s.argv) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  // The environment is built before fork: the child of a threaded parent
+  // may only make async-signal-safe calls before execve.
+  const std::string prefix = std::string(kRestartEnv) + "=";
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::strncmp(*e, prefix.c_str(), prefix.size()) != 0) env_text.emplace_back(*e);
+  if (restart > 0) env_text.push_back(prefix + std::to_string(restart));
+  std::vector<char*> envp;
+  for (auto& e : env_text) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw TransportError("cannot start process '" + s.process.name + "': fork failed: " + std::strerror(errno));
   if (pid == 0) {
@@ -37,7 +51,7 @@ pid_t launch(const ChildSpec& s) {
     sigset_t all;
     sigfillset(&all);
     sigprocmask(SIG_UNBLOCK, &all, nullptr);
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     std::fprintf(stderr, "tipflow: cannot run %s: %s\n", argv[0], std::strerror(errno));
     _exit(127);
   }
@@ -108,7 +122,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
                                     double grace_s, bool lockstep) {
   std::vector<Child> children;
   for (const auto& s : specs) children.push_back(Child{&s});
-  for (auto& c : children) c.pid = launch(*c.spec);
+  for (auto& c : children) c.pid = launch(*c.spec, 0);
   const auto outcomes = [&] {
     std::vector<ChildOutcome> out;
     for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts, c.ended_run});
@@ -135,7 +149,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
         ++c.restarts;
         say(log, ended + "; restarting it (" + std::to_string(c.restarts) + " of " +
                      std::to_string(c.spec->process.max_restarts) + ")");
-        c.pid = launch(*c.spec);
+        c.pid = launch(*c.spec, c.restarts);
         continue;
       }
       c.done = true;

@@ -497,6 +497,10 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   INFO(run.log());
   CHECK(code == 0);
   CHECK(run.log().find("process mid             exit code 0, 1 restarts") != std::string::npos);
+  // The restarted relay keeps off the shared-memory port its killed
+  // predecessor left (kRestartEnv).
+  CHECK(run.log().find("tipflow run [mid]: restarted (1): DDS participant number ") != std::string::npos);
+  CHECK(run.log().find("a shared-memory port of its own, not its predecessor's") != std::string::npos);
   // A process of this host was killed: each leaves without closing DDS, and none crashes.
   CHECK(run.log().find("tipflow run [src]: a process of this host died: leaving without closing DDS") !=
         std::string::npos);

@@ -70,8 +70,12 @@ class DdsBridge final : public EdgeBridge {
   bool wait_for_peers(std::ostream& log);
   // Every message sent is acknowledged, then this process says it finished.
   void finish();
-  // Wakes every wait (signals).
-  void stop();
+  // Wakes every wait (signals). With `peer_died` (the supervisor's stop
+  // after a process of this host died) the last lock-step token is not
+  // waited on for acknowledgments: the dead process never sends its own,
+  // and the 5 s wait outlasted the supervisor's grace period under load
+  // (a deterministic run's source was killed after it, once in a test run).
+  void stop(bool peer_died = false);
   bool stopped() const { return stop_.load(); }
 
   // Why a peer was refused (type, version or framework mismatch); "" if none.
@@ -99,6 +103,7 @@ class DdsBridge final : public EdgeBridge {
  private:
   std::unique_ptr<Impl> impl_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> peer_died_{false};
 };
 
 // How a message travels on an edge: as its own IDL type, or in its compact

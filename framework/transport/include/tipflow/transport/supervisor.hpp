@@ -4,7 +4,9 @@
 // each is this program run again with `--process NAME`; restarted per its
 // policy (never | on_failure | always, at most max_restarts times); all are
 // stopped (SIGTERM, then SIGKILL after a grace period) on request.
+#include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -19,6 +21,19 @@ namespace tipflow::transport {
 // shared-memory port that a dying peer was writing into (seen in CI: SIGSEGV
 // in SharedMemTransport::CloseInputChannel under delete_participant).
 constexpr int kStopAfterPeerDied = 0x74666c77;
+
+// Set (to the restart's number) in the environment of a process the
+// supervisor restarts. Such a process does not take the participant number
+// of the shared-memory port its killed predecessor left: Fast DDS 2.9 would
+// find that port a zombie and remove its segment, while the peers that knew
+// the predecessor go on writing into the removed one and never reach the
+// new process (seen once in 12 runs of the restart test; eProsima PR 4728).
+constexpr const char* kRestartEnv = "TIPFLOW_RESTART";
+// This process's restart number from kRestartEnv; 0 for a first start.
+inline int restart_number() {
+  const char* r = std::getenv(kRestartEnv);
+  return r == nullptr ? 0 : std::max(0, std::atoi(r));
+}
 
 struct ChildSpec {
   ProcessDecl process;
