@@ -16,4 +16,4 @@ tipflow_add_test(NAME tipflow_behaviour_tests
 tipflow_add_test(NAME tipflow_graph_tests
   SOURCES test/test_graphs.cpp
   LIBS tipflow_framework tipflow_sequence_io yaml-cpp)
-add_dependencies(tipflow_graph_tests tipflow_plugins_all)
+add_dependencies(tipflow_graph_tests tipflow_plugins_all tipflow)  # one test runs the tipflow command
