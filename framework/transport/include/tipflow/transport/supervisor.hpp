@@ -27,7 +27,7 @@ constexpr int kStopAfterPeerDied = 0x74666c77;
 // of the shared-memory port its killed predecessor left: Fast DDS 2.9 would
 // find that port a zombie and remove its segment, while the peers that knew
 // the predecessor go on writing into the removed one and never reach the
-// new process (seen once in 12 runs of the restart test; eProsima PR 4728).
+// new process (seen once in 14 runs of the restart test; eProsima PR 4728).
 constexpr const char* kRestartEnv = "TIPFLOW_RESTART";
 // This process's restart number from kRestartEnv; 0 for a first start.
 inline int restart_number() {
