@@ -33,13 +33,8 @@ double mean_prediction_error(const Camera& camera,
 
 // The paper's assumption (§3) that the tip is the most distal moving part, as
 // a choice between two estimates (tipflow: the multi-scale voter's and
-// edge-max's): `candidate` wins only when it lies more than `margin` farther
-// from the hand than `current`. The default, about two broad tips' radii,
-// keeps the voter's estimate of a broad tip against edge-max's rim points.
-constexpr double kDistalMargin = 0.03;  // [m]
-// Of the frames: an optimum that projects well inside the image in fewer is
-// not the tip the robot watched (see Alternative::in_view).
-constexpr double kMinInView = 0.9;
+// edge-max's): `candidate` wins only when it lies more than `margin`
+// (kDistalMargin by default, types.hpp) farther from the hand than `current`.
 inline bool clearly_more_distal(const Eigen::Vector3d& candidate, const Eigen::Vector3d& current,
                                 double margin = kDistalMargin) {
   return candidate.norm() > current.norm() + margin;
@@ -48,17 +43,13 @@ inline bool clearly_more_distal(const Eigen::Vector3d& candidate, const Eigen::V
 // tipflow, beyond the paper: a tip that stays in view (in_view, the fraction
 // of frames it projects well inside the image, >= kMinInView) beats one at
 // the image's edge whatever their distances; the forearm leaving the frame is
-// more distal than a short tool's tip. Otherwise as above. The one rule for
-// the estimator's choice among its optima (margin 0) and between two
-// estimates.
-inline bool clearly_more_distal(const Eigen::Vector3d& candidate, double candidate_in_view,
-                                const Eigen::Vector3d& current, double current_in_view, double margin) {
-  const bool in = candidate_in_view >= kMinInView, cur_in = current_in_view >= kMinInView;
-  if (in != cur_in) return in;
-  return clearly_more_distal(candidate, current, margin);
-}
+// more distal than a short tool's tip. Otherwise as above. The estimator's
+// choice among its own optima puts those in view first in the same way, with
+// Config::distal_margin as the tolerance (estimator.cpp, rank_alternatives).
 inline bool clearly_more_distal(const Estimate& candidate, const Estimate& current, double margin = kDistalMargin) {
-  return clearly_more_distal(candidate.tip_hand, candidate.in_view, current.tip_hand, current.in_view, margin);
+  const bool in = candidate.in_view >= kMinInView, cur_in = current.in_view >= kMinInView;
+  if (in != cur_in) return in;
+  return clearly_more_distal(candidate.tip_hand, current.tip_hand, margin);
 }
 
 // tipflow, beyond the paper: the second detector (edge-max) is there for a

@@ -59,6 +59,15 @@ struct BodyVolume {
                           const Eigen::Matrix3d& rotation = Eigen::Matrix3d::Identity());
 };
 
+// "Clearly more distal" (the paper's §3 assumption with a tolerance): about
+// two broad tips' radii, which keeps the voter's estimate of a broad tip
+// against edge-max's rim points, and optima a few millimetres apart from
+// being told apart by distance alone (Config::distal_margin).
+constexpr double kDistalMargin = 0.03;  // [m]
+// Of the frames: an optimum that projects well inside the image in fewer is
+// not the tip the robot watched (see Alternative::in_view).
+constexpr double kMinInView = 0.9;
+
 // Parameters of the model (eq 1), the prior (eq 2) and the search.
 struct Config {
     double sigma_t_px = 3.0;           // detection noise of N_t [px]
@@ -86,7 +95,7 @@ struct Config {
     double merge_radius = 0.005;           // optima closer than this are one [m]
     double min_support_fraction = 0.2;     // well supported: share of detections...
     double support_ratio = 0.5;            // ...and share of the best optimum's support
-    double distal_margin = 0.03;           // optima this close in distance from the hand...
+    double distal_margin = kDistalMargin;  // optima this close in distance from the hand [m]...
     double distal_posterior_ratio = 0.75;  // ...are out of the distal race below this share of the other's posterior
     double boundary_margin = 0.003;        // optimum this close to the prior edge [m]
     double hessian_step = 1e-4;            // finite-difference step [m]
