@@ -7,12 +7,12 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <iomanip>
-#include <sstream>
-#include <cstdlib>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "crash_report.hpp"

@@ -3,7 +3,6 @@
 // for every simulated tool, and the demo goes through all its phases.
 #include <catch2/catch.hpp>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -11,7 +10,10 @@
 
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/graph.hpp"
+#include "tipflow/sequence_io/estimate.hpp"
 #include "tipflow/sequence_io/sequence.hpp"
+#include "tipflow/testing/cli_run.hpp"
+#include "tipflow/testing/graph_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace tipflow;
@@ -120,23 +122,21 @@ TEST_CASE("a 320x240 exploration of the bottle: robust detect and estimate withi
   // optimum (129 frames, over twice its posterior). While the most distal
   // well-supported optimum always won, re-detection followed it and the
   // estimate came out 114 mm off; with the distal tolerance it is 4.7 mm.
-  const fs::path dir = fs::temp_directory_path() / "tipflow_bottle_320";
-  fs::remove_all(dir);
+  const fs::path dir = testing::fresh_temp_dir("tipflow_graph_tests", "bottle_320");
   LoadOptions o;
   o.args = {"tool=bottle", "seed=91", "calib_deg=0.5", "jitter_deg=0.2", "out=" + (dir / "seq").string()};
   o.sets = {"camera.width=320", "camera.height=240"};
   REQUIRE(run("sim_explore.yaml", o).exit_code == 0);
-  const std::string bin = std::string(TIPFLOW_BINARY_DIR) + "/bin/tipflow ";
   const std::string seq = (dir / "seq").string(), csv = (dir / "d.csv").string(), est = (dir / "e.yaml").string();
-  REQUIRE(std::system((bin + "detect " + seq + " --out " + csv + " --progress off > " + (dir / "detect.log").string() +
-                       " 2>&1").c_str()) == 0);
-  REQUIRE(std::system((bin + "estimate " + seq + " --detections " + csv + " --out " + est + " > " +
-                       (dir / "estimate.log").string() + " 2>&1").c_str()) == 0);
+  const auto detect = testing::run_tipflow("detect " + seq + " --out " + csv + " --progress off");
+  INFO(detect.output);
+  REQUIRE(detect.exit_code == 0);
+  const auto estimate = testing::run_tipflow("estimate " + seq + " --detections " + csv + " --out " + est);
+  INFO(estimate.output);
+  REQUIRE(estimate.exit_code == 0);
   const auto truth = sequence_io::read_sequence(dir / "seq", {.load_truth = true}).truth.tip_hand;
   REQUIRE(truth.has_value());
-  const YAML::Node y = YAML::LoadFile(est);
-  const Eigen::Vector3d tip(y["tip_hand"][0].as<double>(), y["tip_hand"][1].as<double>(), y["tip_hand"][2].as<double>());
-  const double error = (tip - *truth).norm();
+  const double error = (sequence_io::read_estimate(est).tip_hand - *truth).norm();
   CAPTURE(error);
   CHECK(error < 0.010);
 }

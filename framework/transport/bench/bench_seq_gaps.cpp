@@ -3,9 +3,9 @@
 // SeqGaps::saw with a Fast DDS GUID as the key, one writer and four.
 #include <fastdds/rtps/common/Guid.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <algorithm>
 #include <mutex>
 #include <vector>
 

@@ -275,8 +275,9 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(user_data.begin(), user_data.end()));
     participant = DomainParticipantFactory::get_instance()->create_participant(
         static_cast<DomainId_t>(c.domain), qos, this, StatusMask::none());
-    if (!participant && qos.wire_protocol().participant_id >= 0) {
-      // The number a restarted process chose (kRestartEnv) was taken meanwhile: Fast DDS chooses.
+    const int chosen = qos.wire_protocol().participant_id;  // >= 0: a restarted process's own (kRestartEnv)
+    if (!participant && chosen >= 0) {
+      // Taken meanwhile: Fast DDS chooses.
       qos.wire_protocol().participant_id = -1;
       participant = DomainParticipantFactory::get_instance()->create_participant(
           static_cast<DomainId_t>(c.domain), qos, this, StatusMask::none());
@@ -286,8 +287,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       std::cerr << "tipflow run [" + opts.process + "]: restarted (" + std::to_string(restart) + "): " +
                        (id >= 0 ? "DDS participant number " + std::to_string(id) +
                                       ", a shared-memory port of its own, not its predecessor's\n"
-                                : std::string("every nearby participant number has a shared-memory port file: "
-                                              "Fast DDS chose one\n"));
+                                : std::string(chosen >= 0 ? "participant number " + std::to_string(chosen) +
+                                                                " was taken meanwhile"
+                                                          : "every nearby participant number has a shared-memory "
+                                                            "port file") +
+                                      ": Fast DDS chose one\n");
     }
     if (!participant) throw TransportError("cannot create the DDS participant of process '" + opts.process + "' (domain " +
                                            std::to_string(c.domain) + "); see the Fast DDS log above");
