@@ -5,12 +5,14 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <iomanip>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -172,6 +174,13 @@ void print_reader_losses(const tr::DdsBridge& bridge, const std::string& process
   }
 }
 
+// Seconds as a person writes them: 60, 2.5.
+std::string format_seconds(double s) {
+  std::ostringstream out;
+  out << s;
+  return out.str();
+}
+
 // One process of the graph, its remote edges on DDS.
 int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& host, const tr::TransportConfig& cfg) {
   install_crash_report("tipflow run [" + opts.process + "]");
@@ -221,6 +230,15 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     std::mutex wm;
     std::condition_variable wcv;
     bool done = false;
+    // A process feeding this one that goes without saying it finished (it
+    // died, or its end never reached this process) is waited for: a
+    // restarted one is back once its new participant is discovered. With a
+    // transport.peer_timeout, past it this process ends with code 4, as a
+    // lock-step run does when a peer leaves; without one it waits on,
+    // saying so every 30 s.
+    const double gone_limit_s = cfg.peer_timeout_s;
+    std::map<std::string, double> gone_told;  // process -> seconds gone when last said
+    const std::string me = "tipflow run [" + opts.process + "]: ";
     std::thread watch([&] {
       std::unique_lock lk(wm);
       while (!wcv.wait_for(lk, std::chrono::milliseconds(50), [&] { return done; })) {
@@ -228,9 +246,36 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
           ex->request_stop("a peer was refused");
           return;
         }
-        if (!opts.deterministic && bridge->has_remote_inputs() && bridge->upstreams_finished()) {
+        if (opts.deterministic || !bridge->has_remote_inputs()) continue;
+        if (bridge->upstreams_finished()) {
           ex->request_stop("every process feeding this one has finished");
           return;
+        }
+        const auto gone = bridge->upstreams_gone();
+        for (auto it = gone_told.begin(); it != gone_told.end();) {
+          const bool still = std::any_of(gone.begin(), gone.end(), [&](const auto& g) { return g.process == it->first; });
+          if (!still) std::cerr << me + "process '" + it->first + "' is back\n";
+          it = still ? std::next(it) : gone_told.erase(it);
+        }
+        for (const auto& g : gone) {
+          const std::string how = g.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
+                                                  : "its DDS participant was deleted: it was stopped or failed, or "
+                                                    "its end was lost on the way";
+          if (gone_limit_s > 0 && g.seconds_gone > gone_limit_s) {
+            const std::string why = "process '" + g.process + "', which feeds this one, went without finishing (" +
+                                    how + ") and was not back within transport.peer_timeout (" +
+                                    format_seconds(gone_limit_s) + " s): this process ends with code 4";
+            ex->request_stop(why, 4);
+            return;
+          }
+          auto told = gone_told.find(g.process);
+          if (told != gone_told.end() && g.seconds_gone < told->second + 30) continue;
+          std::cerr << me + "process '" + g.process + "', which feeds this one, went without saying it had finished (" +
+                           how + "); waiting for it to come back" +
+                           (gone_limit_s > 0 ? " (at most transport.peer_timeout, " + format_seconds(gone_limit_s) + " s)"
+                                             : std::string(" (transport.peer_timeout: 0, no limit)")) +
+                           "\n";
+          gone_told[g.process] = g.seconds_gone;
         }
       }
     });
@@ -249,7 +294,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     bridge->linger_after_refusal(5.0);
     r.exit_code = 3;
   }
-  if (r.exit_code == 0 && !signalled) bridge->finish();
+  if (r.exit_code == 0 && !signalled) bridge->finish(std::cerr);
   print_summary(r, opts.process);
   print_reader_losses(*bridge, opts.process);
   if (peer_died) return leave_without_dds(r.exit_code);

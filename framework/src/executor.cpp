@@ -936,5 +936,6 @@ Executor::~Executor() {
 RunResult Executor::run() { return impl_->run(); }
 void Executor::request_stop() { impl_->stop_run("stop requested (signal)", 0); }
 void Executor::request_stop(const std::string& reason) { impl_->stop_run(reason, 0); }
+void Executor::request_stop(const std::string& reason, int exit_code) { impl_->stop_run(reason, exit_code); }
 
 }  // namespace tipflow

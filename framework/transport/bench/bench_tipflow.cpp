@@ -1,5 +1,6 @@
 // The tipflow side of the latency benchmark: a graph of two bench components
 // in processes a and b, run by the executor with the DDS bridge between them.
+#include <iostream>
 #include <sstream>
 
 #include "bench_common.hpp"
@@ -135,7 +136,7 @@ int run_side(const Case& c, bool sink) {
   o.duration_s = sink ? c.sink_timeout_s() : 0.0;  // bounds a sink whose last sample was lost
   Executor ex(g, registry(), o, &bridge);
   const RunResult r = ex.run();
-  if (!sink) bridge.finish();
+  if (!sink) bridge.finish(std::cerr);
   return r.exit_code;
 }
 

@@ -197,6 +197,15 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::map<std::uint64_t, StepToken> tokens;   // read, not yet asked for; guarded by m
   std::set<std::string> token_peers;           // processes whose token endpoints were discovered
   std::string lost_peer;                       // a process that left during the run
+  // Each process of this graph's participants now (a restarted process's
+  // new one may be discovered before its killed predecessor's lease ends),
+  // and, for a process left with none, when and how its last one went.
+  std::map<std::string, std::set<WriterId>> participants;  // guarded by m
+  struct Departure {
+    Clock::time_point when;
+    bool lease_expired = false;
+  };
+  std::map<std::string, Departure> departed;  // guarded by m
 
   mutable std::mutex m;
   std::condition_variable cv;
@@ -647,11 +656,21 @@ struct DdsBridge::Impl : public DomainParticipantListener {
 
   void on_participant_discovery(DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
-    if (info.status != S::REMOVED_PARTICIPANT && info.status != S::DROPPED_PARTICIPANT) return;
     const std::string ud = to_string_ud(info.info.m_userData.data_vec());
     if (field(ud, "graph") != graph_wire_name(graph.decl)) return;
+    const std::string process = field(ud, "process");
+    const WriterId id = writer_id(info.info.m_guid);
     std::lock_guard lk(m);
-    if (lost_peer.empty()) lost_peer = field(ud, "process");
+    if (info.status == S::DISCOVERED_PARTICIPANT) {
+      participants[process].insert(id);
+      departed.erase(process);
+      return;
+    }
+    if (info.status != S::REMOVED_PARTICIPANT && info.status != S::DROPPED_PARTICIPANT) return;
+    if (auto it = participants.find(process); it != participants.end() && it->second.erase(id) > 0 &&
+                                              it->second.empty())
+      departed[process] = {Clock::now(), info.status == S::DROPPED_PARTICIPANT};
+    if (lost_peer.empty()) lost_peer = process;
     cv.notify_all();
   }
 
@@ -887,10 +906,21 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
   }
 }
 
-void DdsBridge::finish() {
-  for (auto& [name, w] : impl_->writers) w.w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10.0));
+void DdsBridge::finish(std::ostream& log) {
+  constexpr double kDataAckS = 10.0, kEndAckS = 2.0;
+  const std::string who = "tipflow run [" + impl_->opts.process + "]: ";
+  for (auto& [name, w] : impl_->writers)
+    if (w.w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kDataAckS)) != ReturnCode_t::RETCODE_OK)
+      log << who + "the DDS writer of " + name + " was not acknowledged by every reader within " +
+                 std::to_string(static_cast<int>(kDataAckS)) +
+                 " s: a reader still running may not have what it wrote last\n"
+          << std::flush;
   impl_->announce(control::STATE_FINISHED);
-  impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
+  if (impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kEndAckS)) != ReturnCode_t::RETCODE_OK)
+    log << who + "this process's end was not acknowledged by every peer within " +
+               std::to_string(static_cast<int>(kEndAckS)) +
+               " s: a process it feeds hears of it only when this participant has gone\n"
+        << std::flush;
 }
 
 void DdsBridge::stop(bool peer_died) {
@@ -924,6 +954,22 @@ bool DdsBridge::upstreams_finished() const {
     if (it == impl_->states.end() || it->second != control::STATE_FINISHED) return false;
   }
   return true;
+}
+
+std::vector<GoneUpstream> DdsBridge::upstreams_gone() const {
+  std::lock_guard lk(impl_->m);
+  std::vector<GoneUpstream> out;
+  std::set<std::string> seen;
+  const auto now = Clock::now();
+  for (const auto& [name, r] : impl_->readers) {
+    if (!seen.insert(r.peer).second) continue;
+    if (auto st = impl_->states.find(r.peer); st != impl_->states.end() && st->second == control::STATE_FINISHED)
+      continue;
+    const auto d = impl_->departed.find(r.peer);
+    if (d == impl_->departed.end()) continue;
+    out.push_back({r.peer, d->second.lease_expired, std::chrono::duration<double>(now - d->second.when).count()});
+  }
+  return out;
 }
 
 bool DdsBridge::has_remote_inputs() const { return !impl_->readers.empty(); }

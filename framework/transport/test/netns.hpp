@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -168,22 +170,72 @@ class Background {
         return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
       }
       if (std::chrono::steady_clock::now() > end) {
-        kill(-pid_, SIGKILL);
-        waitpid(pid_, nullptr, 0);
-        reaped_ = true;
+        stop_after_timeout(timeout_s);
         return -1;
       }
       usleep(20000);
     }
   }
+  // What the command printed; after a timeout, what it printed once asked
+  // to stop, and what its processes were doing when the wait gave up.
   std::string log() const {
     std::ifstream f(log_);
     std::stringstream s;
     s << f.rdbuf();
-    return s.str();
+    return s.str() + timeout_note_;
   }
 
  private:
+  // Each process of the command's group: pid, state (R, S, T: stopped...),
+  // kernel wait channel and command line, read from /proc (no ps needed).
+  std::string group_snapshot() const {
+    std::string out;
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      const std::string pid = e.path().filename().string();
+      if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+      std::ifstream stat(e.path() / "stat");
+      std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+      const auto close = text.rfind(')');
+      if (close == std::string::npos) continue;
+      std::istringstream rest(text.substr(close + 2));
+      std::string state;
+      long ppid = 0, pgrp = 0;
+      rest >> state >> ppid >> pgrp;
+      if (pgrp != pid_) continue;
+      std::ifstream wchan_f(e.path() / "wchan"), cmd_f(e.path() / "cmdline");
+      std::string wchan, cmd((std::istreambuf_iterator<char>(cmd_f)), std::istreambuf_iterator<char>());
+      std::getline(wchan_f, wchan);
+      for (char& c : cmd)
+        if (c == '\0') c = ' ';
+      out += "  " + pid + " " + state + " " + (wchan.empty() ? "-" : wchan) + "  " + cmd.substr(0, 160) + "\n";
+    }
+    return out;
+  }
+
+  // Says what the group was doing, asks the command (a supervisor, which
+  // stops its processes in order) to stop with SIGTERM, keeps what they
+  // print for 20 s, then kills whatever is left.
+  void stop_after_timeout(double timeout_s) {
+    timeout_note_ = "\n[test] no exit after " + std::to_string(static_cast<int>(timeout_s)) +
+                    " s; its processes (pid, state, wait channel, command):\n" + group_snapshot() +
+                    "[test] SIGTERM sent; what follows in the log above came after it, for at most 20 s\n";
+    kill(pid_, SIGTERM);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    int st = 0;
+    while (waitpid(pid_, &st, WNOHANG) != pid_) {
+      if (std::chrono::steady_clock::now() > end) {
+        timeout_note_ += "[test] still running 20 s after SIGTERM:\n" + group_snapshot() + "[test] SIGKILL sent\n";
+        kill(-pid_, SIGKILL);
+        waitpid(pid_, nullptr, 0);
+        break;
+      }
+      usleep(20000);
+    }
+    kill(-pid_, SIGKILL);  // whatever of the group outlived the command
+    reaped_ = true;
+  }
+
+  std::string timeout_note_;
   std::string log_;
   pid_t pid_ = -1;
   bool reaped_ = false;

@@ -607,6 +607,71 @@ TEST_CASE("what a DDS reader never took is reported: a recorder stopped (SIGSTOP
   }
 }
 
+namespace {
+
+// A source in process src feeding a recorder in process sink, each run on
+// its own (`--process`), so that no supervisor restarts either.
+std::string two_process_chain(const std::string& name, const std::string& peer_timeout) {
+  return write_file(name, R"(name: dds_pair
+args:
+  out: {default: /dev/null}
+  count: {default: "100000"}
+components:
+  source: {type: counter_source, process: src, params: {count: "${count}", rate_hz: 200}}
+  recorder: {type: recorder, process: sink, params: {path: "${out}"}}
+connections:
+  - source.out -> recorder.in: {depth: 64}
+transport:
+  peer_timeout: )" + peer_timeout + "\n");
+}
+
+}  // namespace
+
+TEST_CASE("a process whose feeder goes without finishing waits for it to come back, and past transport.peer_timeout ends with code 4") {
+  tt::Netns ns("gone");
+  const std::string out = tmp("gone.txt");
+  fs::remove(out);
+  // peer_timeout 60 lets the feeder come back; 10 is still long enough for
+  // the first match (it bounds that wait too).
+  const bool comes_back = GENERATE(true, false);
+  const std::string graph = two_process_chain("gone.yaml", comes_back ? "60" : "10");
+  tt::Background sink(ns.exec(kBin + " run " + graph + kPlugins + " --process sink --arg out=" + out), tmp("gone_sink.log"));
+  tt::Background first(ns.exec(kBin + " run " + graph + kPlugins + " --process src"), tmp("gone_src1.log"));
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 5; }));
+  // Stopped by a signal, the source does not say it finished: its
+  // participant is deleted, which is all the recorder sees.
+  first.signal(SIGTERM);
+  CHECK(first.wait(60) == 0);
+  const std::string deleted = "its DDS participant was deleted: it was stopped or failed, or its end was lost on the way";
+  if (!comes_back) {
+    const int cs = sink.wait(60);
+    INFO(sink.log());
+    CHECK(cs == 4);
+    CHECK(sink.log().find("process 'src', which feeds this one, went without finishing (" + deleted +
+                          ") and was not back within transport.peer_timeout (10 s): this process ends with code 4") !=
+          std::string::npos);
+    return;
+  }
+  REQUIRE(tt::eventually([&] { return sink.log().find("went without saying it had finished") != std::string::npos; }));
+  CHECK(sink.log().find("process 'src', which feeds this one, went without saying it had finished (" + deleted +
+                        "); waiting for it to come back (at most transport.peer_timeout, 60 s)") != std::string::npos);
+  tt::Background second(ns.exec(kBin + " run " + graph + kPlugins + " --process src --arg count=30"),
+                        tmp("gone_src2.log"));
+  const int c2 = second.wait(60), cs = sink.wait(60);
+  INFO(sink.log() << "\n---\n" << second.log());
+  CHECK(c2 == 0);
+  CHECK(cs == 0);
+  CHECK(sink.log().find("tipflow run [sink]: process 'src' is back") != std::string::npos);
+  CHECK(sink.log().find("every process feeding this one has finished") != std::string::npos);
+  // The second source's 30, numbered from 0 again, after the first's
+  // (the second waited for the recorder to match it before it sent).
+  const auto rec = tt::lines(out);
+  REQUIRE(rec.size() >= 35);
+  const auto seq = [&](std::size_t i) { return std::stol(rec[i].substr(rec[i].find(' ') + 1)); };
+  for (std::size_t k = 0; k < 30; ++k) CHECK(seq(rec.size() - 30 + k) == static_cast<long>(k));
+  CHECK(seq(rec.size() - 31) >= 4);
+}
+
 TEST_CASE("processes that disagree on an edge's message type refuse each other, naming both sides") {
   tt::Netns ns("mismatch");
   tt::Background a(ns.exec(kBin + " run " + kGraphs + "dds_mismatch_a.yaml" + kPlugins + " --process a"), tmp("mm_a.log"));

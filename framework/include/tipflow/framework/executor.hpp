@@ -133,6 +133,8 @@ class Executor {
   void request_stop();
   // Thread-safe: ends the run soon, exit code 0, `reason` its summary's.
   void request_stop(const std::string& reason);
+  // The same with the run's exit code (a peer lost: 4).
+  void request_stop(const std::string& reason, int exit_code);
 
   struct Impl;
 

@@ -46,6 +46,15 @@ struct ReaderTally {
   std::size_t writers = 0;         // writers it took from (a restarted peer is a new one)
 };
 
+// A process feeding this one whose every DDS participant has gone while it
+// had not said it finished: it ended without its end reaching this process,
+// or it died (see DdsBridge::upstreams_gone).
+struct GoneUpstream {
+  std::string process;
+  bool lease_expired = false;  // dropped when its lease ran out (killed, hung, cut off), not removed by itself
+  double seconds_gone = 0.0;   // since its last participant went
+};
+
 class DdsBridge final : public EdgeBridge {
  public:
   // Creates the participant and one writer (reader) per topic that this
@@ -69,7 +78,10 @@ class DdsBridge final : public EdgeBridge {
   // `log` whom it waits for. False if stopped, timed out or refused.
   bool wait_for_peers(std::ostream& log);
   // Every message sent is acknowledged, then this process says it finished.
-  void finish();
+  // A writer or the end itself not acknowledged in time is said on `log`
+  // (a reader that may be missing messages, a peer that may never hear of
+  // the end), one line each.
+  void finish(std::ostream& log);
   // Wakes every wait (signals). With `peer_died` (the supervisor's stop
   // after a process of this host died) the last lock-step token is not
   // waited on for acknowledgments: the dead process never sends its own,
@@ -86,6 +98,11 @@ class DdsBridge final : public EdgeBridge {
   void linger_after_refusal(double max_s);
   // True when every process that feeds this one has announced it finished.
   bool upstreams_finished() const;
+  // The processes feeding this one that have not announced they finished
+  // and have no DDS participant now (each is known from its participant's
+  // discovery; a restarted one has a new participant, and is back as soon
+  // as that is discovered). Empty while each has one.
+  std::vector<GoneUpstream> upstreams_gone() const;
   bool has_remote_inputs() const;
 
   // Lock-step (see EdgeBridge).
