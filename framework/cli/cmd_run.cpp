@@ -150,6 +150,17 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   // the others' codes (4: a peer left; a crash is named above) follow from it.
   for (const auto& o : out)
     if (o.ended_run && !stop.load()) code = o.exit_code;
+  // A process that died (or was restarted after dying), and every one that
+  // then left without closing DDS, left its Fast DDS shared-memory files.
+  if (std::any_of(out.begin(), out.end(), [](const auto& o) { return o.exit_code >= 128 || o.restarts > 0; })) {
+    const auto c = tr::clean_stale_shared_memory();
+    if (!c.ran)
+      std::cerr << "tipflow run: a process died and left Fast DDS shared-memory files in /dev/shm; `fastdds shm "
+                   "clean` (Debian package fastdds-tools) removes them\n";
+    else if (c.segments + c.ports > 0)
+      std::cerr << "tipflow run: removed the Fast DDS shared-memory files of processes that died (fastdds shm clean: "
+                << c.segments << " segments, " << c.ports << " ports)\n";
+  }
   return code;
 }
 

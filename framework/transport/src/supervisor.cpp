@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <ostream>
 #include <sstream>
@@ -172,6 +173,27 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
     if (!any) return outcomes();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
+
+ShmCleanup clean_stale_shared_memory() {
+  ShmCleanup c;
+  FILE* p = popen("fastdds shm clean 2>&1", "r");
+  if (p == nullptr) return c;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) c.output += buf;
+  const int st = pclose(p);
+  c.ran = st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  // Its summary: "N zombie ports cleaned", "N zombie segments cleaned".
+  const auto count = [&](const std::string& what) {
+    const auto at = c.output.find(" zombie " + what + " cleaned");
+    if (at == std::string::npos) return 0;
+    auto begin = c.output.rfind('\n', at);
+    begin = begin == std::string::npos ? 0 : begin + 1;
+    return std::atoi(c.output.c_str() + begin);
+  };
+  c.segments = count("segments");
+  c.ports = count("ports");
+  return c;
 }
 
 }  // namespace tipflow::transport

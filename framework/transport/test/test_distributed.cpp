@@ -460,6 +460,16 @@ ReaderReport reader_report(const std::string& log, const std::string& process, c
   return r;
 }
 
+// The Fast DDS shared-memory segments (fastrtps_ and 16 hex digits) in a
+// namespace's own /dev/shm.
+std::vector<std::string> shm_segments(const tt::Netns& ns) {
+  std::vector<std::string> out;
+  const std::regex segment("fastrtps_[0-9a-f]{16}");
+  for (const auto& e : fs::directory_iterator(ns.shm_dir()))
+    if (std::regex_match(e.path().filename().string(), segment)) out.push_back(e.path().filename().string());
+  return out;
+}
+
 // The chain of chain_with_depths run live (supervised) in `ns` with `args`,
 // once 20 of its messages have been recorded; `tag` names its graph, its
 // recording (`out`) and its log.
@@ -523,6 +533,11 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   REQUIRE(firsts.size() == 2);
   CHECK(recorded_seq(out, firsts[0]));
   CHECK(recorded_seq(out, firsts[1]));
+  // The killed relay's segment, and those of the processes that then left
+  // without closing DDS, are removed by `fastdds shm clean` at the end.
+  CHECK(run.log().find("tipflow run: removed the Fast DDS shared-memory files of processes that died (fastdds shm "
+                       "clean: ") != std::string::npos);
+  CHECK(shm_segments(ns).empty());
 }
 
 TEST_CASE("a process that stops while its peers still send to it exits cleanly, its executor detached first") {

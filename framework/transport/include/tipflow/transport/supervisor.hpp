@@ -56,4 +56,19 @@ struct ChildOutcome {
 std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& children, const std::atomic<bool>& stop,
                                     std::ostream& log, double grace_s = 5.0, bool lockstep = false);
 
+// What `fastdds shm clean` (Debian's fastdds-tools, eProsima's own tool)
+// removed from /dev/shm: the shared-memory segments and ports of Fast DDS
+// participants whose process is gone (their lock files are free). A process
+// killed, or one that leaves without closing DDS after a peer died
+// (kStopAfterPeerDied), leaves its segment (transport.shm_segment_bytes,
+// 4 MiB by default) for ever otherwise: 479 MB of them had piled up here
+// from test and manual runs. Live participants' files are never touched.
+struct ShmCleanup {
+  bool ran = false;   // false: the tool is not installed (or could not run)
+  int segments = 0;   // zombie segments removed
+  int ports = 0;      // zombie ports removed
+  std::string output; // what the tool printed
+};
+ShmCleanup clean_stale_shared_memory();
+
 }  // namespace tipflow::transport
