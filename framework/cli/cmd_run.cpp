@@ -159,7 +159,8 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
                    "clean` (Debian package fastdds-tools) removes them\n";
     else if (c.segments + c.ports > 0)
       std::cerr << "tipflow run: removed the Fast DDS shared-memory files of processes that died (fastdds shm clean: "
-                << c.segments << " segments, " << c.ports << " ports)\n";
+                << c.segments << (c.segments == 1 ? " segment, " : " segments, ") << c.ports
+                << (c.ports == 1 ? " port)\n" : " ports)\n");
   }
   return code;
 }
