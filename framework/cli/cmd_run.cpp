@@ -151,16 +151,13 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   for (const auto& o : out)
     if (o.ended_run && !stop.load()) code = o.exit_code;
   // A process that died (or was restarted after dying), and every one that
-  // then left without closing DDS, left its Fast DDS shared-memory files.
-  if (std::any_of(out.begin(), out.end(), [](const auto& o) { return o.exit_code >= 128 || o.restarts > 0; })) {
-    const auto c = tr::clean_stale_shared_memory();
-    if (!c.ran)
-      std::cerr << "tipflow run: a process died and left Fast DDS shared-memory files in /dev/shm; `fastdds shm "
-                   "clean` (Debian package fastdds-tools) removes them\n";
-    else if (c.segments + c.ports > 0)
-      std::cerr << "tipflow run: removed the Fast DDS shared-memory files of processes that died (fastdds shm clean: "
-                << c.segments << (c.segments == 1 ? " segment, " : " segments, ") << c.ports
-                << (c.ports == 1 ? " port)\n" : " ports)\n");
+  // then left without closing DDS, left its Fast DDS shared-memory segment.
+  if (std::any_of(out.begin(), out.end(), [](const auto& o) { return o.exit_code > 128 || o.restarts > 0; })) {
+    const auto c = tr::remove_dead_segments();
+    if (c.segments > 0)
+      std::cerr << "tipflow run: removed " << c.segments << " Fast DDS shared-memory segment"
+                << (c.segments == 1 ? "" : "s") << " (" << (c.bytes + (1u << 19)) / (1u << 20)
+                << " MiB) in /dev/shm that processes which died had left\n";
   }
   return code;
 }
@@ -259,35 +256,38 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
           return;
         }
         if (opts.deterministic || !bridge->has_remote_inputs()) continue;
+        // Who is back first: a feeder that returns and soon finishes is
+        // still said to be back.
+        const auto gone = bridge->upstreams_gone();
+        for (auto it = gone_told.begin(); it != gone_told.end();) {
+          const bool still =
+              std::any_of(gone.begin(), gone.end(), [&](const auto& up) { return up.process == it->first; });
+          if (!still) std::cerr << me + "process '" + it->first + "' is back\n";
+          it = still ? std::next(it) : gone_told.erase(it);
+        }
         if (bridge->upstreams_finished()) {
           ex->request_stop("every process feeding this one has finished");
           return;
         }
-        const auto gone = bridge->upstreams_gone();
-        for (auto it = gone_told.begin(); it != gone_told.end();) {
-          const bool still = std::any_of(gone.begin(), gone.end(), [&](const auto& g) { return g.process == it->first; });
-          if (!still) std::cerr << me + "process '" + it->first + "' is back\n";
-          it = still ? std::next(it) : gone_told.erase(it);
-        }
-        for (const auto& g : gone) {
-          const std::string how = g.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
-                                                  : "its DDS participant was deleted: it was stopped or failed, or "
-                                                    "its end was lost on the way";
-          if (gone_limit_s > 0 && g.seconds_gone > gone_limit_s) {
-            const std::string why = "process '" + g.process + "', which feeds this one, went without finishing (" +
+        for (const auto& up : gone) {
+          const std::string how = up.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
+                                                   : "its DDS participant was deleted: it was stopped or failed, or "
+                                                     "its end was lost on the way";
+          if (gone_limit_s > 0 && up.seconds_gone > gone_limit_s) {
+            const std::string why = "process '" + up.process + "', which feeds this one, went without finishing (" +
                                     how + ") and was not back within transport.peer_timeout (" +
                                     format_seconds(gone_limit_s) + " s): this process ends with code 4";
             ex->request_stop(why, 4);
             return;
           }
-          auto told = gone_told.find(g.process);
-          if (told != gone_told.end() && g.seconds_gone < told->second + 30) continue;
-          std::cerr << me + "process '" + g.process + "', which feeds this one, went without saying it had finished (" +
+          auto told = gone_told.find(up.process);
+          if (told != gone_told.end() && up.seconds_gone < told->second + 30) continue;
+          std::cerr << me + "process '" + up.process + "', which feeds this one, went without saying it had finished (" +
                            how + "); waiting for it to come back" +
                            (gone_limit_s > 0 ? " (at most transport.peer_timeout, " + format_seconds(gone_limit_s) + " s)"
                                              : std::string(" (transport.peer_timeout: 0, no limit)")) +
                            "\n";
-          gone_told[g.process] = g.seconds_gone;
+          gone_told[up.process] = up.seconds_gone;
         }
       }
     });

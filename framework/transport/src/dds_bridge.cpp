@@ -88,7 +88,8 @@ std::string to_string_ud(const Vec& v) {
 
 // A DDS writer's GUID as two numbers (its prefix and entity id, big-endian
 // halves): how ProcessState.matched_writers names the writers a process's
-// readers have matched.
+// readers have matched. A participant's GUID, kept the same way, keys
+// Impl::participants.
 using WriterId = std::pair<std::uint64_t, std::uint64_t>;
 
 WriterId writer_id(const eprosima::fastrtps::rtps::GUID_t& g) {
@@ -441,6 +442,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     wq.reliability().kind = RELIABLE_RELIABILITY_QOS;
     wq.history().kind = KEEP_LAST_HISTORY_QOS;
     wq.history().depth = 1;
+    // A state lost on the way (a slow peer's full shared-memory port drops
+    // what arrives, the relay's data and this alike) is sent again after the
+    // next heartbeat: every 100 ms rather than Fast DDS's 3 s, so that a
+    // FINISHED is repaired well before finish() stops waiting for it.
+    wq.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100'000'000);
     ctl_writer = pub->create_datawriter(t, wq);
     DataReaderQos rq = DATAREADER_QOS_DEFAULT;
     rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -907,6 +913,12 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
 }
 
 void DdsBridge::finish(std::ostream& log) {
+  // The end is waited for 2 s. In a loaded CI run the recorder, thawed
+  // after a freeze, lost the relay's FINISHED in its full shared-memory
+  // port, and the relay left before Fast DDS's 3 s heartbeat could repair
+  // it (the recorder then waited for ever): the control writer's heartbeat
+  // is 100 ms now (create_control). Longer would hold every process that
+  // ends while a peer is frozen or stopped.
   constexpr double kDataAckS = 10.0, kEndAckS = 2.0;
   const std::string who = "tipflow run [" + impl_->opts.process + "]: ";
   for (auto& [name, w] : impl_->writers)
@@ -919,7 +931,8 @@ void DdsBridge::finish(std::ostream& log) {
   if (impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kEndAckS)) != ReturnCode_t::RETCODE_OK)
     log << who + "this process's end was not acknowledged by every peer within " +
                std::to_string(static_cast<int>(kEndAckS)) +
-               " s: a process it feeds hears of it only when this participant has gone\n"
+               " s: a peer that missed it sees this process go without finishing, and waits for it up to "
+               "transport.peer_timeout\n"
         << std::flush;
 }
 

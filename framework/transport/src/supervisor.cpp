@@ -1,12 +1,14 @@
 #include "tipflow/transport/supervisor.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <ostream>
 #include <sstream>
 #include <thread>
@@ -175,24 +177,30 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
   }
 }
 
-ShmCleanup clean_stale_shared_memory() {
+ShmCleanup remove_dead_segments(const std::string& dir) {
   ShmCleanup c;
-  FILE* p = popen("fastdds shm clean 2>&1", "r");
-  if (p == nullptr) return c;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p)) c.output += buf;
-  const int st = pclose(p);
-  c.ran = st != -1 && WIFEXITED(st) && WEXITSTATUS(st) == 0;
-  // Its summary: "N zombie ports cleaned", "N zombie segments cleaned".
-  const auto count = [&](const std::string& what) {
-    const auto at = c.output.find(" zombie " + what + " cleaned");
-    if (at == std::string::npos) return 0;
-    auto begin = c.output.rfind('\n', at);
-    begin = begin == std::string::npos ? 0 : begin + 1;
-    return std::atoi(c.output.c_str() + begin);
-  };
-  c.segments = count("segments");
-  c.ports = count("ports");
+  std::error_code ec;
+  std::vector<std::filesystem::path> locks;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() == 9 + 16 + 3 && n.rfind("fastrtps_", 0) == 0 && n.compare(25, 3, "_el") == 0 &&
+        n.find_first_not_of("0123456789abcdef", 9) == 25)
+      locks.push_back(e.path());
+  }
+  for (const auto& lock : locks) {
+    const int fd = open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      ++c.in_use;
+      close(fd);
+      continue;
+    }
+    const std::filesystem::path segment = lock.string().substr(0, lock.string().size() - 3);
+    const auto size = std::filesystem::file_size(segment, ec);
+    if (std::filesystem::remove(segment, ec)) ++c.segments, c.bytes += ec ? 0 : size;
+    std::filesystem::remove(lock, ec);
+    close(fd);
+  }
   return c;
 }
 

@@ -1,7 +1,7 @@
 # Not tipflow_add_test: the distributed tests create network namespaces and
 # run several processes, so CTest must serialise them (RESOURCE_LOCK) and
 # bound them (TIMEOUT); the Catch2 discovery takes those properties here.
-add_executable(tipflow_dds_tests test_config.cpp test_wire.cpp test_seq_gaps.cpp test_distributed.cpp)
+add_executable(tipflow_dds_tests test_config.cpp test_wire.cpp test_seq_gaps.cpp test_shm_cleanup.cpp test_distributed.cpp)
 target_link_libraries(tipflow_dds_tests PRIVATE tipflow_catch_main tipflow_dds)
 # test_wire.cpp checks the transport's private type support (src/type_table.hpp).
 target_include_directories(tipflow_dds_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../src)

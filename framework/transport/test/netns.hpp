@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
@@ -182,7 +183,14 @@ class Background {
     std::ifstream f(log_);
     std::stringstream s;
     s << f.rdbuf();
-    return s.str() + timeout_note_;
+    std::string text = s.str();
+    if (!timeout_note_.empty()) {
+      // The note goes where the log stood at SIGTERM; what it printed after
+      // follows, then what was left running.
+      const std::size_t at = std::min(term_at_, text.size());
+      text = text.substr(0, at) + timeout_note_ + text.substr(at) + after_note_;
+    }
+    return text;
   }
 
  private:
@@ -218,13 +226,16 @@ class Background {
   void stop_after_timeout(double timeout_s) {
     timeout_note_ = "\n[test] no exit after " + std::to_string(static_cast<int>(timeout_s)) +
                     " s; its processes (pid, state, wait channel, command):\n" + group_snapshot() +
-                    "[test] SIGTERM sent; what follows in the log above came after it, for at most 20 s\n";
+                    "[test] SIGTERM sent; what follows came after it, for at most 20 s\n";
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(log_, ec);
+    term_at_ = ec ? 0 : static_cast<std::size_t>(size);
     kill(pid_, SIGTERM);
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     int st = 0;
     while (waitpid(pid_, &st, WNOHANG) != pid_) {
       if (std::chrono::steady_clock::now() > end) {
-        timeout_note_ += "[test] still running 20 s after SIGTERM:\n" + group_snapshot() + "[test] SIGKILL sent\n";
+        after_note_ = "[test] still running 20 s after SIGTERM:\n" + group_snapshot() + "[test] SIGKILL sent\n";
         kill(-pid_, SIGKILL);
         waitpid(pid_, nullptr, 0);
         break;
@@ -235,7 +246,8 @@ class Background {
     reaped_ = true;
   }
 
-  std::string timeout_note_;
+  std::string timeout_note_, after_note_;
+  std::size_t term_at_ = 0;  // the log's size when SIGTERM was sent
   std::string log_;
   pid_t pid_ = -1;
   bool reaped_ = false;

@@ -534,9 +534,8 @@ TEST_CASE("a process killed with SIGKILL is restarted by the supervisor and the 
   CHECK(recorded_seq(out, firsts[0]));
   CHECK(recorded_seq(out, firsts[1]));
   // The killed relay's segment, and those of the processes that then left
-  // without closing DDS, are removed by `fastdds shm clean` at the end.
-  CHECK(run.log().find("tipflow run: removed the Fast DDS shared-memory files of processes that died (fastdds shm "
-                       "clean: ") != std::string::npos);
+  // without closing DDS, are removed at the end.
+  CHECK(run.log().find(" in /dev/shm that processes which died had left") != std::string::npos);
   CHECK(shm_segments(ns).empty());
 }
 
@@ -657,19 +656,27 @@ TEST_CASE("a process whose feeder goes without finishing waits for it to come ba
   // participant is deleted, which is all the recorder sees.
   first.signal(SIGTERM);
   CHECK(first.wait(60) == 0);
-  const std::string deleted = "its DDS participant was deleted: it was stopped or failed, or its end was lost on the way";
+  // Its participant's disposal is sent once, best effort: if it is lost,
+  // the recorder learns of the source's end from its lease (20 s) instead.
+  const auto said_either = [&](const std::string& before, const std::string& after) {
+    const std::string log = sink.log();
+    for (const char* how : {"its DDS participant was deleted: it was stopped or failed, or its end was lost on the way",
+                            "its DDS lease ran out: killed, hung or cut off"})
+      if (log.find(before + how + after) != std::string::npos) return true;
+    return false;
+  };
   if (!comes_back) {
-    const int cs = sink.wait(60);
+    const int cs = sink.wait(90);
     INFO(sink.log());
     CHECK(cs == 4);
-    CHECK(sink.log().find("process 'src', which feeds this one, went without finishing (" + deleted +
-                          ") and was not back within transport.peer_timeout (10 s): this process ends with code 4") !=
-          std::string::npos);
+    CHECK(said_either("process 'src', which feeds this one, went without finishing (",
+                      ") and was not back within transport.peer_timeout (10 s): this process ends with code 4"));
     return;
   }
-  REQUIRE(tt::eventually([&] { return sink.log().find("went without saying it had finished") != std::string::npos; }));
-  CHECK(sink.log().find("process 'src', which feeds this one, went without saying it had finished (" + deleted +
-                        "); waiting for it to come back (at most transport.peer_timeout, 60 s)") != std::string::npos);
+  CHECK(tt::eventually([&] {
+    return said_either("process 'src', which feeds this one, went without saying it had finished (",
+                       "); waiting for it to come back (at most transport.peer_timeout, 60 s)\n");
+  }));
   tt::Background second(ns.exec(kBin + " run " + graph + kPlugins + " --process src --arg count=30"),
                         tmp("gone_src2.log"));
   const int c2 = second.wait(60), cs = sink.wait(60);

@@ -6,6 +6,7 @@
 // stopped (SIGTERM, then SIGKILL after a grace period) on request.
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <iosfwd>
 #include <string>
@@ -56,19 +57,24 @@ struct ChildOutcome {
 std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& children, const std::atomic<bool>& stop,
                                     std::ostream& log, double grace_s = 5.0, bool lockstep = false);
 
-// What `fastdds shm clean` (Debian's fastdds-tools, eProsima's own tool)
-// removed from /dev/shm: the shared-memory segments and ports of Fast DDS
-// participants whose process is gone (their lock files are free). A process
+// The Fast DDS shared-memory segments in `dir` whose owner process is gone,
+// removed. A participant's segment is `fastrtps_` and 16 random hex digits
+// (transport.shm_segment_bytes, 4 MiB by default), and its owner holds an
+// exclusive flock on the segment's `_el` file while it lives. A process
 // killed, or one that leaves without closing DDS after a peer died
-// (kStopAfterPeerDied), leaves its segment (transport.shm_segment_bytes,
-// 4 MiB by default) for ever otherwise: 479 MB of them had piled up here
-// from test and manual runs. Live participants' files are never touched.
+// (kStopAfterPeerDied), leaves both for good: 479 MB of them had piled up
+// here from test and manual runs. Written here rather than calling eProsima's
+// `fastdds shm clean` (fastdds-tools), which also removes ports: a port's
+// number, unlike a segment's name, is reused by the next participant that
+// takes it, and the tool releases a port's lock before it removes the files.
+// Each segment is removed while its lock is held here, so no live
+// participant's segment is ever touched. Data-sharing pools
+// (`fast_datasharing_*`) carry no owner lock and are left alone.
 struct ShmCleanup {
-  bool ran = false;   // false: the tool is not installed (or could not run)
-  int segments = 0;   // zombie segments removed
-  int ports = 0;      // zombie ports removed
-  std::string output; // what the tool printed
+  int segments = 0;         // removed
+  std::uintmax_t bytes = 0;  // their size
+  int in_use = 0;           // segments whose owner lives
 };
-ShmCleanup clean_stale_shared_memory();
+ShmCleanup remove_dead_segments(const std::string& dir = "/dev/shm");
 
 }  // namespace tipflow::transport
