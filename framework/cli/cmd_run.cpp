@@ -168,7 +168,7 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
 // missed any, one write each (the processes share stderr).
 void print_reader_losses(const tr::DdsBridge& bridge, const std::string& process) {
   for (const auto& t : bridge.reader_tallies()) {
-    if (t.missing == 0 && t.before_first == 0) continue;
+    if (t.missing == 0 && t.before_first == 0 && t.after_last == 0) continue;
     std::ostringstream out;
     out << "tipflow run [" << process << "]: the DDS reader of " << t.topic << " (from process '" << t.peer_process
         << "', depth " << t.depth << ") took " << t.taken << " messages";
@@ -179,6 +179,9 @@ void print_reader_losses(const tr::DdsBridge& bridge, const std::string& process
       out << "; " << t.before_first << " had been written before the first it took from "
           << (t.writers > 1 ? "each of its " + std::to_string(t.writers) + " writers (in all)" : std::string("its writer"))
           << " (it joined a running writer, or its queue was replaced while this process waited for its peers)";
+    if (t.after_last)
+      out << "; " << t.after_last << " written after the last it took never reached it (by the count its writer "
+          << "announced when it finished)";
     std::cerr << out.str() + "\n";
   }
 }

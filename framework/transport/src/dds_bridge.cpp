@@ -139,6 +139,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     bool loanable = false;        // data-shared plain type: loan() lends its samples
     Endpoint primary_to;          // the one remote edge whose send() writes
     std::set<std::string> peers;  // processes reading it
+    // Samples written (send() and loans), announced with FINISHED.
+    std::shared_ptr<std::atomic<std::uint64_t>> written = std::make_shared<std::atomic<std::uint64_t>>(0);
   };
   struct Reader {
     DataReader* r = nullptr;
@@ -218,6 +220,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::map<std::string, std::set<std::string>> tipflow_readers;
   // Process -> the writers its readers had matched at its last MATCHED.
   std::map<std::string, std::set<WriterId>> matched_by;
+  // A finished process's data writers -> how many samples each wrote.
+  std::map<WriterId, std::uint64_t> written_by;
 
   // This process's own announcements: one at a time (announce_m, taken
   // before m), so that a MATCHED sent again when a reader matches a new
@@ -551,6 +555,11 @@ struct DdsBridge::Impl : public DomainParticipantListener {
         for (const auto& [name, r] : readers)
           for (const auto& [hi, lo] : r.matched) s.matched_writers().push_back(hi), s.matched_writers().push_back(lo);
     }
+    if (state == control::STATE_FINISHED)
+      for (const auto& [name, w] : writers) {
+        const auto [hi, lo] = writer_id(w.w->guid());
+        s.written().insert(s.written().end(), {hi, lo, w.written->load()});
+      }
     ctl_writer->write(&s);
   }
 
@@ -588,6 +597,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
         std::lock_guard lk(m);
         const std::string p = s.process().to_string();
         states[p] = s.state();
+        for (std::size_t k = 0; k + 2 < s.written().size(); k += 3)
+          written_by[{s.written()[k], s.written()[k + 1]}] = s.written()[k + 2];
         auto& ids = matched_by[p];
         ids.clear();
         for (std::size_t k = 0; k + 1 < s.matched_writers().size(); k += 2)
@@ -822,6 +833,7 @@ void DdsBridge::send(const ConnectionDecl& edge, const AnyMessage& m) {
   // A lock-step writer waits (in steps of max_blocking_time) while its reader catches up.
   while (!w.ops->write(*w.w, m))
     if (!impl_->opts.lockstep || stop_.load()) return;
+  w.written->fetch_add(1, std::memory_order_relaxed);
 }
 
 LoanAny DdsBridge::loan(const std::vector<const ConnectionDecl*>& edges, std::string_view type) {
@@ -844,8 +856,9 @@ LoanAny DdsBridge::loan(const std::vector<const ConnectionDecl*>& edges, std::st
   // After a write that failed (a full reliable history) the sample is still
   // ours and goes back, as an unpublished one does; the message is lost as
   // a failed send() loses it.
-  a.finish = [dw = w->w, sample](bool publish) mutable {
+  a.finish = [dw = w->w, written = w->written, sample](bool publish) mutable {
     if (!publish || !dw->write(sample)) dw->discard_loan(sample);
+    else written->fetch_add(1, std::memory_order_relaxed);
   };
   return a;
 }
@@ -1065,9 +1078,19 @@ AnyMessage DdsBridge::take(const ConnectionDecl& edge, std::uint64_t publish_key
 
 std::vector<ReaderTally> DdsBridge::reader_tallies() const {
   std::vector<ReaderTally> out;
+  std::map<WriterId, std::uint64_t> written;
+  {
+    std::lock_guard lk(impl_->m);
+    written = impl_->written_by;
+  }
   for (auto& [name, r] : impl_->readers) {
     std::lock_guard lk(r.gaps_m);
-    out.push_back({name, r.peer, r.depth, r.gaps.taken(), r.gaps.missing(), r.gaps.before_first(), r.gaps.writers()});
+    const auto after = r.gaps.after_last([&](const eprosima::fastrtps::rtps::GUID_t& g) {
+      const auto it = written.find(writer_id(g));
+      return it == written.end() ? std::uint64_t{0} : it->second;
+    });
+    out.push_back(
+        {name, r.peer, r.depth, r.gaps.taken(), r.gaps.missing(), r.gaps.before_first(), r.gaps.writers(), after});
   }
   return out;
 }

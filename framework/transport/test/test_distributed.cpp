@@ -443,7 +443,7 @@ std::string chain_with_depths(const std::string& name, const std::string& to_rel
 // counts (cmd_run.cpp, print_reader_losses); found false when there is none.
 struct ReaderReport {
   bool found = false;
-  long long taken = 0, missing = 0, before_first = 0;
+  long long taken = 0, missing = 0, before_first = 0, after_last = 0;
   std::string line;
 };
 ReaderReport reader_report(const std::string& log, const std::string& process, const std::string& topic) {
@@ -457,6 +457,7 @@ ReaderReport reader_report(const std::string& log, const std::string& process, c
   if (std::regex_search(r.line, m, std::regex(R"(took (\d+) messages)"))) r.taken = std::stoll(m[1]);
   if (std::regex_search(r.line, m, std::regex(R"(; (\d+) others in between never reached it)"))) r.missing = std::stoll(m[1]);
   if (std::regex_search(r.line, m, std::regex(R"(; (\d+) had been written before the first)"))) r.before_first = std::stoll(m[1]);
+  if (std::regex_search(r.line, m, std::regex(R"(; (\d+) written after the last it took)"))) r.after_last = std::stoll(m[1]);
   return r;
 }
 
@@ -613,11 +614,11 @@ TEST_CASE("what a DDS reader never took is reported: a recorder stopped (SIGSTOP
   // have had its queue replaced while its process waited for the recorder:
   // then it says so too).
   const long long forwarded = number_after(log.substr(log.find("  relay ")), " runs, ");
-  CHECK(sink_report.taken + sink_report.missing + sink_report.before_first == forwarded);
+  CHECK(sink_report.taken + sink_report.missing + sink_report.before_first + sink_report.after_last == forwarded);
   const auto mid_report = reader_report(log, "mid", "tipflow/dds_chain/source/out");
   if (mid_report.found) {
     INFO(mid_report.line);
-    CHECK(mid_report.taken + mid_report.missing + mid_report.before_first == 1500);
+    CHECK(mid_report.taken + mid_report.missing + mid_report.before_first + mid_report.after_last == 1500);
   }
 }
 

@@ -30,3 +30,16 @@ TEST_CASE("a reader's tally: numbers skipped between one writer's samples are mi
   g.saw(7, 20);
   CHECK(g.missing() == 11);
 }
+
+TEST_CASE("what a writer wrote after the last sample taken from it counts once its count is known") {
+  SeqGaps<int> g;
+  for (const std::int64_t s : {1, 2, 3, 7}) g.saw(1, s);
+  g.saw(2, 5);
+  // Unknown counts (0) add nothing; a count at or below the last taken adds nothing.
+  CHECK(g.after_last([](int) { return std::uint64_t{0}; }) == 0);
+  CHECK(g.after_last([](int w) { return std::uint64_t(w == 1 ? 7 : 4); }) == 0);
+  // Writer 1 wrote 10 (8, 9, 10 never came), writer 2 wrote 9 (6..9).
+  CHECK(g.after_last([](int w) { return std::uint64_t(w == 1 ? 10 : 9); }) == 7);
+  // Gaps between taken samples stay apart from it.
+  CHECK(g.missing() == 3);
+}

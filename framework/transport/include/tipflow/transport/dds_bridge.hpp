@@ -44,6 +44,9 @@ struct ReaderTally {
   std::uint64_t missing = 0;       // skipped between samples of one writer: never reached this process
   std::uint64_t before_first = 0;  // written before the first sample taken from each writer
   std::size_t writers = 0;         // writers it took from (a restarted peer is a new one)
+  // Written after the last sample taken from each writer, by the count the
+  // writer's process announced when it finished (0 until then): lost.
+  std::uint64_t after_last = 0;
 };
 
 // A process feeding this one whose every DDS participant has gone while it

@@ -39,6 +39,17 @@ class SeqGaps {
   // Written by each writer before the first sample taken from it.
   std::uint64_t before_first() const { return before_first_; }
   std::size_t writers() const { return last_.size(); }
+  // Written after the last sample taken from each writer, where
+  // `written_by(writer)` gives how many that writer wrote (0: unknown).
+  template <class F>
+  std::uint64_t after_last(F written_by) const {
+    std::uint64_t n = 0;
+    for (const auto& [w, last] : last_) {
+      const std::uint64_t total = written_by(w);
+      if (total > static_cast<std::uint64_t>(last)) n += total - static_cast<std::uint64_t>(last);
+    }
+    return n;
+  }
 
  private:
   std::map<WriterKey, std::int64_t> last_;
