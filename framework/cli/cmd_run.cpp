@@ -222,6 +222,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   };
   RunResult r;
   bool signalled = false, peer_died = false;
+  std::string gave_up;  // why this process stopped for a lost feeder (said to the processes it feeds)
   {
     SignalWatcher signals([&](bool peer_died) {
       bridge->stop(peer_died);
@@ -272,15 +273,23 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
           ex->request_stop("every process feeding this one has finished");
           return;
         }
+        if (const auto up = bridge->upstream_gave_up()) {
+          gave_up = "process '" + up->process + "' gave up: " + up->reason;
+          ex->request_stop("process '" + up->process + "', which feeds this one, gave up: " + up->reason +
+                               ": this process ends with code 4",
+                           4);
+          return;
+        }
         for (const auto& up : gone) {
           const std::string how = up.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
                                                    : "its DDS participant was deleted: it was stopped or failed, or "
                                                      "its end was lost on the way";
           if (gone_limit_s > 0 && up.seconds_gone > gone_limit_s) {
-            const std::string why = "process '" + up.process + "', which feeds this one, went without finishing (" +
-                                    how + ") and was not back within transport.peer_timeout (" +
-                                    format_seconds(gone_limit_s) + " s): this process ends with code 4";
-            ex->request_stop(why, 4);
+            const std::string rest = " went without finishing (" + how + ") and was not back within transport.peer_timeout (" +
+                                     format_seconds(gone_limit_s) + " s)";
+            gave_up = "process '" + up.process + "'" + rest;
+            ex->request_stop("process '" + up.process + "', which feeds this one," + rest + ": this process ends with code 4",
+                             4);
             return;
           }
           auto told = gone_told.find(up.process);
@@ -310,6 +319,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     r.exit_code = 3;
   }
   if (r.exit_code == 0 && !signalled) bridge->finish(std::cerr);
+  if (!gave_up.empty() && !signalled) bridge->give_up(gave_up, std::cerr);
   print_summary(r, opts.process);
   print_reader_losses(*bridge, opts.process);
   if (peer_died) return leave_without_dds(r.exit_code);

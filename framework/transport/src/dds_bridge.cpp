@@ -215,6 +215,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   std::string refusal;
   std::string refused_process;
   std::map<std::string, std::uint32_t> states;  // process -> control::STATE_*
+  std::map<std::string, std::string> reasons;   // process -> the reason of its last state (STATE_GAVE_UP)
   // Topic -> the tipflow processes of this graph discovered reading it (a
   // foreign reader, such as a Cyclone DDS tool, names no process).
   std::map<std::string, std::set<std::string>> tipflow_readers;
@@ -536,16 +537,17 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     }
   }
 
-  void announce(std::uint32_t state) {
+  void announce(std::uint32_t state, const std::string& reason = {}) {
     std::lock_guard once(announce_m);
-    write_state(state);
+    write_state(state, reason);
   }
 
   // Caller holds announce_m.
-  void write_state(std::uint32_t state) {
+  void write_state(std::uint32_t state, const std::string& reason = {}) {
     control::ProcessState s;
     s.process(eprosima::fastrtps::fixed_string<64>(opts.process));
     s.state(state);
+    s.reason(reason);
     s.incarnation(static_cast<std::uint64_t>(getpid()));
     {
       std::lock_guard lk(m);
@@ -597,6 +599,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
         std::lock_guard lk(m);
         const std::string p = s.process().to_string();
         states[p] = s.state();
+        reasons[p] = s.reason();
         for (std::size_t k = 0; k + 2 < s.written().size(); k += 3)
           written_by[{s.written()[k], s.written()[k + 1]}] = s.written()[k + 2];
         auto& ids = matched_by[p];
@@ -784,7 +787,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       for (const auto& p : t->second) {
         if (!w.peers.count(p)) continue;  // not a reader the graph gives this topic (another run of the graph)
         const auto s = states.find(p);
-        if (s != states.end() && s->second == control::STATE_FINISHED) continue;
+        if (s != states.end() && (s->second == control::STATE_FINISHED || s->second == control::STATE_GAVE_UP)) continue;
         const auto ids = matched_by.find(p);
         if (s == states.end() || s->second != control::STATE_MATCHED || ids == matched_by.end() || !ids->second.count(mine))
           out.push_back("process '" + p + "' (its reader of " + name + " to match this writer)");
@@ -982,6 +985,23 @@ bool DdsBridge::upstreams_finished() const {
   return true;
 }
 
+void DdsBridge::give_up(const std::string& reason, std::ostream& log) {
+  impl_->announce(control::STATE_GAVE_UP, reason);
+  if (impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0)) != ReturnCode_t::RETCODE_OK)
+    log << "tipflow run [" + impl_->opts.process + "]: that it gave up was not acknowledged by every peer within 2 s\n"
+        << std::flush;
+}
+
+std::optional<GaveUp> DdsBridge::upstream_gave_up() const {
+  std::lock_guard lk(impl_->m);
+  for (const auto& [name, r] : impl_->readers)
+    if (auto st = impl_->states.find(r.peer); st != impl_->states.end() && st->second == control::STATE_GAVE_UP) {
+      const auto why = impl_->reasons.find(r.peer);
+      return GaveUp{r.peer, why == impl_->reasons.end() ? std::string() : why->second};
+    }
+  return std::nullopt;
+}
+
 std::vector<GoneUpstream> DdsBridge::upstreams_gone() const {
   std::lock_guard lk(impl_->m);
   std::vector<GoneUpstream> out;
@@ -989,7 +1009,8 @@ std::vector<GoneUpstream> DdsBridge::upstreams_gone() const {
   const auto now = Clock::now();
   for (const auto& [name, r] : impl_->readers) {
     if (!seen.insert(r.peer).second) continue;
-    if (auto st = impl_->states.find(r.peer); st != impl_->states.end() && st->second == control::STATE_FINISHED)
+    if (auto st = impl_->states.find(r.peer);
+        st != impl_->states.end() && (st->second == control::STATE_FINISHED || st->second == control::STATE_GAVE_UP))
       continue;
     const auto d = impl_->departed.find(r.peer);
     if (d == impl_->departed.end()) continue;

@@ -695,6 +695,40 @@ TEST_CASE("a process whose feeder goes without finishing waits for it to come ba
   CHECK(seq(rec.size() - 31) >= 4);
 }
 
+TEST_CASE("a process that gives up for a lost feeder says so, and the process it feeds stops at once, naming the cause") {
+  // The chain src -> mid -> sink, each run on its own; peer_timeout 10.
+  tt::Netns ns("gaveup");
+  const std::string out = tmp("gaveup.txt");
+  fs::remove(out);
+  std::string chain = file_bytes(kGraphs + "dds_chain.yaml");
+  const std::string timeout = "peer_timeout: 60";
+  REQUIRE(chain.find(timeout) != std::string::npos);
+  chain.replace(chain.find(timeout), timeout.size(), "peer_timeout: 10");
+  const std::string graph = write_file("gaveup_chain.yaml", chain);
+  const auto run = [&](const std::string& process, const std::string& extra) {
+    return std::make_unique<tt::Background>(
+        ns.exec(kBin + " run " + graph + kPlugins + " --no-status --process " + process + extra),
+        tmp("gaveup_" + process + ".log"));
+  };
+  auto sink = run("sink", " --arg out=" + out);
+  auto mid = run("mid", "");
+  auto src = run("src", " --arg count=100000 --arg rate=200");
+  REQUIRE(tt::eventually([&] { return tt::lines(out).size() >= 5; }));
+  src->signal(SIGTERM);
+  CHECK(src->wait(60) == 0);
+  const int cm = mid->wait(90), cs = sink->wait(30);
+  INFO(mid->log() << "\n---\n" << sink->log());
+  CHECK(cm == 4);
+  CHECK(cs == 4);
+  CHECK(mid->log().find("process 'src', which feeds this one, went without finishing (") != std::string::npos);
+  // The recorder names the relay and, through it, the source; without the
+  // relay's word it would have waited its own 10 s and named the relay only.
+  CHECK(sink->log().find("process 'mid', which feeds this one, gave up: process 'src' went without finishing (") !=
+        std::string::npos);
+  CHECK(sink->log().find("and was not back within transport.peer_timeout (10 s): this process ends with code 4") !=
+        std::string::npos);
+}
+
 TEST_CASE("processes that disagree on an edge's message type refuse each other, naming both sides") {
   tt::Netns ns("mismatch");
   tt::Background a(ns.exec(kBin + " run " + kGraphs + "dds_mismatch_a.yaml" + kPlugins + " --process a"), tmp("mm_a.log"));

@@ -52,6 +52,12 @@ struct ReaderTally {
 // A process feeding this one whose every DDS participant has gone while it
 // had not said it finished: it ended without its end reaching this process,
 // or it died (see DdsBridge::upstreams_gone).
+// A process feeding this one that gave up (DdsBridge::give_up), and why.
+struct GaveUp {
+  std::string process;
+  std::string reason;
+};
+
 struct GoneUpstream {
   std::string process;
   bool lease_expired = false;  // dropped when its lease ran out (killed, hung, cut off), not removed by itself
@@ -106,6 +112,14 @@ class DdsBridge final : public EdgeBridge {
   // discovery; a restarted one has a new participant, and is back as soon
   // as that is discovered). Empty while each has one.
   std::vector<GoneUpstream> upstreams_gone() const;
+  // This process ends without its work done because a process feeding it
+  // was lost: says so, with `reason`, on the control topic (in place of
+  // finish()), so that the processes it feeds stop at once, naming the
+  // cause, instead of waiting for it to come back. An unacknowledged
+  // announcement is said on `log`.
+  void give_up(const std::string& reason, std::ostream& log);
+  // A process feeding this one that gave up (the first found), if any.
+  std::optional<GaveUp> upstream_gave_up() const;
   bool has_remote_inputs() const;
 
   // Lock-step (see EdgeBridge).
