@@ -14,6 +14,7 @@
 #include <iomanip>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -150,9 +151,9 @@ int run_supervised(const Args& args, const ResolvedGraph& g, const std::string& 
   // the others' codes (4: a peer left; a crash is named above) follow from it.
   for (const auto& o : out)
     if (o.ended_run && !stop.load()) code = o.exit_code;
-  // A process that died (or was restarted after dying), and every one that
-  // then left without closing DDS, left its Fast DDS shared-memory segment.
-  if (std::any_of(out.begin(), out.end(), [](const auto& o) { return o.exit_code > 128 || o.restarts > 0; })) {
+  // A process that died, and every one that then left without closing DDS,
+  // left its Fast DDS shared-memory segment.
+  if (std::any_of(out.begin(), out.end(), [](const auto& o) { return o.died; })) {
     const auto c = tr::remove_dead_segments();
     if (c.segments > 0)
       std::cerr << "tipflow run: removed " << c.segments << " Fast DDS shared-memory segment"
@@ -192,6 +193,73 @@ std::string format_seconds(double s) {
   out << s;
   return out.str();
 }
+
+// A live process's watch on the processes feeding it, polled every 50 ms.
+// It ends when they have all finished. One that goes without saying it
+// finished (it died, or its end never reached this process) is waited for:
+// a restarted one is back once its new participant is discovered. With a
+// transport.peer_timeout, past it this process ends with code 4, as a
+// lock-step run does when a peer leaves, and gives up in turn (its own
+// feeders' reason passed on); without one it waits on, saying so every 30 s.
+// One that gave up stops this one at once.
+class FeederWatch {
+ public:
+  struct Stop {
+    std::string reason;   // the run's, for its summary
+    int code = 0;
+    std::string gave_up;  // what this process tells those it feeds (DdsBridge::give_up); empty: it finishes
+  };
+
+  FeederWatch(const tr::DdsBridge& bridge, const std::string& process, double limit_s)
+      : bridge_(bridge), me_("tipflow run [" + process + "]: "), limit_s_(limit_s) {}
+
+  std::optional<Stop> poll() {
+    // Who is back first: a feeder that returns and soon finishes is still
+    // said to be back.
+    const auto gone = bridge_.upstreams_gone();
+    for (auto it = told_.begin(); it != told_.end();) {
+      const bool still = std::any_of(gone.begin(), gone.end(), [&](const auto& up) { return up.process == it->first; });
+      if (!still) std::cerr << me_ + "process '" + it->first + "' is back\n";
+      it = still ? std::next(it) : told_.erase(it);
+    }
+    if (bridge_.upstreams_finished()) return Stop{"every process feeding this one has finished", 0, {}};
+    if (const auto up = bridge_.upstream_gave_up())
+      return give_up(up->process, " gave up: " + up->reason, ", which feeds this one, gave up: " + up->reason);
+    for (const auto& up : gone) {
+      const std::string how = up.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
+                                               : "its DDS participant was deleted: it was stopped or failed, or its "
+                                                 "end was lost on the way";
+      if (limit_s_ > 0 && up.seconds_gone > limit_s_) {
+        const std::string rest = " went without finishing (" + how +
+                                 ") and was not back within transport.peer_timeout (" + format_seconds(limit_s_) +
+                                 " s)";
+        return give_up(up.process, rest, ", which feeds this one," + rest);
+      }
+      const auto told = told_.find(up.process);
+      if (told != told_.end() && up.seconds_gone < told->second + 30) continue;
+      std::cerr << me_ + "process '" + up.process + "', which feeds this one, went without saying it had finished (" +
+                       how + "); waiting for it to come back" +
+                       (limit_s_ > 0 ? " (at most transport.peer_timeout, " + format_seconds(limit_s_) + " s)"
+                                     : std::string(" (transport.peer_timeout: 0, no limit)")) +
+                       "\n";
+      told_[up.process] = up.seconds_gone;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  // Code 4, the cause told on as "process 'X'<told>" and summarised here
+  // as "process 'X'<here>".
+  static Stop give_up(const std::string& process, const std::string& told, const std::string& here) {
+    return Stop{"process '" + process + "'" + here + ": this process ends with code 4", 4,
+                "process '" + process + "'" + told};
+  }
+
+  const tr::DdsBridge& bridge_;
+  const std::string me_;
+  const double limit_s_;
+  std::map<std::string, double> told_;  // gone process -> seconds gone when last said
+};
 
 // One process of the graph, its remote edges on DDS.
 int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& host, const tr::TransportConfig& cfg) {
@@ -243,15 +311,7 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
     std::mutex wm;
     std::condition_variable wcv;
     bool done = false;
-    // A process feeding this one that goes without saying it finished (it
-    // died, or its end never reached this process) is waited for: a
-    // restarted one is back once its new participant is discovered. With a
-    // transport.peer_timeout, past it this process ends with code 4, as a
-    // lock-step run does when a peer leaves; without one it waits on,
-    // saying so every 30 s.
-    const double gone_limit_s = cfg.peer_timeout_s;
-    std::map<std::string, double> gone_told;  // process -> seconds gone when last said
-    const std::string me = "tipflow run [" + opts.process + "]: ";
+    FeederWatch feeders(*bridge, opts.process, cfg.peer_timeout_s);
     std::thread watch([&] {
       std::unique_lock lk(wm);
       while (!wcv.wait_for(lk, std::chrono::milliseconds(50), [&] { return done; })) {
@@ -260,46 +320,10 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
           return;
         }
         if (opts.deterministic || !bridge->has_remote_inputs()) continue;
-        // Who is back first: a feeder that returns and soon finishes is
-        // still said to be back.
-        const auto gone = bridge->upstreams_gone();
-        for (auto it = gone_told.begin(); it != gone_told.end();) {
-          const bool still =
-              std::any_of(gone.begin(), gone.end(), [&](const auto& up) { return up.process == it->first; });
-          if (!still) std::cerr << me + "process '" + it->first + "' is back\n";
-          it = still ? std::next(it) : gone_told.erase(it);
-        }
-        if (bridge->upstreams_finished()) {
-          ex->request_stop("every process feeding this one has finished");
+        if (auto stop = feeders.poll()) {
+          gave_up = stop->gave_up;
+          ex->request_stop(stop->reason, stop->code);
           return;
-        }
-        if (const auto up = bridge->upstream_gave_up()) {
-          gave_up = "process '" + up->process + "' gave up: " + up->reason;
-          ex->request_stop("process '" + up->process + "', which feeds this one, gave up: " + up->reason +
-                               ": this process ends with code 4",
-                           4);
-          return;
-        }
-        for (const auto& up : gone) {
-          const std::string how = up.lease_expired ? "its DDS lease ran out: killed, hung or cut off"
-                                                   : "its DDS participant was deleted: it was stopped or failed, or "
-                                                     "its end was lost on the way";
-          if (gone_limit_s > 0 && up.seconds_gone > gone_limit_s) {
-            const std::string rest = " went without finishing (" + how + ") and was not back within transport.peer_timeout (" +
-                                     format_seconds(gone_limit_s) + " s)";
-            gave_up = "process '" + up.process + "'" + rest;
-            ex->request_stop("process '" + up.process + "', which feeds this one," + rest + ": this process ends with code 4",
-                             4);
-            return;
-          }
-          auto told = gone_told.find(up.process);
-          if (told != gone_told.end() && up.seconds_gone < told->second + 30) continue;
-          std::cerr << me + "process '" + up.process + "', which feeds this one, went without saying it had finished (" +
-                           how + "); waiting for it to come back" +
-                           (gone_limit_s > 0 ? " (at most transport.peer_timeout, " + format_seconds(gone_limit_s) + " s)"
-                                             : std::string(" (transport.peer_timeout: 0, no limit)")) +
-                           "\n";
-          gone_told[up.process] = up.seconds_gone;
         }
       }
     });

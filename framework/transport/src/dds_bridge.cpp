@@ -542,6 +542,24 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     write_state(state, reason);
   }
 
+  // announce(), then waits up to `wait_s` for every peer to acknowledge it;
+  // says on `log` when one has not ("this process's end", "that it gave up").
+  void announce_confirmed(std::uint32_t state, const std::string& reason, double wait_s, std::ostream& log,
+                          const std::string& what, const std::string& consequence) {
+    announce(state, reason);
+    if (ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(wait_s)) != ReturnCode_t::RETCODE_OK)
+      log << "tipflow run [" + opts.process + "]: " + what + " was not acknowledged by every peer within " +
+                 std::to_string(static_cast<int>(wait_s)) + " s" + consequence + "\n"
+          << std::flush;
+  }
+
+  // Process `p` has said it will send nothing more (finished or gave up).
+  // Caller holds m.
+  bool has_ended(const std::string& p) const {
+    const auto s = states.find(p);
+    return s != states.end() && (s->second == control::STATE_FINISHED || s->second == control::STATE_GAVE_UP);
+  }
+
   // Caller holds announce_m.
   void write_state(std::uint32_t state, const std::string& reason = {}) {
     control::ProcessState s;
@@ -786,8 +804,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       const WriterId mine = writer_id(w.w->guid());
       for (const auto& p : t->second) {
         if (!w.peers.count(p)) continue;  // not a reader the graph gives this topic (another run of the graph)
+        if (has_ended(p)) continue;
         const auto s = states.find(p);
-        if (s != states.end() && (s->second == control::STATE_FINISHED || s->second == control::STATE_GAVE_UP)) continue;
         const auto ids = matched_by.find(p);
         if (s == states.end() || s->second != control::STATE_MATCHED || ids == matched_by.end() || !ids->second.count(mine))
           out.push_back("process '" + p + "' (its reader of " + name + " to match this writer)");
@@ -943,13 +961,9 @@ void DdsBridge::finish(std::ostream& log) {
                  std::to_string(static_cast<int>(kDataAckS)) +
                  " s: a reader still running may not have what it wrote last\n"
           << std::flush;
-  impl_->announce(control::STATE_FINISHED);
-  if (impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kEndAckS)) != ReturnCode_t::RETCODE_OK)
-    log << who + "this process's end was not acknowledged by every peer within " +
-               std::to_string(static_cast<int>(kEndAckS)) +
-               " s: a peer that missed it sees this process go without finishing, and waits for it up to "
-               "transport.peer_timeout\n"
-        << std::flush;
+  impl_->announce_confirmed(control::STATE_FINISHED, {}, kEndAckS, log, "this process's end",
+                            ": a peer that missed it sees this process go without finishing, and waits for it up to "
+                            "transport.peer_timeout");
 }
 
 void DdsBridge::stop(bool peer_died) {
@@ -986,10 +1000,7 @@ bool DdsBridge::upstreams_finished() const {
 }
 
 void DdsBridge::give_up(const std::string& reason, std::ostream& log) {
-  impl_->announce(control::STATE_GAVE_UP, reason);
-  if (impl_->ctl_writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0)) != ReturnCode_t::RETCODE_OK)
-    log << "tipflow run [" + impl_->opts.process + "]: that it gave up was not acknowledged by every peer within 2 s\n"
-        << std::flush;
+  impl_->announce_confirmed(control::STATE_GAVE_UP, reason, 2.0, log, "that it gave up", "");
 }
 
 std::optional<GaveUp> DdsBridge::upstream_gave_up() const {
@@ -1009,9 +1020,7 @@ std::vector<GoneUpstream> DdsBridge::upstreams_gone() const {
   const auto now = Clock::now();
   for (const auto& [name, r] : impl_->readers) {
     if (!seen.insert(r.peer).second) continue;
-    if (auto st = impl_->states.find(r.peer);
-        st != impl_->states.end() && (st->second == control::STATE_FINISHED || st->second == control::STATE_GAVE_UP))
-      continue;
+    if (impl_->has_ended(r.peer)) continue;
     const auto d = impl_->departed.find(r.peer);
     if (d == impl_->departed.end()) continue;
     out.push_back({r.peer, d->second.lease_expired, std::chrono::duration<double>(now - d->second.when).count()});

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -27,6 +28,7 @@ struct Child {
   int code = 0;
   bool done = false;
   bool ended_run = false;
+  bool died = false;  // one of its runs reaped so far died of a signal (see died())
 };
 
 // `restart`: how many times this process has been started before (0: the
@@ -128,15 +130,19 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
   for (auto& c : children) c.pid = launch(*c.spec, 0);
   const auto outcomes = [&] {
     std::vector<ChildOutcome> out;
-    for (const auto& c : children) out.push_back({c.spec->process.name, c.code, c.restarts, c.ended_run});
+    for (const auto& c : children)
+      out.push_back({c.spec->process.name, c.code, c.restarts, c.ended_run, c.died || died(c.code)});
     return out;
   };
   // Poll the children: a short period keeps restarts prompt without a
   // SIGCHLD handler competing with the caller's signal handling.
-  bool peer_died = false;  // a process of this run died of a signal (SIGKILL included)
+  // A process of this run died of a signal (SIGKILL included).
+  const auto peer_died = [&] {
+    return std::any_of(children.begin(), children.end(), [](const Child& c) { return c.died; });
+  };
   while (true) {
     if (stop.load()) {
-      stop_all(children, log, grace_s, peer_died);
+      stop_all(children, log, grace_s, peer_died());
       return outcomes();
     }
     bool any = false;
@@ -146,7 +152,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       int st = 0;
       if (waitpid(c.pid, &st, WNOHANG) != c.pid) continue;
       c.code = exit_code(st);
-      peer_died = peer_died || died(c.code);
+      c.died = c.died || died(c.code);
       const std::string ended = "tipflow: process '" + c.spec->process.name + "' ended with code " + std::to_string(c.code);
       if (!lockstep && wants_restart(c) && !stop.load()) {
         ++c.restarts;
@@ -163,7 +169,7 @@ std::vector<ChildOutcome> supervise(const std::vector<ChildSpec>& specs, const s
       }
       say(log, ended + "; a deterministic (lock-step) run cannot take a restarted process back: stopping the others");
       c.ended_run = true;
-      stop_all(children, log, grace_s, peer_died);
+      stop_all(children, log, grace_s, peer_died());
       // A crash while stopping is the peer's own fault, not the stop's:
       // named, so that it is not lost behind the process that ended the run.
       for (const auto& o : children)

@@ -49,15 +49,15 @@ struct ReaderTally {
   std::uint64_t after_last = 0;
 };
 
-// A process feeding this one whose every DDS participant has gone while it
-// had not said it finished: it ended without its end reaching this process,
-// or it died (see DdsBridge::upstreams_gone).
 // A process feeding this one that gave up (DdsBridge::give_up), and why.
 struct GaveUp {
   std::string process;
   std::string reason;
 };
 
+// A process feeding this one whose every DDS participant has gone while it
+// had not said it finished: it ended without its end reaching this process,
+// or it died (see DdsBridge::upstreams_gone).
 struct GoneUpstream {
   std::string process;
   bool lease_expired = false;  // dropped when its lease ran out (killed, hung, cut off), not removed by itself

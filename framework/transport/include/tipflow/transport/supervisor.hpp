@@ -46,6 +46,10 @@ struct ChildOutcome {
   int exit_code = 0;     // of its last run; 128+signal if killed
   int restarts = 0;
   bool ended_run = false;  // its failure stopped a lock-step run (the others were stopped for it)
+  // One of its runs died of a signal (not the SIGTERM that stops it): that
+  // run left its DDS shared memory behind, and the processes stopped after
+  // it left without closing DDS (kStopAfterPeerDied).
+  bool died = false;
 };
 
 // Runs the children until all have ended for good or `stop` becomes true
