@@ -328,7 +328,8 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
                                          const Estimate& estimate, const EndOptions& options, std::string* why) {
   const double factor = options.factor;
   std::string end_why;
-  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit)) {
+  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit,
+                          options.axis_radii)) {
     EndCorrection c;
     c.from = end->disc_centre;
     c.to = end->end;
@@ -348,7 +349,7 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
            << end->fit->face_radius * 1000 << " mm, the axis tilted "
            << end->fit->tilt_deg << " deg toward the line of sight";
     note << " -> [" << c.to.transpose() << "] m";
-    if (end->window_radius < estimate.tip_radius)
+    if (end->window_radius != estimate.tip_radius)
       note << "; the axis seen through a window of " << std::lround(end->window_radius * 1000)
            << " mm radius: the voter's disc of " << std::lround(estimate.tip_radius * 1000)
            << " mm showed none along the tool";

@@ -573,7 +573,8 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 }
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
-                                double factor, std::string* why, bool centre, bool fit) {
+                                double factor, std::string* why, bool centre, bool fit,
+                                const std::vector<double>& wider_radii) {
   const Eigen::Vector3d c = e.tip_hand;
   if (!(e.tip_radius > 0)) {
     say(why, "the estimate has no tip radius (a detector without scale)");
@@ -597,9 +598,16 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // its window then holds the fist's edges, which run every way. Narrower
     // windows look at the end alone; an axis found so, on fewer edges, is
     // taken only when it points nearly away from the hand.
+    // Then wider ones (a voter's radius at r_min sees only a broad end's rim).
+    std::vector<double> retries;
     double r = radius;
-    for (int k = 0; k < kAxisRetries; ++k) {
-      r *= 0.5;
+    for (int k = 0; k < kAxisRetries; ++k) retries.push_back(r *= 0.5);
+    std::vector<double> wider;
+    for (const double r : wider_radii)
+      if (r > radius) wider.push_back(r);
+    std::sort(wider.begin(), wider.end());
+    retries.insert(retries.end(), wider.begin(), wider.end());
+    for (const double r : retries) {
       auto f = fit_axis(camera, frames, c, r, nullptr);
       if (f && f->axis.dot(from_hand) >= std::cos(kRetryAxisAngle * M_PI / 180.0)) {
         axis_fit = std::move(f), radius = r;

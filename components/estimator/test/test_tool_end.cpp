@@ -357,3 +357,41 @@ TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward 
   CHECK_FALSE(fit_end(cam, empty, end, Eigen::Vector3d::UnitZ(), 0.01, &why).has_value());
   CHECK_THAT(why, Catch::Contains("outline ends"));
 }
+
+TEST_CASE("tool_end looks through wider windows when the voter's disc is too small to see past a broad end's rim") {
+  const Camera cam = synthetic::camera();
+  const double R = 0.012;  // a bottle's neck
+  const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.0, 0.2);
+  const auto poses = synthetic::turning_hand_poses(120, 13, end);
+  // The neck's two sides, 100 mm long, and its mouth: the end line and the
+  // lip's second edge 1.5 mm behind it (half as dense), both across the tool.
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : poses) {
+    EdgeFrame f = fisted_frame(cam, T, end, axis, R, 0.1, 0.0, 0);
+    // fisted_frame's last edges are its end line, one per pixel across 2 R.
+    const std::size_t n_end = static_cast<std::size_t>(std::floor(2 * R * cam.K(0, 0) / (T * end).z())) + 1;
+    const Eigen::Vector2d lip = predict(cam, T, end - 0.0015 * axis) - predict(cam, T, end);
+    const std::size_t all = f.edges.size();
+    for (std::size_t k = all - n_end; k < all; k += 2) {
+      ImageEdge m = f.edges[k];
+      m.x += static_cast<float>(lip.x());
+      m.y += static_cast<float>(lip.y());
+      f.edges.push_back(m);
+    }
+    frames.push_back(std::move(f));
+  }
+  // A live voter's disc at r_min: 2.5 mm, just inside the mouth.
+  const Estimate e = disc(end - 0.002 * axis, 0.0025);
+  std::string why;
+  CHECK_FALSE(tool_end(cam, frames, e, 1.0, &why, true, false).has_value());
+  CHECK_THAT(why, Catch::Contains("across"));
+  const auto t = tool_end(cam, frames, e, 1.0, &why, true, false, {0.005, 0.01, 0.02});
+  INFO(why);
+  REQUIRE(t.has_value());
+  CAPTURE(t->window_radius, t->axis.transpose(), t->end.transpose());
+  CHECK(t->window_radius > e.tip_radius);
+  CHECK(std::acos(std::min(1.0, t->axis.dot(axis))) < 5.0 * M_PI / 180.0);
+  CHECK((t->end - end).norm() < 0.004);
+  // Only radii beyond the disc's are tried: none here, and no axis.
+  CHECK_FALSE(tool_end(cam, frames, e, 1.0, &why, true, false, {0.001, 0.002}).has_value());
+}

@@ -97,6 +97,10 @@ class EstimatorComponent : public Component {
     s.param("rim_radii", std::vector<double>{0.01, 0.02, 0.04, 0.08},
             "batch, with end_rim: radii [m] the rim is also fitted from, besides the voter's first candidates' "
             "(each start covers 0.6-1.4 times its radius; the best fit wins)");
+    s.param("axis_radii", EndOptions{}.axis_radii,
+            "batch, with end_correction: wider windows [m] the tool's axis is looked for through when the voter's "
+            "disc, and narrower ones, show none along the tool (a live voter's radius at r_min sees only a broad "
+            "end's rim; tool_end.hpp)");
     s.param("alt_margin", kDistalMargin, "batch: the second detector's estimate wins when this much farther from the hand [m]")
         .at_least(0.0);
   }
@@ -116,6 +120,9 @@ class EstimatorComponent : public Component {
     end_.fit = p.get<bool>("end_fit");
     end_.rim = p.get<bool>("end_rim");
     end_.rim_radii = p.get<std::vector<double>>("rim_radii");
+    end_.axis_radii = p.get<std::vector<double>>("axis_radii");
+    for (const double r : end_.axis_radii)
+      if (!(r > 0)) throw std::invalid_argument("axis_radii: every radius must be positive [m]");
     for (const double r : end_.rim_radii)
       if (!(r > 0)) throw std::invalid_argument("rim_radii: every radius must be positive [m]");
     camera_ = camera;

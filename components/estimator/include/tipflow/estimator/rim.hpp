@@ -69,6 +69,9 @@ struct EndOptions {
   bool fit = true;                 // then refine the end from every frame at once (fit_end)
   bool rim = true;                 // with no axis along the tool, fit a broad end's rim
   std::vector<double> rim_radii;   // [m] the rim's fits start from; none: the estimate's tip_radius
+  // [m] wider windows the axis is looked for through when the voter's
+  // disc, and narrower ones, show none along the tool (tool_end)
+  std::vector<double> axis_radii = {0.005, 0.01, 0.02};
 };
 
 // The move from an estimate of the voter's disc centre to the tool's end:

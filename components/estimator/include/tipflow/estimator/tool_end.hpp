@@ -99,6 +99,14 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // to 3.4-8.2 mm, and no other sequence's detections changed
 // (docs/results-perception.md, seventh session).
 //
+// Then, when none of those shows it either, through the wider windows of
+// `wider_radii` [m], smallest first, each larger than the radius, under the
+// same 15 degree rule. The voter's radius can be no guide the other way too:
+// a live voter without the re-detection passes' scale weighting puts a
+// bottle's mouth at r_min (2.5 mm), and a window that small holds only the
+// mouth's rim, which runs across the tool; at 10 mm the neck's sides show
+// the axis (the live demo's bottle: 11.9 -> 2.9 mm; twelfth session).
+//
 // The move along the axis is `factor` times the outline's extent beyond the
 // centre (outline_extent), at most twice factor * radius; factor * radius when
 // too few frames show where the outline ends.
@@ -113,7 +121,8 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // refinement, not a new answer (fit_note says which). `axis` stays the one
 // the frames' lines gave; a tilted one is fit->axis.
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
-                                double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true);
+                                double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true,
+                                const std::vector<double>& wider_radii = {});
 
 // The tool's end from every frame at once. The median move above treats the
 // outline's end as one point in {H}, so two things it cannot see turn into
