@@ -65,6 +65,10 @@ struct Sink {
   double border_px = 0.0;
   double width = 0.0, height = 0.0;  // the sequence's own pixels
   std::shared_ptr<Recording> recording;  // set: the collector records into it
+  bool at_tool_end = false;  // the candidates were moved to the tool's end (correct_to_tool_end)
+  // Of the frames that move used, how many showed both of the tool's sides
+  // near its end (centre_across); -1: not known (a rim, or no centring).
+  int sides_seen = -1, end_frames = 0;
 };
 
 std::mutex g_sinks_m;
@@ -214,6 +218,8 @@ struct DetectOptions {
   bool end_profile = true;  // then follow the end in each frame's pixels (--end-profile)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
+  double upscale = 1.0;   // frames enlarged by this before max_width (the second look at small frames)
+  bool small_frames_look = true;  // robust, multi-scale: that second look (--small-frames)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
   int coarse_radius = 0;   // set by working_width: edge motion's coarse_search_radius
   std::vector<std::string> sets;
@@ -263,7 +269,7 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
   const std::string pose = replay.empty() ? "camera.pose" : "replay.pose";
   if (replay.empty()) {
     g << "  camera: {type: camera, params: {backend: sequence, path: " << quoted(o.sequence.string())
-      << ", max_width: " << o.max_width << "}}\n";
+      << ", max_width: " << o.max_width << ", upscale: " << o.upscale << "}}\n";
     g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false");
     if (o.coarse_radius > 0) g << ", coarse_search_radius: " << o.coarse_radius;
     g << "}}\n";
@@ -306,7 +312,7 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   sink.label = label;
   sink.keep_edges = keep_edges;
   if (record && !replay) sink.recording = std::make_shared<Recording>();
-  const cv::Size fitted = fitted_size(seq.camera.width, seq.camera.height, o.max_width);
+  const cv::Size fitted = fitted_size(seq.camera.width, seq.camera.height, o.max_width, o.upscale);
   sink.sx = static_cast<double>(fitted.width) / seq.camera.width;
   sink.sy = static_cast<double>(fitted.height) / seq.camera.height;
   sink.width = seq.camera.width;
@@ -432,8 +438,8 @@ void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, cons
 // fit the tool's axis to the final pass's edges (or, with `rim`, the end's
 // rim when they show no axis: estimator/rim.hpp), and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
-// left alone, with a note, when that cannot be done.
-void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options,
+// left alone, with a note, when that cannot be done (false).
+bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options,
                          bool profile, Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
@@ -450,7 +456,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   const auto end = est::correct_end(cam, frames, e, options, &why);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
-    return;
+    return false;
   }
   std::map<std::uint64_t, Eigen::Vector2d> shift;
   for (const auto& [frame, cands] : s.candidates) {
@@ -462,7 +468,7 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
     } catch (const est::EstimatorError&) {
       std::cerr << "tipflow detect: note: no tool-end correction: the end is behind the camera in frame " << frame
                 << "\n";
-      return;
+      return false;
     }
   }
   if (profile && end->end) follow_end_in_images(seq, cam, *end->end, end->to, shift);
@@ -473,6 +479,9 @@ void correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
         k.v += it->second.y();
       }
   std::cerr << "tipflow detect: tool end: " << end->note << "\n";
+  s.at_tool_end = true;
+  if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
+  return true;
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -583,6 +592,11 @@ void add_detect_options(po::options_description& desc) {
                    "clearly the more distal tip, out along the same tool (within ") +
        std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg of the voter's, seen from the hand) (on or off)")
           .c_str())(
+      "small-frames", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, frames under 640 px wide where fewer than half the frames show both sides of the "
+      "tool near its end: detect again on them enlarged 1.5 times (at most to 640 px), and keep those detections "
+      "when they found a tool's end and their estimate lies 5-50 mm farther out along the same tool: a thin "
+      "tool's end that the small frames lose (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -628,6 +642,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.motion_px = vm["motion-px"].as<double>();
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   o.fuse_edge_max = on_off(vm, "fuse-edge-max");
+  o.small_frames_look = on_off(vm, "small-frames");
   o.end.centre = on_off(vm, "end-centring");
   o.end.fit = on_off(vm, "end-fit");
   o.end.rim = on_off(vm, "end-rim");
@@ -674,7 +689,7 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
   }
   std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
   // At the width the frames are published at (capacity or --max-width).
-  const double w0 = fitted_size(seq.camera.width, seq.camera.height, width).width;
+  const double w0 = fitted_size(seq.camera.width, seq.camera.height, width, o.upscale).width;
   const double median = motion[motion.size() / 2] * w0 / seq.camera.width;
   if (median <= o.motion_px) return width;
   // Up to kMaxCoarse, block matching searches a half-resolution level first
@@ -695,14 +710,13 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
   return width > 0 ? std::min(width, w) : w;
 }
 
-int detect(const po::variables_map& vm) {
-  DetectOptions o = options_from(vm);
-  if (!fs::is_directory(o.sequence))
-    throw std::invalid_argument("sequence directory '" + o.sequence.string() + "' does not exist");
-  const sio::Sequence seq = sio::read_sequence(o.sequence);
-  o.max_width = working_width(seq, o);
+// Every pass of one detection of the sequence (pass 1, the re-detection
+// passes, the move to the tool's end); `tag` marks the passes' labels.
+Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
+                   const std::string& tag) {
   const Sink pass1 =
-      run_pass(o, vm, seq, o.robust ? "pass 1" : "detect", std::nullopt, keeps_edges(o, 1), nullptr, o.robust && o.passes > 1);
+      run_pass(o, vm, seq, (o.robust ? "pass 1" : "detect") + tag, std::nullopt, keeps_edges(o, 1), nullptr,
+               o.robust && o.passes > 1);
   Sink result = pass1;
   std::optional<Eigen::Vector3d> tip;
   // Each further pass re-detects near the tip that the previous pass's candidates
@@ -714,14 +728,110 @@ int detect(const po::variables_map& vm) {
     tip = next->tip_hand;
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
               << " re-detects near it\n";
-    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass), tip, keeps_edges(o, pass), &pass1), pass1,
-                   o.top_k, 10.0);
+    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + tag, tip, keeps_edges(o, pass), &pass1),
+                   pass1, o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
     if (const auto last = estimate(seq, result, tip, o.estimate))
       correct_to_tool_end(seq, *last, o.end, o.end_profile, result);
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
+  return result;
+}
+
+// Frames narrower than those the pixel parameters are given for (640 px)
+// hide a thin tool's end: a screwdriver's blade is 1.5 px wide at 320x240,
+// and its last 20-50 mm give Canny no edges, so the estimate ends on the
+// shaft, and at most a few frames show both of its sides there. Unless most
+// frames showed both (the end's width resolved at this size: a bottle's
+// mouth, a brush; there the enlarged frames only moved good ends 3-5 mm too
+// far), robust multi-scale detection then looks again at the frames
+// enlarged (bilinear) by up to 1.5 times, at most to 640 px, and keeps that
+// look's detections only when its own passes found a tool's end there and
+// their estimate lies farther out along the same tool than the first's, by
+// more than kSmallFramesMargin and at most kSmallFramesReach: the paper's
+// assumption that the tip is the most distal part moving with the hand, for
+// a thin end that the small frames lost (17-40 mm on the simulated 320x240
+// screwdrivers), not another object. Everywhere else the enlarged frames
+// gained nothing or lost a few mm, and once a cup 90 mm
+// (docs/results-perception.md, twelfth session).
+constexpr double kSmallFramesUpscale = 1.5;
+constexpr double kSmallFramesMargin = 0.005;  // [m]
+constexpr double kSmallFramesReach = 0.05;    // [m]
+
+// The factor of that second look; 1 when there is none.
+double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
+  if (!o.robust || !o.small_frames_look || o.detector != "tip_voter" || o.upscale > 1.0 || o.max_width > 0) return 1.0;
+  if (seq.camera.width >= kPriorWidth) return 1.0;
+  return std::min(kSmallFramesUpscale, kPriorWidth / seq.camera.width);
+}
+
+void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm, const sio::Sequence& seq,
+                         double upscale, Sink& result) {
+  if (result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames) {
+    std::cerr << "tipflow detect: the frames are " << seq.camera.width << " px wide, but " << result.sides_seen
+              << " of " << result.end_frames << " show both sides of the tool near its end: no second look at them "
+              << "enlarged\n";
+    return;
+  }
+  DetectOptions o = first;
+  o.upscale = upscale;
+  o.coarse_radius = 0;
+  o.max_width = working_width(seq, o);
+  const cv::Size size = fitted_size(seq.camera.width, seq.camera.height, o.max_width, o.upscale);
+  if (size.width <= seq.camera.width) {
+    std::cerr << "tipflow detect: no second look at the frames enlarged: the hand moves too fast for it\n";
+    return;
+  }
+  std::cerr << "tipflow detect: the frames are " << seq.camera.width << " px wide; looking again at them enlarged to "
+            << size.width << "x" << size.height << " (--small-frames)\n";
+  Sink enlarged = detect_passes(o, vm, seq, " (" + std::to_string(size.width) + " px)");
+  const auto before = estimate(seq, result, std::nullopt, first.estimate);
+  const auto after = estimate(seq, enlarged, std::nullopt, first.estimate);
+  if (!after) {
+    std::cerr << "tipflow detect: the enlarged frames gave no estimate; keeping the first look's detections\n";
+    return;
+  }
+  // Trusted only where it saw a tool's end itself: on the independent
+  // renderer's sample its passes went to something 12 cm beside the brush,
+  // with no axis or rim there, while the first look had found the brush's end.
+  if (!enlarged.at_tool_end) {
+    std::cerr << "tipflow detect: the enlarged frames show no tool's end where they put the tip; keeping the first "
+                 "look's detections\n";
+    return;
+  }
+  if (before && after->tip_hand.norm() > before->tip_hand.norm() + kSmallFramesReach) {
+    std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m lies "
+              << std::lround((after->tip_hand.norm() - before->tip_hand.norm()) * 1000)
+              << " mm farther from the hand than the first look's, over " << kSmallFramesReach * 1000
+              << " mm: another object, not the same tool's end; keeping the first look's detections\n";
+    return;
+  }
+  if (before && !est::farther_along_same_tool(*after, *before, kSmallFramesMargin)) {
+    std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose()
+              << "] m is not farther out along the tool than the first look's [" << before->tip_hand.transpose()
+              << "] m (by over " << kSmallFramesMargin * 1000 << " mm within " << est::kSameToolAngleDeg
+              << " deg); keeping the first look's detections\n";
+    return;
+  }
+  std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m lies "
+            << (before ? std::to_string(static_cast<int>(std::lround(
+                             (after->tip_hand.norm() - before->tip_hand.norm()) * 1000))) +
+                             " mm farther out along the tool than the first look's [" +
+                             (std::ostringstream() << before->tip_hand.transpose()).str() + "] m"
+                       : std::string("where the first look gave no estimate"))
+            << "; writing its detections\n";
+  result = std::move(enlarged);
+}
+
+int detect(const po::variables_map& vm) {
+  DetectOptions o = options_from(vm);
+  if (!fs::is_directory(o.sequence))
+    throw std::invalid_argument("sequence directory '" + o.sequence.string() + "' does not exist");
+  const sio::Sequence seq = sio::read_sequence(o.sequence);
+  o.max_width = working_width(seq, o);
+  Sink result = detect_passes(o, vm, seq, "");
+  if (const double up = small_frames_upscale(seq, o); up > 1.0) look_again_enlarged(o, vm, seq, up, result);
   const auto rows = to_rows(result, o.detector == "tip_voter");
   sio::write_detections(o.out, rows);
   if (!o.debug_dir.empty()) write_debug_images(seq, result, o.debug_dir);

@@ -46,7 +46,10 @@ double fit_scale(int width, int height) {
   return s;
 }
 
-cv::Size fitted_size(int width, int height, int max_width) {
+cv::Size fitted_size(int width, int height, int max_width, double upscale) {
+  if (upscale > 1.0 && width > 0 && height > 0)
+    return fitted_size(static_cast<int>(std::lround(width * upscale)), static_cast<int>(std::lround(height * upscale)),
+                       max_width);
   double s = fit_scale(width, height);
   if (max_width > 0 && width > max_width) s = std::min(s, static_cast<double>(max_width) / width);
   if (s >= 1.0) return {width, height};

@@ -23,6 +23,13 @@ TEST_CASE("fit_scale: frames that fit stay, larger ones shrink to just within th
   // max_width asks for smaller frames still; it never enlarges.
   CHECK(fitted_size(1600, 1200, 640) == cv::Size(640, 480));
   CHECK(fitted_size(320, 240, 640) == cv::Size(320, 240));
+  // upscale enlarges first (tipflow detect's second look at small frames),
+  // and the result is still fitted to the capacity and to max_width.
+  CHECK(fitted_size(320, 240, 0, 1.5) == cv::Size(480, 360));
+  CHECK(fitted_size(321, 241, 0, 1.5) == cv::Size(482, 362));
+  CHECK(fitted_size(320, 240, 400, 1.5) == cv::Size(400, 300));
+  CHECK(fitted_size(1280, 960, 0, 1.5) == fitted_size(1920, 1440));
+  CHECK(fitted_size(320, 240, 0, 1.0) == cv::Size(320, 240));
 }
 
 TEST_CASE("resized_pixel and original_pixel keep pixel centres and invert each other") {

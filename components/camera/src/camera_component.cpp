@@ -95,6 +95,10 @@ class CameraComponent : public Component {
     s.param("path", "", "sequence: the sequence directory; video: the video file");
     s.param("max_width", 0, "sequence: publish frames wider than this resized to it, K alike (0: only what msg::Image cannot hold)")
         .at_least(0);
+    s.param("upscale", 1.0,
+            "sequence: publish frames enlarged by this factor (bilinear), K alike, before max_width applies "
+            "(tipflow detect's second look at small frames)")
+        .range(1.0, 4.0);
     s.param("realtime", false, "sequence: publish at the recorded timing (threaded runs) instead of one frame per tick");
     s.param("device", 0, "device: the capture device index").at_least(0);
     s.param("width", 640, "sim/device: image width [px]").range(16, 1280);
@@ -157,9 +161,10 @@ class CameraComponent : public Component {
     if (sequence_->frames.empty()) throw std::runtime_error("sequence '" + path + "' has no frames");
     K_ = sequence_->camera.K;
     realtime_ = p.get<bool>("realtime");
-    // Frames larger than msg::Image holds are published resized, K with them.
+    // Frames larger than msg::Image holds are published resized, K with them
+    // (and any frames, when asked to, enlarged or reduced).
     const int w = sequence_->camera.width, h = sequence_->camera.height;
-    fitted_ = fitted_size(w, h, p.get<int>("max_width"));
+    fitted_ = fitted_size(w, h, p.get<int>("max_width"), p.get<double>("upscale"));
     if (fitted_ != cv::Size(w, h)) {
       const double sx = static_cast<double>(fitted_.width) / w, sy = static_cast<double>(fitted_.height) / h;
       K_(0, 0) *= sx;
@@ -232,7 +237,8 @@ class CameraComponent : public Component {
         ctx.info("the sequence's " + std::to_string(pixels.cols) + "x" + std::to_string(pixels.rows) +
                  " frames are published at " + std::to_string(fitted_.width) + "x" +
                  std::to_string(fitted_.height) + ", K alike");
-      cv::resize(pixels, pixels, fitted_, 0, 0, cv::INTER_AREA);
+      // Area averaging to reduce; bilinear to enlarge, which area does not do.
+      cv::resize(pixels, pixels, fitted_, 0, 0, fitted_.width > pixels.cols ? cv::INTER_LINEAR : cv::INTER_AREA);
     }
     publish_image(ctx, pixels, K_, stamp, index_);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

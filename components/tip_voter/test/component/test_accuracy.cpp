@@ -131,6 +131,10 @@ TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 m
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(r.output.find("tool end: disc centre") != std::string::npos);
+  // Its 320 px frames show both sides of the brush near its end: no second
+  // look at them enlarged (whose passes went to something 12 cm beside it).
+  CHECK(r.output.find("show both sides of the tool near its end: no second look") != std::string::npos);
+  CHECK(r.output.find("looking again") == std::string::npos);
   const double with = estimate_error(sample, dir / "d.csv", dir / "e.yaml");
   REQUIRE(tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " + (dir / "n.csv").string() +
                       " --progress off")
@@ -209,6 +213,21 @@ TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: w
   CAPTURE(d.score.first_hit_rate());
   CHECK(d.score.first_hit_rate() >= 0.8);
   CHECK(estimate_error(d.seq, d.csv, dir / "qvga.yaml") < 0.010);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a screwdriver whose blade's end the small frames lose: the enlarged look finds it") {
+  // The blade is about 1.5 px wide and its last centimetres give no Canny
+  // edges at 320 px: the first look's estimate ends on the shaft. At 480 px
+  // the passes find the end, farther out along the same tool.
+  const Noted sd = detect_noting("accuracy_small_frames", "screwdriver", sim_spec("screwdriver", 106, 60, 4.0, 320, 240),
+                                 "writing its detections");
+  const double with = sd.error;
+  const Again off = detect_and_estimate_again(sd.d, sd.dir, "off", "--small-frames off");
+  CHECK(off.detect.output.find("looking again") == std::string::npos);
+  const double without = off.error;
+  CAPTURE(with, without);
+  CHECK(with < 0.010);
+  CHECK(without > 0.015);
 }
 
 TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circle puts the tip within 5 mm") {

@@ -25,8 +25,9 @@ double fit_scale(int width, int height);
 // The size a width x height image is published at: each side times fit_scale
 // (or smaller, when max_width > 0 asks for at most that width), rounded down;
 // the exact factors per axis are then fitted.width / width and
-// fitted.height / height.
-cv::Size fitted_size(int width, int height, int max_width = 0);
+// fitted.height / height. With `upscale` > 1 the image is first enlarged by
+// that factor (each side rounded), then fitted the same way.
+cv::Size fitted_size(int width, int height, int max_width = 0, double upscale = 1.0);
 
 // Where pixel coordinate x (0 = centre of the first pixel) lands in an image
 // resized by s, and back: x' = (x + 0.5) s - 0.5.
