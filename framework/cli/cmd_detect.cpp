@@ -374,8 +374,10 @@ est::Camera camera_of(const sio::Sequence& seq) { return {seq.camera.K, seq.came
 
 // Pass 1's candidates -> the estimator (paper §3.2), which prefers the most
 // distal well-supported optimum; nullopt (with the reason) if it cannot.
+// `quiet`: a failed estimate is the caller's to report.
 std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass1,
-                                      const std::optional<Eigen::Vector3d>& previous, const est::Config& config) {
+                                      const std::optional<Eigen::Vector3d>& previous, const est::Config& config,
+                                      bool quiet = false) {
   std::vector<est::Observation> obs;
   for (std::size_t i = 0; i < seq.frames.size(); ++i) {
     est::Observation o;
@@ -389,7 +391,7 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
     if (previous) starts.push_back(*previous);
     return est::estimate_tip(camera_of(seq), obs, config, starts);
   } catch (const est::EstimatorError& e) {
-    std::cerr << "tipflow detect: note: no estimate (" << e.what() << "); keeping the last pass's candidates\n";
+    if (!quiet) std::cerr << "tipflow detect: note: no estimate (" << e.what() << "); keeping the last pass's candidates\n";
     return std::nullopt;
   }
 }
@@ -510,11 +512,11 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // tips' first estimates onto their rims, measured.)
 std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po::variables_map& vm,
                                                const sio::Sequence& seq, const Sink& pass1,
-                                               std::optional<est::Estimate> voter) {
+                                               std::optional<est::Estimate> voter, const std::string& tag) {
   DetectOptions alt = o;
   alt.detector = "edge_max_detector";
   const auto edge_max =
-      estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)", std::nullopt, false, &pass1), std::nullopt,
+      estimate(seq, run_pass(alt, vm, seq, "pass 1 (edge-max)" + tag, std::nullopt, false, &pass1), std::nullopt,
                o.estimate);
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
@@ -593,10 +595,11 @@ void add_detect_options(po::options_description& desc) {
        std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg of the voter's, seen from the hand) (on or off)")
           .c_str())(
       "small-frames", po::value<std::string>()->default_value("on"),
-      "robust, multiscale, frames under 640 px wide where fewer than half the frames show both sides of the "
-      "tool near its end: detect again on them enlarged 1.5 times (at most to 640 px), and keep those detections "
-      "when they found a tool's end and their estimate lies 5-50 mm farther out along the same tool: a thin "
-      "tool's end that the small frames lose (on or off)")(
+      "robust, multiscale, with --end-correction and --end-centring, frames under 640 px wide and detected at "
+      "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
+      "again on them enlarged 1.5 times (at most to 640 px), and keep those detections when they found a tool's "
+      "end and their estimate lies 5-50 mm farther from the hand, within 30 deg: a thin tool's end that the "
+      "small frames lose (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -723,7 +726,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
     auto next = estimate(seq, result, tip, o.estimate);
-    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, pass1, next);
+    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, pass1, next, tag);
     if (!next) break;
     tip = next->tip_hand;
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
@@ -759,19 +762,39 @@ constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
 
-// The factor of that second look; 1 when there is none.
+// The factor of that second look; 1 where it does not apply. Its gate is
+// the first look's count of frames showing both sides, which only the move
+// onto the axis line (--end-centring) makes.
 double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
-  if (!o.robust || !o.small_frames_look || o.detector != "tip_voter" || o.upscale > 1.0 || o.max_width > 0) return 1.0;
+  if (!o.robust || !o.small_frames_look || !corrects_tool_end(o) || !o.end.centre || o.upscale > 1.0) return 1.0;
   if (seq.camera.width >= kPriorWidth) return 1.0;
   return std::min(kSmallFramesUpscale, kPriorWidth / seq.camera.width);
 }
 
+void keep_first(const std::string& why) {
+  std::cerr << "tipflow detect: " << why << "; keeping the first look's detections\n";
+}
+
 void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm, const sio::Sequence& seq,
                          double upscale, Sink& result) {
+  const std::string frames = "the frames are " + std::to_string(seq.camera.width) + " px wide";
+  if (first.max_width > 0) {  // --max-width, or a hand too fast for full size (working_width)
+    std::cerr << "tipflow detect: " << frames << " but are detected at most " << first.max_width
+              << " px wide: no second look at them enlarged\n";
+    return;
+  }
+  // Where most frames showed both sides of the tool near its end, its width
+  // is resolved at this size: a bottle's mouth, a brush.
   if (result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames) {
-    std::cerr << "tipflow detect: the frames are " << seq.camera.width << " px wide, but " << result.sides_seen
-              << " of " << result.end_frames << " show both sides of the tool near its end: no second look at them "
-              << "enlarged\n";
+    std::cerr << "tipflow detect: " << frames << ", but " << result.sides_seen << " of " << result.end_frames
+              << " show both sides of the tool near its end: no second look at them enlarged\n";
+    return;
+  }
+  // Both looks are compared at the tool's end: a first look's disc centre
+  // lies short of it by the move alone.
+  if (!result.at_tool_end) {
+    std::cerr << "tipflow detect: " << frames << ", but the first look found no tool's end to compare a second "
+              << "look with: no second look at them enlarged\n";
     return;
   }
   DetectOptions o = first;
@@ -783,44 +806,36 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     std::cerr << "tipflow detect: no second look at the frames enlarged: the hand moves too fast for it\n";
     return;
   }
-  std::cerr << "tipflow detect: the frames are " << seq.camera.width << " px wide; looking again at them enlarged to "
-            << size.width << "x" << size.height << " (--small-frames)\n";
-  Sink enlarged = detect_passes(o, vm, seq, " (" + std::to_string(size.width) + " px)");
-  const auto before = estimate(seq, result, std::nullopt, first.estimate);
-  const auto after = estimate(seq, enlarged, std::nullopt, first.estimate);
-  if (!after) {
-    std::cerr << "tipflow detect: the enlarged frames gave no estimate; keeping the first look's detections\n";
+  std::cerr << "tipflow detect: " << frames << "; looking again at them enlarged to " << size.width << "x"
+            << size.height << " (--small-frames)\n";
+  Sink enlarged;
+  try {
+    enlarged = detect_passes(o, vm, seq, " (" + std::to_string(size.width) + " px)");
+  } catch (const std::exception& e) {  // the first look stands
+    keep_first(std::string("the second look failed (") + e.what() + ")");
     return;
   }
+  const auto before = estimate(seq, result, std::nullopt, first.estimate, true);
+  const auto after = estimate(seq, enlarged, std::nullopt, first.estimate, true);
+  if (!before || !after) return keep_first(std::string("no estimate from the ") + (before ? "second" : "first") + " look");
   // Trusted only where it saw a tool's end itself: on the independent
   // renderer's sample its passes went to something 12 cm beside the brush,
   // with no axis or rim there, while the first look had found the brush's end.
-  if (!enlarged.at_tool_end) {
-    std::cerr << "tipflow detect: the enlarged frames show no tool's end where they put the tip; keeping the first "
-                 "look's detections\n";
-    return;
-  }
-  if (before && after->tip_hand.norm() > before->tip_hand.norm() + kSmallFramesReach) {
-    std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m lies "
-              << std::lround((after->tip_hand.norm() - before->tip_hand.norm()) * 1000)
-              << " mm farther from the hand than the first look's, over " << kSmallFramesReach * 1000
-              << " mm: another object, not the same tool's end; keeping the first look's detections\n";
-    return;
-  }
-  if (before && !est::farther_along_same_tool(*after, *before, kSmallFramesMargin)) {
-    std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose()
-              << "] m is not farther out along the tool than the first look's [" << before->tip_hand.transpose()
-              << "] m (by over " << kSmallFramesMargin * 1000 << " mm within " << est::kSameToolAngleDeg
-              << " deg); keeping the first look's detections\n";
-    return;
-  }
-  std::cerr << "tipflow detect: the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m lies "
-            << (before ? std::to_string(static_cast<int>(std::lround(
-                             (after->tip_hand.norm() - before->tip_hand.norm()) * 1000))) +
-                             " mm farther out along the tool than the first look's [" +
-                             (std::ostringstream() << before->tip_hand.transpose()).str() + "] m"
-                       : std::string("where the first look gave no estimate"))
-            << "; writing its detections\n";
+  if (!enlarged.at_tool_end) return keep_first("the enlarged frames show no tool's end where they put the tip");
+  const double farther = after->tip_hand.norm() - before->tip_hand.norm();
+  const double angle = est::angle_from_hand_deg(*after, *before);
+  std::ostringstream what;
+  what << "the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m lies "
+       << std::lround(farther * 1000) << " mm farther from the hand than the first look's ["
+       << before->tip_hand.transpose() << "] m, " << std::lround(angle) << " deg from it";
+  if (farther > kSmallFramesReach)
+    return keep_first(what.str() + ": over " + std::to_string(std::lround(kSmallFramesReach * 1000)) +
+                      " mm, another object, not the same tool's end");
+  if (farther <= kSmallFramesMargin || angle > est::kSameToolAngleDeg)
+    return keep_first(what.str() + ": not over " + std::to_string(std::lround(kSmallFramesMargin * 1000)) +
+                      " mm farther out along the same tool (within " +
+                      std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg)");
+  std::cerr << "tipflow detect: " << what.str() << ", farther out along the same tool; writing its detections\n";
   result = std::move(enlarged);
 }
 

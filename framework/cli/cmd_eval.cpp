@@ -354,9 +354,16 @@ class Evaluation {
               << os.str();
     std::string old_doc;
     if (std::ifstream in(doc); in) old_doc.assign(std::istreambuf_iterator<char>(in), {});
-    std::ofstream out(doc);
-    out << results_doc(generated.str(), old_doc);
-    if (!out) throw std::runtime_error("cannot write " + doc.string());
+    // Written beside it and renamed over it: a failed write leaves the old
+    // document, hand-written sections and all.
+    const fs::path tmp = doc.string() + ".tmp";
+    {
+      std::ofstream out(tmp);
+      out << results_doc(generated.str(), old_doc);
+      out.close();
+      if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    }
+    fs::rename(tmp, doc);
     std::cerr << "tipflow eval: wrote " << doc.string()
               << (written_by_hand(old_doc).empty() ? "" : ", keeping its hand-written sections") << "\n";
   }

@@ -585,7 +585,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     return std::nullopt;
   }
   // The radius that sizes every window below: the voter's, or the one a
-  // narrower retry found the axis at.
+  // retry (narrower, or wider) found the axis at.
   double radius = e.tip_radius;
   const Eigen::Vector3d from_hand = c.normalized();
   auto axis_fit = fit_axis(camera, frames, c, radius, why);
@@ -635,10 +635,16 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   }
   // The end is where the outline ends along the axis; the disc's radius is
   // the fallback when too few frames show it.
-  if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, radius, &t.extent_frames))
+  if (const auto x = outline_extent(camera, frames, c + t.across, t.axis, radius, &t.extent_frames)) {
     t.shift = std::min(factor * *x, kMaxExtent * factor * radius);
-  else
+  } else if (radius > e.tip_radius) {
+    // A wider window's radius is no size of the end: no blind move by it.
+    say(why, "the axis was seen through a window wider than the voter's disc, but too few frames show where the "
+             "outline ends along it");
+    return std::nullopt;
+  } else {
     t.extent_frames = 0;
+  }
   t.end = c + t.across + t.shift * t.axis;
   t.median_end = t.end;
   // The fit puts the end where the frames show it: with a factor other than

@@ -136,9 +136,11 @@ TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 m
   CHECK(r.output.find("show both sides of the tool near its end: no second look") != std::string::npos);
   CHECK(r.output.find("looking again") == std::string::npos);
   const double with = estimate_error(sample, dir / "d.csv", dir / "e.yaml");
-  REQUIRE(tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " + (dir / "n.csv").string() +
-                      " --progress off")
-              .exit_code == 0);
+  const CliResult n = tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " +
+                                  (dir / "n.csv").string() + " --progress off");
+  REQUIRE(n.exit_code == 0);
+  // Without the move to the tool's end there is no end to compare a second look at.
+  CHECK(n.output.find("looking again") == std::string::npos);
   const double without = estimate_error(sample, dir / "n.csv", dir / "n.yaml");
   CAPTURE(with, without);
   CHECK(with < 0.010);

@@ -109,7 +109,8 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 //
 // The move along the axis is `factor` times the outline's extent beyond the
 // centre (outline_extent), at most twice factor * radius; factor * radius when
-// too few frames show where the outline ends.
+// too few frames show where the outline ends, unless the radius is a wider
+// window's, which says nothing of the end's size: it then declines.
 //
 // With `centre`, the disc centre is first moved across the axis onto the
 // tool's axis line (centre_across); without, or when that declines (see
