@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <future>
 #include <map>
@@ -614,7 +615,8 @@ void add_detect_options(po::options_description& desc) {
       "debug-dir", po::value<std::string>(),
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
-      "COMPONENT.KEY=VALUE for the detection graph (components camera, edges, tip), e.g. --set tip.r_min=5")(
+      "COMPONENT.KEY=VALUE for the detection graph (components camera, edges, tip; not the camera's max_width, "
+      "upscale, path or backend, which are detect's own), e.g. --set tip.r_min=5")(
       "progress", po::value<std::string>()->default_value("auto"), "progress bar on stderr: auto (a terminal), on, off");
   add_plugin_options(desc);
 }
@@ -654,6 +656,14 @@ DetectOptions options_from(const po::variables_map& vm) {
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
   if (vm.count("set")) o.sets = vm["set"].as<std::vector<std::string>>();
+  // The frames' size is detect's to choose: it maps the rows back to the
+  // sequence's pixels by it, and a size set behind its back would shift them.
+  for (const auto& s : o.sets)
+    for (const char* key : {"camera.max_width=", "camera.upscale=", "camera.path=", "camera.backend="})
+      if (s.starts_with(key))
+        throw std::invalid_argument("--set " + s + ": " + std::string(key, std::strlen(key) - 1) +
+                                    " is tipflow detect's own (the frames' size and source; use --max-width, "
+                                    "--small-frames or SEQ_DIR)");
   const std::string p = vm["progress"].as<std::string>();
   if (p != "auto" && p != "on" && p != "off") throw std::invalid_argument("--progress is auto, on or off");
   o.progress = p == "on" || (p == "auto" && isatty(STDERR_FILENO));

@@ -74,6 +74,13 @@ TEST_CASE("tipflow detect: errors name what is wrong") {
   CHECK(mode.exit_code != 0);
   CHECK_THAT(mode.output, Catch::Contains("best"));
   CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));
+  // The frames' size is detect's own: set behind its back, the rows would be
+  // mapped back to the wrong pixels.
+  const CliResult size = tipflow_cli(detect_args(kSample, "multiscale", "robust", dir / "x.csv") +
+                                     " --set camera.max_width=200");
+  CHECK(size.exit_code != 0);
+  CHECK_THAT(size.output, Catch::Contains("camera.max_width") && Catch::Contains("--max-width"));
+  CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));
   const CliResult help = tipflow_cli("detect --help");
   CHECK(help.exit_code == 0);
   CHECK_THAT(help.output, Catch::Contains("--debug-dir") && Catch::Contains("--mode"));
