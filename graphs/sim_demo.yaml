@@ -44,6 +44,11 @@ components:
     params: {mode: batch, samples: 200, passes: 2, robot_yaml: "${graph_dir}/../hal/robots/domo.yaml", end_correction: 1.0}
   controller:
     type: controller
+    doc: >
+      sigma_tarm 3 for the simulated Domo: its SEA joints follow a command with
+      lag, and the library's 1 (right for the kinematic model its tests step)
+      left the servoed tip 2-9 px off; 3 gives 1-2 px (docs/results.md)
+    params: {sigma_tarm: 3.0}
   behaviour:
     type: tool_use_behaviour
     params:

@@ -49,6 +49,11 @@ components:
   controller:
     process: control
     type: controller
+    doc: >
+      sigma_tarm 3 for the simulated Domo: its SEA joints follow a command with
+      lag, and the library's 1 (right for the kinematic model its tests step)
+      left the servoed tip 2-9 px off; 3 gives 1-2 px (docs/results.md)
+    params: {sigma_tarm: 3.0}
   behaviour:
     process: control
     type: tool_use_behaviour

@@ -19,7 +19,7 @@ inline std::string results_doc(std::string generated, const std::string& old_doc
   const std::string kept = written_by_hand(old_doc);
   if (kept.empty()) return generated;
   while (!generated.empty() && generated.back() == '\n') generated.pop_back();
-  return generated + "\n\n\n" + kept;
+  return generated + "\n\n" + kept;
 }
 
 }  // namespace tipflow::cli

@@ -53,7 +53,7 @@ TEST_CASE("tipflow eval keeps the hand-written sections of the results document 
   const std::string doc = cli::results_doc(generated, old);
   CHECK(doc.find("| old | table |") == std::string::npos);
   CHECK(doc.rfind("# Results\n\n| a | b |", 0) == 0);
-  CHECK(doc.find("| 1 | 2 |\n\n\n## Reading the results\n\n- by hand\n\n## More\n\ntext\n") != std::string::npos);
+  CHECK(doc.find("| 1 | 2 |\n\n## Reading the results\n\n- by hand\n\n## More\n\ntext\n") != std::string::npos);
   // A re-run on its own output changes nothing.
   CHECK(cli::results_doc(generated, doc) == doc);
   // The repository's own document has such sections.

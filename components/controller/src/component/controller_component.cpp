@@ -33,10 +33,13 @@ class ControllerComponent : public Component {
     s.output<msg::JointCommand>("command", "joint angle targets q + delta theta, named");
     s.param("urdf", robots_file("domo.urdf"), "robot URDF");
     s.param("robot_yaml", robots_file("domo.yaml"), "robot YAML (camera pose is in the URDF, K here)");
-    s.param("sigma_tarm", 1.0, "gain of the tip spring on the arm joints (eq 15) [rad/m^2]").at_least(0.0);
-    s.param("sigma_parm", 3.0, "gain of the palm spring on the arm joints (eq 15) [rad/m^2]").at_least(0.0);
-    s.param("sigma_twrist", 6.0, "gain of the tip spring on the wrist joints (eq 14) [rad/m^2]").at_least(0.0);
-    s.param("sigma_pwrist", 0.0, "gain of the palm spring on the wrist joints (eq 14) [rad/m^2]").at_least(0.0);
+    const Config gains;
+    s.param("sigma_tarm", gains.sigma_tarm, "gain of the tip spring on the arm joints (eq 15) [rad/m^2]").at_least(0.0);
+    s.param("sigma_parm", gains.sigma_parm, "gain of the palm spring on the arm joints (eq 15) [rad/m^2]").at_least(0.0);
+    s.param("sigma_twrist", gains.sigma_twrist, "gain of the tip spring on the wrist joints (eq 14) [rad/m^2]")
+        .at_least(0.0);
+    s.param("sigma_pwrist", gains.sigma_pwrist, "gain of the palm spring on the wrist joints (eq 14) [rad/m^2]")
+        .at_least(0.0);
     s.param("z_f", -1.0, "depth of the target plane [m]; < 0: the tip's depth at the first step");
     s.param("tool_length", -1.0, "l of Figure 7 [m]; < 0: |x_t - x_p|");
     s.param("palm_hand", std::vector<double>{0, 0, 0}, "palm point x_p in {H} [m] (eq 12)");
