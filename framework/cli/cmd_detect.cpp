@@ -776,7 +776,7 @@ constexpr double kSmallFramesReach = 0.05;    // [m]
 // the first look's count of frames showing both sides, which only the move
 // onto the axis line (--end-centring) makes.
 double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
-  if (!o.robust || !o.small_frames_look || !corrects_tool_end(o) || !o.end.centre || o.upscale > 1.0) return 1.0;
+  if (!o.robust || !o.small_frames_look || !corrects_tool_end(o) || !o.end.centre) return 1.0;
   if (seq.camera.width >= kPriorWidth) return 1.0;
   return std::min(kSmallFramesUpscale, kPriorWidth / seq.camera.width);
 }

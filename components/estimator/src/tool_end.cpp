@@ -600,13 +600,11 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // taken only when it points nearly away from the hand.
     // Then wider ones (a voter's radius at r_min sees only a broad end's rim).
     std::vector<double> retries;
-    double r = radius;
-    for (int k = 0; k < kAxisRetries; ++k) retries.push_back(r *= 0.5);
-    std::vector<double> wider;
-    for (const double r : wider_radii)
-      if (r > radius) wider.push_back(r);
-    std::sort(wider.begin(), wider.end());
-    retries.insert(retries.end(), wider.begin(), wider.end());
+    for (int k = 1; k <= kAxisRetries; ++k) retries.push_back(std::ldexp(radius, -k));
+    const auto narrower = retries.size();
+    for (const double w : wider_radii)
+      if (w > radius) retries.push_back(w);
+    std::sort(retries.begin() + static_cast<std::ptrdiff_t>(narrower), retries.end());
     for (const double r : retries) {
       auto f = fit_axis(camera, frames, c, r, nullptr);
       if (f && f->axis.dot(from_hand) >= std::cos(kRetryAxisAngle * M_PI / 180.0)) {

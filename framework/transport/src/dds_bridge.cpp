@@ -946,14 +946,17 @@ bool DdsBridge::wait_for_peers(std::ostream& log) {
   }
 }
 
+// The end is waited for 2 s. In a loaded CI run the recorder, thawed
+// after a freeze, lost the relay's FINISHED in its full shared-memory
+// port, and the relay left before Fast DDS's 3 s heartbeat could repair
+// it (the recorder then waited for ever): the control writer's heartbeat
+// is 100 ms now (create_control). Longer would hold every process that
+// ends while a peer is frozen or stopped.
+// The same wait serves a process that gives up.
+constexpr double kEndAckS = 2.0;
+
 void DdsBridge::finish(std::ostream& log) {
-  // The end is waited for 2 s. In a loaded CI run the recorder, thawed
-  // after a freeze, lost the relay's FINISHED in its full shared-memory
-  // port, and the relay left before Fast DDS's 3 s heartbeat could repair
-  // it (the recorder then waited for ever): the control writer's heartbeat
-  // is 100 ms now (create_control). Longer would hold every process that
-  // ends while a peer is frozen or stopped.
-  constexpr double kDataAckS = 10.0, kEndAckS = 2.0;
+  constexpr double kDataAckS = 10.0;
   const std::string who = "tipflow run [" + impl_->opts.process + "]: ";
   for (auto& [name, w] : impl_->writers)
     if (w.w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(kDataAckS)) != ReturnCode_t::RETCODE_OK)
@@ -1000,7 +1003,7 @@ bool DdsBridge::upstreams_finished() const {
 }
 
 void DdsBridge::give_up(const std::string& reason, std::ostream& log) {
-  impl_->announce_confirmed(control::STATE_GAVE_UP, reason, 2.0, log, "that it gave up", "");
+  impl_->announce_confirmed(control::STATE_GAVE_UP, reason, kEndAckS, log, "that it gave up", "");
 }
 
 std::optional<GaveUp> DdsBridge::upstream_gave_up() const {

@@ -202,8 +202,9 @@ ShmCleanup remove_dead_segments(const std::string& dir) {
       continue;
     }
     const std::filesystem::path segment = lock.string().substr(0, lock.string().size() - 3);
-    const auto size = std::filesystem::file_size(segment, ec);
-    if (std::filesystem::remove(segment, ec)) ++c.segments, c.bytes += ec ? 0 : size;
+    std::error_code size_ec;
+    const auto size = std::filesystem::file_size(segment, size_ec);
+    if (std::filesystem::remove(segment, ec)) ++c.segments, c.bytes += size_ec ? 0 : size;
     std::filesystem::remove(lock, ec);
     close(fd);
   }

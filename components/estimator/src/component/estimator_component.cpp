@@ -105,6 +105,13 @@ class EstimatorComponent : public Component {
         .at_least(0.0);
   }
 
+  static std::vector<double> positive_radii(const Params& p, const char* name) {
+    auto radii = p.get<std::vector<double>>(name);
+    for (const double r : radii)
+      if (!(r > 0)) throw std::invalid_argument(std::string(name) + ": every radius must be positive [m]");
+    return radii;
+  }
+
   void configure(const Params& p, Context& ctx) override {
     const Camera camera = read_camera(p);
     const Config config = read_config(p, ctx);
@@ -119,12 +126,8 @@ class EstimatorComponent : public Component {
     end_.factor = p.get<double>("end_correction");
     end_.fit = p.get<bool>("end_fit");
     end_.rim = p.get<bool>("end_rim");
-    end_.rim_radii = p.get<std::vector<double>>("rim_radii");
-    end_.axis_radii = p.get<std::vector<double>>("axis_radii");
-    for (const double r : end_.axis_radii)
-      if (!(r > 0)) throw std::invalid_argument("axis_radii: every radius must be positive [m]");
-    for (const double r : end_.rim_radii)
-      if (!(r > 0)) throw std::invalid_argument("rim_radii: every radius must be positive [m]");
+    end_.rim_radii = positive_radii(p, "rim_radii");
+    end_.axis_radii = positive_radii(p, "axis_radii");
     camera_ = camera;
     config_ = config;
     if (online_) tracker_ = std::make_unique<OnlineEstimator>(camera, config, static_cast<int>(every_));
