@@ -337,6 +337,14 @@ class Evaluation {
         os << "| " << r.tool << " | " << p.label << " | " << cell(100 * get(r.hit_rate, p.key), " %") << " | "
            << cell(get(r.mean_scale_px, p.key)) << " | " << cell(r.true_radius_px) << " | " << cell(get(r.error_mm, p.key))
            << " | " << cell(get(r.prediction_px, p.key));
+        // Figure 8's measure of the pipeline: its prediction error over the
+        // same estimator's fed the labelled tips (the target is at most 2x).
+        const double pred = get(r.prediction_px, p.key), labelled = get(r.prediction_px, "labelled");
+        if (std::isfinite(pred) && std::isfinite(labelled) && labelled > 0) {
+          std::ostringstream ratio;
+          ratio << std::fixed << std::setprecision(2) << pred / labelled;
+          os << " (" << ratio.str() << "× labelled)";
+        }
         if (auto f = r.failure.find(p.key); f != r.failure.end()) os << " (" << f->second << ")";
         os << " |\n";
       }
@@ -350,7 +358,7 @@ class Evaluation {
               << "the sections after them are written by hand, and a re-run keeps them). Figures are in `"
               << out_.string() << "/`.\n\nA *hit* is a first candidate within max(10 px, 1.5 × tip radius) of the "
               << "true tip. The prediction error is the mean distance between the estimated tip projected into each "
-              << "frame and the true tip (Figure 8).\n\n"
+              << "frame and the true tip (Figure 8); beside it, its ratio to the labelled tips' error.\n\n"
               << os.str();
     std::string old_doc;
     if (std::ifstream in(doc); in) old_doc.assign(std::istreambuf_iterator<char>(in), {});

@@ -28,6 +28,10 @@ constexpr double kMaxTurn = 0.5;      // |sin| of the angle between an edge and 
 constexpr double kSearch = 1.5;       // [radii] how far from the disc centre the rim's centre may lie
 constexpr double kTilt = 1.0;         // [rad, as a tangent] the rim's normal from the hand's ray at most (45 deg)
 constexpr double kStartTilt = 0.36;   // [tangent] the coarse starts' tilts about the ray (20 deg)
+constexpr double kMaxTube = 0.08;     // [radii] a rolled lip's tube radius at most
+constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i / kTubeSteps, i = 1..kTubeSteps,
+constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
+constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
@@ -132,9 +136,15 @@ Eigen::Vector3d any_perpendicular(const Eigen::Vector3d& n) {
 }
 
 // Mean truncated, normalised squared distance, and the share of points on
-// edges; the truncation is `trunc_radii` times the radius in pixels.
+// edges; the truncation is `trunc_radii` times the radius in pixels. With a
+// tube (a rolled lip of that radius [m] about the circle), each point is
+// looked for on the lip's two outlines instead, the circle's image moved out
+// and in across itself by the tube's image radius: the edges of the band
+// that the projected tube sweeps (its outer outline always, its inner one
+// when the end is seen from its open side).
 std::pair<double, double> cost_of(const Camera& camera, const std::vector<const FrameData*>& data, double trunc_radii,
-                                  const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
+                                  const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
+                                  double tube = 0.0) {
   const Eigen::Vector3d n = normal.normalized();
   const Eigen::Vector3d u = any_perpendicular(n), w = n.cross(u);
   const double fx = camera.K(0, 0), fy = camera.K(1, 1), cx = camera.K(0, 2), cy = camera.K(1, 2);
@@ -150,6 +160,7 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<const 
     const Eigen::Vector3d pc = d->f->T_cam_hand * centre;
     if (pc.z() < kMinViewDepth) continue;
     const double tau = std::max(kMinTruncation, trunc_radii * radius * fx / pc.z());
+    const Eigen::Vector2d o(fx * pc.x() / pc.z() + cx, fy * pc.y() / pc.z() + cy);
     // In the camera frame: the circle's in-plane axes, scaled by its radius.
     const Eigen::Vector3d ru = radius * (d->f->T_cam_hand.linear() * u), rw = radius * (d->f->T_cam_hand.linear() * w);
     for (const auto& [co, si] : kAngles) {
@@ -159,7 +170,17 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<const 
       const Eigen::Vector2d px(fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy);
       Eigen::Vector2d t(fx * (dp.x() - p.x() * dp.z() / p.z()) / p.z(), fy * (dp.y() - p.y() * dp.z() / p.z()) / p.z());
       if (t.norm() < 1e-9) continue;
-      const double e2 = std::min(d->grid.d2(px, t.normalized(), tau), tau * tau);
+      t.normalize();
+      double e2 = 0;
+      if (tube > 0) {
+        Eigen::Vector2d out(-t.y(), t.x());  // across the circle's image, away from its centre's
+        if (out.dot(px - o) < 0) out = -out;
+        const Eigen::Vector2d step = (tube * fx / p.z()) * out;
+        e2 = std::min(d->grid.d2(px + step, t, tau), d->grid.d2(px - step, t, tau));
+      } else {
+        e2 = d->grid.d2(px, t, tau);
+      }
+      e2 = std::min(e2, tau * tau);
       sum += e2 / (tau * tau);
       on += e2 < tau * tau;
       ++count;
@@ -179,7 +200,8 @@ std::vector<const FrameData*> every(const std::vector<FrameData>& data, std::siz
 }  // namespace
 
 std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
+                                   double tube) {
   std::vector<FrameData> data;
   for (const auto& f : frames) {
     const Eigen::Vector3d pc = f.T_cam_hand * centre;
@@ -188,7 +210,7 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
     data.push_back({&f, EdgeGrid(f, predict(camera, f.T_cam_hand, centre), kWindow * r_px,
                                  {std::max(kMinTruncation, kTruncation * r_px)})});
   }
-  return cost_of(camera, every(data, 1), kTruncation, centre, normal, radius);
+  return cost_of(camera, every(data, 1), kTruncation, centre, normal, radius, tube);
 }
 
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
@@ -308,7 +330,29 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   const Rim* pick = nullptr;
   for (const auto& r : found)
     if (r.cost <= kDistalSlack * best && (!pick || r.centre.dot(n0) > pick->centre.dot(n0))) pick = &r;
-  return *pick;
+  // The lip. A rolled lip is a tube about the circle, and the thin circle
+  // settles between its outer and inner outlines, at the tube's mid-height,
+  // below the lip's top (on the simulated cups by 1.1-2.1 mm). With the
+  // circle's centre and normal kept, a grid over the tube's radius and the
+  // circle's finds the pair that puts the lip's outlines on the edges best;
+  // a sharp edge keeps tube 0. Tried and dropped, on 21 simulated cups: a
+  // free fit of all seven parameters (it traded the centre across the tool
+  // for the tube: 12 came out worse), and a fit that also moved the centre
+  // along the normal (the height is weakly seen: on 19 cups a mean error
+  // of 0.93 mm against this grid's 0.63 mm, and 1.5 mm with no lip).
+  Rim out = *pick;
+  for (int i = 1; i <= kTubeSteps; ++i)
+    for (int j = -kLipRadiusSteps; j <= kLipRadiusSteps; ++j) {
+      const double tube = kMaxTube * i / kTubeSteps * pick->radius, r = pick->radius * (1.0 + kLipRadiusStep * j);
+      const auto [cost, on] = cost_of(camera, all, kTruncation, pick->centre, pick->normal, r, tube);
+      if (cost < out.cost) {
+        out.tube = tube;
+        out.radius = r;
+        out.cost = cost;
+        out.on_edges = on;
+      }
+    }
+  return out;
 }
 
 double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,
@@ -394,12 +438,13 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   }
   EndCorrection c;
   c.from = estimate.tip_hand;
-  c.to = r->centre;
+  c.to = r->top();
   std::ostringstream note;
   note << end_why << "; the end's rim instead: a circle of radius " << r->radius * 1000 << " mm about [" << r->normal.transpose()
        << "] lies on the edges at " << static_cast<int>(std::lround(100 * r->on_edges)) << " % of its points over "
-       << r->frames << " frames; disc centre [" << c.from.transpose() << "] m -> its centre [" << c.to.transpose()
-       << "] m";
+       << r->frames << " frames, its lip a tube of radius " << r->tube * 1000 << " mm; disc centre ["
+       << c.from.transpose() << "] m -> its centre [" << r->centre.transpose() << "] m -> the lip's top ["
+       << c.to.transpose() << "] m";
   c.note = note.str();
   c.rim = std::move(r);
   return c;

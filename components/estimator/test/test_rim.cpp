@@ -65,6 +65,8 @@ TEST_CASE("fit_rim finds the rim's circle in the hand frame, the farthest of two
   CHECK(std::abs(rim->normal.dot(kAxis)) > std::cos(5.0 * M_PI / 180.0));
   CHECK(std::abs(rim->radius - kR) < 0.002);
   CHECK(rim->on_edges > 0.8);
+  CHECK(rim->tube < 0.0005);  // a sharp edge: no lip
+  CHECK((rim->top() - kRim).norm() < 0.002);
   // Its cost is the cost there; a circle 1 cm along the axis is off the edges.
   CHECK(rim_cost(cam, frames, kRim, kAxis, kR).first < 0.2);
   CHECK(rim_cost(cam, frames, kRim + 0.01 * kAxis, kAxis, kR).first > 0.6);

@@ -237,9 +237,18 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   // its sides; the rim is a circle in the hand frame that every frame shows.
   const Noted cup = detect_noting("accuracy_cup", "cup", sim_spec("cup", 31, 100, 7.5), "the end's rim instead");
   const double with = cup.error;
+  // Along the tool, the end is the rolled lip's top, not the thin circle's
+  // place at the lip's mid-height (about 1.0 mm lower on this cup, 1.1-2.1 mm on
+  // 19 others).
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const Eigen::Vector3d truth = *sio::read_sequence(cup.d.seq, ro).truth.tip_hand;
+  const double along = (sio::read_estimate(cup.dir / "cup.yaml").tip_hand - truth).dot(truth.normalized());
   const double without = detect_and_estimate_again(cup.d, cup.dir, "off", "--end-rim off").error;
-  CAPTURE(with, without);
+  CAPTURE(with, along, without);
   CHECK(with < 0.005);
+  CHECK(std::abs(along) < 0.0006);
   CHECK(without > 0.02);
 }
 

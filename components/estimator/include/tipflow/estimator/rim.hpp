@@ -31,6 +31,12 @@ struct Rim {
   double cost = 0.0;        // rim_cost: 0 on the edges, 1 off them
   double on_edges = 0.0;    // fraction of its image points within the truncation distance
   int frames = 0;           // frames it was fitted on
+  // A rolled lip: a tube of this radius [m] about the circle (0: a sharp
+  // edge). Its outlines lie the tube's radius out and in from the circle's
+  // image, and the end is the lip's top, the tube's radius out along the
+  // normal from the centre.
+  double tube = 0.0;
+  Eigen::Vector3d top() const { return centre + tube * normal; }
 };
 
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
@@ -40,9 +46,12 @@ struct Rim {
 // (NLopt) from 27 starts, coarse to fine. The rim's edges need only cover
 // part of it (a cup's far lip hides behind the near one from below); a
 // printed band nearer the hand fits as well, so of the circles within 25 %
-// of the best cost the farthest from the hand is kept. Nullopt, with the
-// reason in `why`, when fewer than 10 frames have strong edges or no circle
-// has 30 % of its image points on edges.
+// of the best cost the farthest from the hand is kept. Then its lip: with
+// the centre and normal kept, a grid over a tube radius (up to 8 % of the
+// circle's) and the circle's radius (within 4 %) puts the rolled lip's two
+// outlines on the edges; the tube stays 0 when no lip fits better than the
+// thin circle. Nullopt, with the reason in `why`, when fewer than 10 frames
+// have strong edges or no circle has 30 % of its image points on edges.
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
                            double radius, std::string* why = nullptr);
 
@@ -52,8 +61,11 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
 // (at least 2 px) and divided by that square, so 0 is on the edges and 1 off
 // them; and the fraction of points on an edge. "Strong" is at least 0.3 of
 // the 95th-percentile weight of the edges within 3 radii of the centre.
+// With a tube [m], each point is the nearer of the lip's outer and inner
+// outlines, the circle's image moved out and in by the tube's image radius.
 std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius);
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
+                                   double tube = 0.0);
 
 // The voter's radius at c: the median over the frames of the first
 // candidate's scale at c's depth [m]; 0 when no candidate has a scale. The
