@@ -6,7 +6,7 @@ description: >
   frames with their hand poses are written as a sequence in the shared format,
   with the simulator's truth.
 args:
-  tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or spatula"}
+  tool: {default: bottle, doc: "simulated tool: bottle, cup, brush, screwdriver or marker"}
   out: {default: out/explore, doc: directory the sequence is written to}
   seed: {default: 1, doc: seed of the sensor noise}
   calib_deg: {default: 0.0, doc: "kinematic calibration error of the reported hand pose: constant bias (deg); the truth stays exact"}
