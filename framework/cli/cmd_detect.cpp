@@ -70,6 +70,13 @@ struct Sink {
   // Of the frames that move used, how many showed both of the tool's sides
   // near its end (centre_across); -1: not known (a rim, or no centring).
   int sides_seen = -1, end_frames = 0;
+  // Of the frames the end was read in (follow_end_in_images), how many
+  // showed the outline's end there; -1: not read.
+  int outline_ends = -1, profiled_frames = 0;
+  // That end showed no outline, and no other optimum's did (detect_passes).
+  bool end_rejected = false;
+  // The end and the axis it was moved along, {H} [m] (when an axis made it).
+  Eigen::Vector3d end_at = Eigen::Vector3d::Zero(), end_axis = Eigen::Vector3d::Zero();
 };
 
 std::mutex g_sinks_m;
@@ -217,6 +224,7 @@ struct DetectOptions {
   bool fuse_edge_max = true;
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   bool end_profile = true;  // then follow the end in each frame's pixels (--end-profile)
+  bool end_retry = true;    // an end whose outline no frame shows: re-detect from another optimum (--end-retry)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double upscale = 1.0;   // frames enlarged by this before max_width (the second look at small frames)
@@ -403,8 +411,9 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
 // two edges a few pixels apart, and the stronger one changes round the rim
 // (measured on the simulated cup: a mean prediction error of 1.45 px instead
 // of 0.98).
-void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const est::ToolEnd& end,
-                          const Eigen::Vector3d& to, std::map<std::uint64_t, Eigen::Vector2d>& shift) {
+// Returns how many frames showed the outline's end.
+int follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const est::ToolEnd& end,
+                         const Eigen::Vector3d& to, std::map<std::uint64_t, Eigen::Vector2d>& shift) {
   est::EndModel model;
   model.end = to;
   model.axis = end.fit ? end.fit->axis : end.axis;
@@ -434,6 +443,7 @@ void follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, cons
   for (const auto& [frame, m] : est::profile_moves(profiles, {}, &sided)) shift[frame] += m;
   std::cerr << "tipflow detect: end in the images: the outline's end found in " << profiles.size() << " of "
             << shift.size() << " frames, the sides' midline in " << sided << "\n";
+  return static_cast<int>(profiles.size());
 }
 
 // The voter's maximum is the centre of the disc that fits the tool's end,
@@ -474,7 +484,10 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
       return false;
     }
   }
-  if (profile && end->end) follow_end_in_images(seq, cam, *end->end, end->to, shift);
+  if (profile && end->end) {
+    s.outline_ends = follow_end_in_images(seq, cam, *end->end, end->to, shift);
+    s.profiled_frames = static_cast<int>(shift.size());
+  }
   for (auto& [frame, cands] : s.candidates)
     if (const auto it = shift.find(frame); it != shift.end())
       for (auto& k : cands) {
@@ -484,6 +497,7 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   std::cerr << "tipflow detect: tool end: " << end->note << "\n";
   s.at_tool_end = true;
   if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
+  if (end->end) s.end_at = end->to, s.end_axis = (end->end->fit ? end->end->fit->axis : end->end->axis).normalized();
   return true;
 }
 
@@ -590,6 +604,11 @@ void add_detect_options(po::options_description& desc) {
       "robust, multiscale, with --end-correction and an axis: then follow the end in each frame's own pixels: "
       "the strongest grey-level step along the projected axis near the end, and the tool's two sides just behind "
       "it (estimator/end_profile.hpp; on or off)")(
+      "end-retry", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-profile: when the end's outline shows in under 10 % of the frames (what "
+      "runs on out of view, as a forearm, has no end), re-detect from the first estimate's next most distal "
+      "well-supported optimum, at most twice, and keep the first whose end does show, dropping the rejected "
+      "point's candidates (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
                    "clearly the more distal tip, out along the same tool (within ") +
@@ -652,6 +671,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.end.fit = on_off(vm, "end-fit");
   o.end.rim = on_off(vm, "end-rim");
   o.end_profile = on_off(vm, "end-profile");
+  o.end_retry = on_off(vm, "end-retry");
   if (!(o.end.factor >= 0) || o.end.factor > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -723,20 +743,16 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
   return width > 0 ? std::min(width, w) : w;
 }
 
-// Every pass of one detection of the sequence (pass 1, the re-detection
-// passes, the move to the tool's end); `tag` marks the passes' labels.
-Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
-                   const std::string& tag) {
-  const Sink pass1 =
-      run_pass(o, vm, seq, (o.robust ? "pass 1" : "detect") + tag, std::nullopt, keeps_edges(o, 1), nullptr,
-               o.robust && o.passes > 1);
+// The re-detection passes (2, 3, ...) from `start`, pass 1's estimate or
+// another of its optima, then the move to the tool's end.
+Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
+                 const std::string& tag, const Sink& pass1, std::optional<est::Estimate> next) {
   Sink result = pass1;
   std::optional<Eigen::Vector3d> tip;
   // Each further pass re-detects near the tip that the previous pass's candidates
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
-    auto next = estimate(seq, result, tip, o.estimate);
-    if (pass == 2 && o.detector == "tip_voter" && o.fuse_edge_max) next = more_distal_start(o, vm, seq, pass1, next, tag);
+    if (pass > 2) next = estimate(seq, result, tip, o.estimate);
     if (!next) break;
     tip = next->tip_hand;
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
@@ -750,6 +766,113 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
   }
   return result;
+}
+
+// An end whose outline shows in fewer than this share of the frames read is
+// no tool's end. On 98 sequences made here (320x240, 480x360) every end within
+// 10 mm of the truth showed it in 19 of 59 frames or more; the five markers'
+// first estimates on the forearm, 22-29 cm off, in none.
+constexpr double kMinOutlineEnds = 0.1;
+constexpr int kEndRetries = 2;
+// [m] another optimum this near the rejected end, or this near the line
+// along its axis (the forearm gives several optima along itself), lies on
+// the same thing.
+constexpr double kDistinctOptimum = 0.03;
+
+// A rejected end: where it was, and the line of its axis where one was seen.
+struct Rejected {
+  Eigen::Vector3d at, axis;  // axis zero: none
+  bool covers(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - at;
+    const double off = axis.isZero() ? d.norm() : (d - d.dot(axis) * axis).norm();
+    return off < kDistinctOptimum;
+  }
+};
+
+// The end was read in the frames' pixels, and too few of them showed its
+// outline (a rim, or an end not read, is neither unseen nor seen).
+bool end_unseen(const Sink& s) {
+  return s.outline_ends >= 0 && s.profiled_frames > 0 && s.outline_ends < kMinOutlineEnds * s.profiled_frames;
+}
+bool end_seen(const Sink& s) {
+  return s.at_tool_end && s.outline_ends >= 0 && s.profiled_frames > 0 && !end_unseen(s);
+}
+
+// Drops, in every frame, the candidates within `radius_px` of where p projects.
+void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, double radius_px) {
+  const est::Camera cam = camera_of(seq);
+  for (auto& [frame, cands] : s.candidates) {
+    if (frame >= seq.frames.size()) continue;
+    Eigen::Isometry3d T;
+    T.matrix() = seq.frames[frame].T_cam_hand;
+    if ((T * p).z() < est::kMinViewDepth) continue;
+    const Eigen::Vector2d q = est::predict(cam, T, p);
+    std::erase_if(cands, [&](const tv::Candidate& c) { return std::hypot(c.u - q.x(), c.v - q.y()) < radius_px; });
+  }
+}
+
+// Every pass of one detection of the sequence (pass 1, the re-detection
+// passes, the move to the tool's end); `tag` marks the passes' labels.
+//
+// The paper takes the tip to be the most distal part moving with the hand;
+// beyond the paper, a part that runs on out of view (the forearm, with no
+// robot model to exclude it) can be more distal and as well supported as the
+// tool. Its end, read in the frames' pixels, shows no outline: when the chosen
+// start's does not, the start's next most distal well-supported optima are
+// tried, their passes run on pass 1's candidates less the rejected point's,
+// and the first whose end does show is kept.
+Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
+                   const std::string& tag) {
+  const Sink pass1 =
+      run_pass(o, vm, seq, (o.robust ? "pass 1" : "detect") + tag, std::nullopt, keeps_edges(o, 1), nullptr,
+               o.robust && o.passes > 1);
+  if (!o.robust || o.passes < 2) return passes_from(o, vm, seq, tag, pass1, std::nullopt);
+  auto start = estimate(seq, pass1, std::nullopt, o.estimate);
+  if (o.detector == "tip_voter" && o.fuse_edge_max) start = more_distal_start(o, vm, seq, pass1, start, tag);
+  Sink result = passes_from(o, vm, seq, tag, pass1, start);
+  if (!o.end_retry || !o.end_profile || !start || !end_unseen(result)) return result;
+  // The candidates kept behind the re-detected ones are pass 1's less those
+  // of every point rejected so far; the radius is the re-detection's.
+  const double drop_px = o.prior_radius * std::sqrt(static_cast<double>(seq.camera.width) / kPriorWidth);
+  std::vector<Rejected> rejected = {{start->tip_hand, result.end_axis}};
+  std::vector<est::Alternative> others;
+  for (const auto& a : start->alternatives)
+    if (a.well_supported && !a.chosen) others.push_back(a);
+  std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) {
+    return a.distance_from_hand > b.distance_from_hand;
+  });
+  Sink first = std::move(result);
+  int tries = 0, ends = first.outline_ends, read = first.profiled_frames;  // the last end tried
+  for (const auto& a : others) {
+    if (tries == kEndRetries) break;
+    if (std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(a.tip_hand); }))
+      continue;
+    ++tries;
+    std::cerr << "tipflow detect: the end from [" << rejected.back().at.transpose() << "] m shows its outline in "
+              << ends << " of " << read
+              << " frames: something that runs on out of view, not a tool's end; re-detecting from the next "
+              << "most distal optimum, [" << a.tip_hand.transpose() << "] m (" << a.support << " frames)\n";
+    Sink kept = pass1;
+    for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
+    est::Estimate from = *start;
+    from.tip_hand = a.tip_hand;
+    from.alternatives.clear();
+    Sink again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, from);
+    if (end_seen(again)) {
+      std::cerr << "tipflow detect: its end shows its outline in " << again.outline_ends << " of "
+                << again.profiled_frames << " frames; writing its detections\n";
+      for (const auto& r : rejected) drop_near(again, seq, r.at, drop_px);
+      return again;
+    }
+    rejected.push_back({a.tip_hand, again.end_axis});
+    ends = again.outline_ends;
+    read = again.profiled_frames;
+  }
+  std::cerr << "tipflow detect: note: " << (tries ? "no other optimum's end shows its outline either"
+                                                  : "the first estimate has no other well-supported optimum")
+            << "; keeping the first detections\n";
+  first.end_rejected = true;
+  return first;
 }
 
 // Frames narrower than those the pixel parameters are given for (640 px)
@@ -795,7 +918,9 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   }
   // Where most frames showed both sides of the tool near its end, its width
   // is resolved at this size: a bottle's mouth, a brush.
-  if (result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames) {
+  // (Unless no frame showed that end's outline: then it is no tool's end,
+  // and the second look is made whatever the sides.)
+  if (!result.end_rejected && result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames) {
     std::cerr << "tipflow detect: " << frames << ", but " << result.sides_seen << " of " << result.end_frames
               << " show both sides of the tool near its end: no second look at them enlarged\n";
     return;
@@ -832,6 +957,16 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // renderer's sample its passes went to something 12 cm beside the brush,
   // with no axis or rim there, while the first look had found the brush's end.
   if (!enlarged.at_tool_end) return keep_first("the enlarged frames show no tool's end where they put the tip");
+  // The first look's end showed no outline in any of its optima: it found
+  // no tool's end to compare with, and the enlarged frames' does show one.
+  if (result.end_rejected) {
+    if (!end_seen(enlarged)) return keep_first("the enlarged frames' end shows no outline either");
+    std::cerr << "tipflow detect: the first look's end showed no outline; the enlarged frames' estimate ["
+              << after->tip_hand.transpose() << "] m does, in " << enlarged.outline_ends << " of "
+              << enlarged.profiled_frames << " frames; writing its detections\n";
+    result = std::move(enlarged);
+    return;
+  }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);
   std::ostringstream what;

@@ -135,6 +135,8 @@ TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 m
   // look at them enlarged (whose passes went to something 12 cm beside it).
   CHECK(r.output.find("show both sides of the tool near its end: no second look") != std::string::npos);
   CHECK(r.output.find("looking again") == std::string::npos);
+  // Its end shows its outline: no re-detection from another optimum.
+  CHECK(r.output.find("runs on out of view") == std::string::npos);
   const double with = estimate_error(sample, dir / "d.csv", dir / "e.yaml");
   const CliResult n = tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " +
                                   (dir / "n.csv").string() + " --progress off");
@@ -291,6 +293,19 @@ TEST_CASE("tipflow detect reads the end again in each frame's pixels: a marker's
   CAPTURE(marker.error, off.error);
   CHECK(marker.error < 0.0035);
   CHECK(off.error > 0.0045);
+}
+
+TEST_CASE("tipflow detect on a marker whose first estimate is the forearm: that end shows no outline, the next optimum's does") {
+  // With no robot model given, the forearm (moving with the hand, running on
+  // out of the frame) is pass 1's most distal well-supported optimum, 25 cm
+  // from the marker's nib; read in the frames' pixels its end shows no
+  // outline, and re-detection from the next optimum finds the marker's.
+  const Noted m = detect_noting("accuracy_forearm", "marker", sim_spec("marker", 109, 60, 4.0, 480, 360),
+                                "something that runs on out of view");
+  const double without = detect_and_estimate_again(m.d, m.dir, "off", "--end-retry off").error;
+  CAPTURE(m.error, without);
+  CHECK(m.error < 0.010);
+  CHECK(without > 0.1);
 }
 
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
