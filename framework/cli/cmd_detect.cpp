@@ -607,8 +607,8 @@ void add_detect_options(po::options_description& desc) {
       "end-retry", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-profile: when the end's outline shows in under 10 % of the frames (what "
       "runs on out of view, as a forearm, has no end), re-detect from the first estimate's next most distal "
-      "well-supported optimum, at most twice, and keep the first whose end does show, dropping the rejected "
-      "point's candidates (on or off)")(
+      "well-supported optimum (or, with none, the estimate of pass 1's candidates less the rejected point's), at "
+      "most twice, and keep the first whose end does show, dropping the rejected points' candidates (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
                    "clearly the more distal tip, out along the same tool (within ") +
@@ -819,8 +819,9 @@ void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, doub
 // robot model to exclude it) can be more distal and as well supported as the
 // tool. Its end, read in the frames' pixels, shows no outline: when the chosen
 // start's does not, the start's next most distal well-supported optima are
-// tried, their passes run on pass 1's candidates less the rejected point's,
-// and the first whose end does show is kept.
+// tried (or, with none left, the estimate of pass 1's candidates less the
+// rejected points'), their passes run on those candidates, and the first
+// whose end does show is kept.
 Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                    const std::string& tag) {
   const Sink pass1 =
@@ -843,19 +844,33 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   });
   Sink first = std::move(result);
   int tries = 0, ends = first.outline_ends, read = first.profiled_frames;  // the last end tried
-  for (const auto& a : others) {
-    if (tries == kEndRetries) break;
-    if (std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(a.tip_hand); }))
-      continue;
+  const auto covered = [&](const Eigen::Vector3d& p) {
+    return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
+  };
+  while (tries < kEndRetries) {
+    Sink kept = pass1;
+    for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
+    // The next start: the first estimate's next most distal optimum off
+    // the rejected ends; failing one, the estimate of pass 1's candidates
+    // less theirs (an optimum the first estimate had too few frames for).
+    std::optional<Eigen::Vector3d> next;
+    int support = 0;
+    for (const auto& alt : others)
+      if (!covered(alt.tip_hand)) {
+        next = alt.tip_hand, support = alt.support;
+        break;
+      }
+    if (!next)
+      if (const auto e = estimate(seq, kept, std::nullopt, o.estimate, true); e && !covered(e->tip_hand))
+        next = e->tip_hand, support = e->detections_used;
+    if (!next) break;
     ++tries;
     std::cerr << "tipflow detect: the end from [" << rejected.back().at.transpose() << "] m shows its outline in "
               << ends << " of " << read
               << " frames: something that runs on out of view, not a tool's end; re-detecting from the next "
-              << "most distal optimum, [" << a.tip_hand.transpose() << "] m (" << a.support << " frames)\n";
-    Sink kept = pass1;
-    for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
+              << "most distal optimum, [" << next->transpose() << "] m (" << support << " frames)\n";
     est::Estimate from = *start;
-    from.tip_hand = a.tip_hand;
+    from.tip_hand = *next;
     from.alternatives.clear();
     Sink again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, from);
     if (end_seen(again)) {
@@ -864,12 +879,12 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
       for (const auto& r : rejected) drop_near(again, seq, r.at, drop_px);
       return again;
     }
-    rejected.push_back({a.tip_hand, again.end_axis});
+    rejected.push_back({*next, again.end_axis});
     ends = again.outline_ends;
     read = again.profiled_frames;
   }
   std::cerr << "tipflow detect: note: " << (tries ? "no other optimum's end shows its outline either"
-                                                  : "the first estimate has no other well-supported optimum")
+                                                  : "no other optimum to re-detect from")
             << "; keeping the first detections\n";
   first.end_rejected = true;
   return first;

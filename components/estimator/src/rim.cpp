@@ -21,6 +21,7 @@ constexpr double kTruncation = 0.08;  // [radii in pixels] distance beyond which
 constexpr double kMinTruncation = 2.0;   // [px]
 constexpr double kMinRadius = 0.6, kMaxRadius = 1.4;  // of the voter's radius
 constexpr double kMinOnEdges = 0.3;   // a rim lies on the edges in at least this share of its points
+constexpr double kLipJudged = 0.8;    // a thin circle with this share of kMinOnEdges is judged with its lip
 constexpr double kDistalSlack = 1.25; // a circle farther out is kept when its cost is within this of the best
 constexpr double kWindow = 3.0;       // [radii in pixels] around the disc centre, the edges that set "strong"
 constexpr double kCoarse = 4.0;       // the first fits truncate this many times farther: a wider basin
@@ -304,8 +305,38 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
       starts.emplace_back(f, std::move(x));
     }
   std::sort(starts.begin(), starts.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
-  // Fine: the best few on every frame, truncated ever tighter.
+  // The lip. A rolled lip is a tube about the circle, and the thin circle
+  // settles between its outer and inner outlines, at the tube's mid-height,
+  // below the lip's top (on the simulated cups by 1.1-2.1 mm). With the
+  // circle's centre and normal kept, a grid over the tube's radius and the
+  // circle's finds the pair that puts the lip's outlines on the edges best;
+  // a sharp edge keeps tube 0. Tried and dropped, on 21 simulated cups: a
+  // free fit of all seven parameters (it traded the centre across the tool
+  // for the tube: 12 came out worse), and a fit that also moved the centre
+  // along the normal (the height is weakly seen: on 19 cups a mean error
+  // of 0.93 mm against this grid's 0.63 mm, and 1.5 mm with no lip).
+  const auto with_lip = [&](const Rim& thin) {
+    Rim out = thin;
+    for (int i = 1; i <= kTubeSteps; ++i)
+      for (int j = -kLipRadiusSteps; j <= kLipRadiusSteps; ++j) {
+        const double tube = kMaxTube * i / kTubeSteps * thin.radius, r = thin.radius * (1.0 + kLipRadiusStep * j);
+        const auto [cost, on] = cost_of(camera, all, kTruncation, thin.centre, thin.normal, r, tube);
+        if (cost < out.cost) {
+          out.tube = tube;
+          out.radius = r;
+          out.cost = cost;
+          out.on_edges = on;
+        }
+      }
+    return out;
+  };
+  // Fine: the best few on every frame, truncated ever tighter. A thin
+  // circle a little short of the share on edges is judged with its lip:
+  // a cup seen from below shows only its rim's near half, and a lip's two
+  // outlines lie off the thin circle's image (a 640x480 cup: 29 % thin,
+  // 31 % with its lip).
   std::vector<Rim> found;
+  std::vector<bool> lipped;
   double best_on = 0;
   for (std::size_t k = 0; k < std::min<std::size_t>(kFineStarts, starts.size()); ++k) {
     std::vector<double> x = starts[k].second;
@@ -314,8 +345,10 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
     unpack(x, r.centre, r.normal, r.radius);
     std::tie(r.cost, r.on_edges) = cost_of(camera, all, kTruncation, r.centre, r.normal, r.radius);
     r.frames = static_cast<int>(data.size());
+    const bool judged_with_lip = r.on_edges < kMinOnEdges && r.on_edges >= kLipJudged * kMinOnEdges;
+    if (judged_with_lip) r = with_lip(r);
     best_on = std::max(best_on, r.on_edges);
-    if (r.on_edges >= kMinOnEdges) found.push_back(r);
+    if (r.on_edges >= kMinOnEdges) found.push_back(r), lipped.push_back(judged_with_lip);
   }
   if (found.empty()) {
     say("no circle of about the tip's radius lies on the edges: at best " +
@@ -327,32 +360,12 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
                         return a.cost < b.cost;
                       })->cost;
   // Of the circles that fit about as well, the one farthest from the hand.
-  const Rim* pick = nullptr;
-  for (const auto& r : found)
-    if (r.cost <= kDistalSlack * best && (!pick || r.centre.dot(n0) > pick->centre.dot(n0))) pick = &r;
-  // The lip. A rolled lip is a tube about the circle, and the thin circle
-  // settles between its outer and inner outlines, at the tube's mid-height,
-  // below the lip's top (on the simulated cups by 1.1-2.1 mm). With the
-  // circle's centre and normal kept, a grid over the tube's radius and the
-  // circle's finds the pair that puts the lip's outlines on the edges best;
-  // a sharp edge keeps tube 0. Tried and dropped, on 21 simulated cups: a
-  // free fit of all seven parameters (it traded the centre across the tool
-  // for the tube: 12 came out worse), and a fit that also moved the centre
-  // along the normal (the height is weakly seen: on 19 cups a mean error
-  // of 0.93 mm against this grid's 0.63 mm, and 1.5 mm with no lip).
-  Rim out = *pick;
-  for (int i = 1; i <= kTubeSteps; ++i)
-    for (int j = -kLipRadiusSteps; j <= kLipRadiusSteps; ++j) {
-      const double tube = kMaxTube * i / kTubeSteps * pick->radius, r = pick->radius * (1.0 + kLipRadiusStep * j);
-      const auto [cost, on] = cost_of(camera, all, kTruncation, pick->centre, pick->normal, r, tube);
-      if (cost < out.cost) {
-        out.tube = tube;
-        out.radius = r;
-        out.cost = cost;
-        out.on_edges = on;
-      }
-    }
-  return out;
+  std::size_t pick = found.size();
+  for (std::size_t i = 0; i < found.size(); ++i)
+    if (found[i].cost <= kDistalSlack * best &&
+        (pick == found.size() || found[i].centre.dot(n0) > found[pick].centre.dot(n0)))
+      pick = i;
+  return lipped[pick] ? found[pick] : with_lip(found[pick]);
 }
 
 double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,

@@ -308,6 +308,23 @@ TEST_CASE("tipflow detect on a marker whose first estimate is the forearm: that 
   CHECK(without > 0.1);
 }
 
+TEST_CASE("tipflow detect when the forearm is the first estimate's only well-supported optimum: estimated again without it") {
+  // A 640x480 marker: pass 1's estimate has no other well-supported
+  // optimum; its candidates less the forearm's estimate the marker's.
+  const Noted m = detect_noting("accuracy_forearm_only", "marker", sim_spec("marker", 119, 100, 7.5),
+                                "something that runs on out of view");
+  CAPTURE(m.error);
+  CHECK(m.error < 0.010);
+}
+
+TEST_CASE("tipflow detect on a cup seen from below: a thin circle short of the share on edges is judged with its lip") {
+  // Its rim's far half hides behind the near one: the thin circle has 29 %
+  // of its points on edges (under 30 %), the lipped one 31 %.
+  const Noted cup = detect_noting("accuracy_cup_below", "cup", sim_spec("cup", 120, 100, 7.5), "the end's rim instead");
+  CAPTURE(cup.error);
+  CHECK(cup.error < 0.003);
+}
+
 TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leaving the frame is no tip") {
   // A 320x240 cup whose edge-max first estimate lies on the forearm, 18 cm
   // from the hand and so "more distal" than the cup's rim; taken, it put the
