@@ -51,7 +51,9 @@ struct Rim {
 // circle's) and the circle's radius (within 4 %) puts the rolled lip's two
 // outlines on the edges; the tube stays 0 when no lip fits better than the
 // thin circle. Nullopt, with the reason in `why`, when fewer than 10 frames
-// have strong edges or no circle has 30 % of its image points on edges.
+// have strong edges or no circle has 30 % of its image points on edges (a
+// thin circle with 24-30 % is judged with its lip: a cup seen from below
+// shows only its rim's near half).
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
                            double radius, std::string* why = nullptr);
 
