@@ -75,8 +75,8 @@ struct Sink {
   int outline_ends = -1, profiled_frames = 0;
   // That end showed no outline, and no other optimum's did (detect_passes).
   bool end_rejected = false;
-  // The end and the axis it was moved along, {H} [m] (when an axis made it).
-  Eigen::Vector3d end_at = Eigen::Vector3d::Zero(), end_axis = Eigen::Vector3d::Zero();
+  // The unit axis the end was moved along, in {H} (zero: a rim, or no end).
+  Eigen::Vector3d end_axis = Eigen::Vector3d::Zero();
 };
 
 std::mutex g_sinks_m;
@@ -497,7 +497,7 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   std::cerr << "tipflow detect: tool end: " << end->note << "\n";
   s.at_tool_end = true;
   if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
-  if (end->end) s.end_at = end->to, s.end_axis = (end->end->fit ? end->end->fit->axis : end->end->axis).normalized();
+  if (end->end) s.end_axis = (end->end->fit ? end->end->fit->axis : end->end->axis).normalized();
   return true;
 }
 
@@ -746,15 +746,20 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
 // The re-detection passes (2, 3, ...) from `start`, pass 1's estimate or
 // another of its optima, then the move to the tool's end.
 Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
-                 const std::string& tag, const Sink& pass1, std::optional<est::Estimate> next) {
+                 const std::string& tag, const Sink& pass1, const std::optional<Eigen::Vector3d>& start) {
   Sink result = pass1;
   std::optional<Eigen::Vector3d> tip;
   // Each further pass re-detects near the tip that the previous pass's candidates
   // estimate; pass 1's unprompted candidates stay behind them for the estimator.
   for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
-    if (pass > 2) next = estimate(seq, result, tip, o.estimate);
-    if (!next) break;
-    tip = next->tip_hand;
+    if (pass == 2) {
+      if (!start) break;
+      tip = start;
+    } else if (const auto next = estimate(seq, result, tip, o.estimate)) {
+      tip = next->tip_hand;
+    } else {
+      break;
+    }
     std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
               << " re-detects near it\n";
     result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + tag, tip, keeps_edges(o, pass), &pass1),
@@ -769,9 +774,9 @@ Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio:
 }
 
 // An end whose outline shows in fewer than this share of the frames read is
-// no tool's end. On 98 sequences made here (320x240, 480x360) every end within
-// 10 mm of the truth showed it in 19 of 59 frames or more; the five markers'
-// first estimates on the forearm, 22-29 cm off, in none.
+// no tool's end. On 103 sequences made here (320x240, 480x360) every end
+// within 10 mm of the truth showed it in 19 of 59 frames or more; the five
+// markers' first estimates on the forearm, 22-29 cm off, in none.
 constexpr double kMinOutlineEnds = 0.1;
 constexpr int kEndRetries = 2;
 // [m] another optimum this near the rejected end, or this near the line
@@ -779,7 +784,8 @@ constexpr int kEndRetries = 2;
 // the same thing.
 constexpr double kDistinctOptimum = 0.03;
 
-// A rejected end: where it was, and the line of its axis where one was seen.
+// A rejected start: the optimum re-detection started from, and the line of
+// the axis its end was moved along, where one was seen.
 struct Rejected {
   Eigen::Vector3d at, axis;  // axis zero: none
   bool covers(const Eigen::Vector3d& p) const {
@@ -790,7 +796,10 @@ struct Rejected {
 };
 
 // The end was read in the frames' pixels, and too few of them showed its
-// outline (a rim, or an end not read, is neither unseen nor seen).
+// outline. A rim, or an end not read, is neither unseen nor seen: a first
+// end that is a rim (a cup's) starts no retry, and a retry is taken only
+// when its end was read and seen (a retry that reached a rim is not: on a
+// marker the fist fitted as a rim 86 mm across, 93 mm from the nib).
 bool end_unseen(const Sink& s) {
   return s.outline_ends >= 0 && s.profiled_frames > 0 && s.outline_ends < kMinOutlineEnds * s.profiled_frames;
 }
@@ -830,60 +839,68 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   if (!o.robust || o.passes < 2) return passes_from(o, vm, seq, tag, pass1, std::nullopt);
   auto start = estimate(seq, pass1, std::nullopt, o.estimate);
   if (o.detector == "tip_voter" && o.fuse_edge_max) start = more_distal_start(o, vm, seq, pass1, start, tag);
-  Sink result = passes_from(o, vm, seq, tag, pass1, start);
-  if (!o.end_retry || !o.end_profile || !start || !end_unseen(result)) return result;
+  Sink first = passes_from(o, vm, seq, tag, pass1, start ? std::optional(start->tip_hand) : std::nullopt);
+  if (!o.end_retry || !o.end_profile || !start || !end_unseen(first)) return first;
   // The candidates kept behind the re-detected ones are pass 1's less those
-  // of every point rejected so far; the radius is the re-detection's.
+  // near every rejected start: within the re-detection's radius, in the
+  // sequence's own pixels.
   const double drop_px = o.prior_radius * std::sqrt(static_cast<double>(seq.camera.width) / kPriorWidth);
-  std::vector<Rejected> rejected = {{start->tip_hand, result.end_axis}};
+  std::vector<Rejected> rejected = {{start->tip_hand, first.end_axis}};
   std::vector<est::Alternative> others;
   for (const auto& a : start->alternatives)
     if (a.well_supported && !a.chosen) others.push_back(a);
   std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) {
     return a.distance_from_hand > b.distance_from_hand;
   });
-  Sink first = std::move(result);
-  int tries = 0, ends = first.outline_ends, read = first.profiled_frames;  // the last end tried
   const auto covered = [&](const Eigen::Vector3d& p) {
     return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
   };
+  const auto seen = [](const Sink& s) {
+    return s.outline_ends >= 0 ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) +
+                                     " frames"
+                               : std::string("no frame (not read: a rim, or no end)");
+  };
+  std::string last_seen = seen(first);
+  int tries = 0;
   while (tries < kEndRetries) {
     Sink kept = pass1;
     for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
     // The next start: the first estimate's next most distal optimum off
-    // the rejected ends; failing one, the estimate of pass 1's candidates
+    // the rejected ones; failing one, the estimate of pass 1's candidates
     // less theirs (an optimum the first estimate had too few frames for).
     std::optional<Eigen::Vector3d> next;
-    int support = 0;
+    std::string what;
     for (const auto& alt : others)
       if (!covered(alt.tip_hand)) {
-        next = alt.tip_hand, support = alt.support;
+        next = alt.tip_hand;
+        what = "the next most distal optimum, explaining " + std::to_string(alt.support) + " frames";
         break;
       }
     if (!next)
-      if (const auto e = estimate(seq, kept, std::nullopt, o.estimate, true); e && !covered(e->tip_hand))
-        next = e->tip_hand, support = e->detections_used;
+      if (const auto e = estimate(seq, kept, std::nullopt, o.estimate, true); e && !covered(e->tip_hand)) {
+        next = e->tip_hand;
+        what = "the estimate without the rejected points' candidates";
+      }
     if (!next) break;
     ++tries;
     std::cerr << "tipflow detect: the end from [" << rejected.back().at.transpose() << "] m shows its outline in "
-              << ends << " of " << read
-              << " frames: something that runs on out of view, not a tool's end; re-detecting from the next "
-              << "most distal optimum, [" << next->transpose() << "] m (" << support << " frames)\n";
-    est::Estimate from = *start;
-    from.tip_hand = *next;
-    from.alternatives.clear();
-    Sink again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, from);
+              << last_seen << ": something that runs on out of view, not a tool's end; re-detecting from " << what
+              << ", [" << next->transpose() << "] m\n";
+    Sink again;
+    try {
+      again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, next);
+    } catch (const std::exception& e) {  // the first detections stand
+      std::cerr << "tipflow detect: note: the retry failed (" << e.what() << ")\n";
+      break;
+    }
     if (end_seen(again)) {
-      std::cerr << "tipflow detect: its end shows its outline in " << again.outline_ends << " of "
-                << again.profiled_frames << " frames; writing its detections\n";
-      for (const auto& r : rejected) drop_near(again, seq, r.at, drop_px);
+      std::cerr << "tipflow detect: its end shows its outline in " << seen(again) << "; writing its detections\n";
       return again;
     }
     rejected.push_back({*next, again.end_axis});
-    ends = again.outline_ends;
-    read = again.profiled_frames;
+    last_seen = seen(again);
   }
-  std::cerr << "tipflow detect: note: " << (tries ? "no other optimum's end shows its outline either"
+  std::cerr << "tipflow detect: note: " << (tries ? "no other start's end shows its outline"
                                                   : "no other optimum to re-detect from")
             << "; keeping the first detections\n";
   first.end_rejected = true;
@@ -903,7 +920,10 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 // more than kSmallFramesMargin and at most kSmallFramesReach: the paper's
 // assumption that the tip is the most distal part moving with the hand, for
 // a thin end that the small frames lost (17-40 mm on the simulated 320x240
-// screwdrivers), not another object. Everywhere else the enlarged frames
+// screwdrivers), not another object. Where the first look's end showed no
+// outline in any of its starts (end_rejected), it found no tool's end to
+// compare with: the second look is made whatever the sides, and kept when
+// its own end was read and seen, without the distance and angle rules. Everywhere else the enlarged frames
 // gained nothing or lost a few mm, and once a cup 90 mm
 // (docs/results-perception.md, twelfth session).
 constexpr double kSmallFramesUpscale = 1.5;

@@ -161,7 +161,6 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<const 
     const Eigen::Vector3d pc = d->f->T_cam_hand * centre;
     if (pc.z() < kMinViewDepth) continue;
     const double tau = std::max(kMinTruncation, trunc_radii * radius * fx / pc.z());
-    const Eigen::Vector2d o(fx * pc.x() / pc.z() + cx, fy * pc.y() / pc.z() + cy);
     // In the camera frame: the circle's in-plane axes, scaled by its radius.
     const Eigen::Vector3d ru = radius * (d->f->T_cam_hand.linear() * u), rw = radius * (d->f->T_cam_hand.linear() * w);
     for (const auto& [co, si] : kAngles) {
@@ -173,10 +172,8 @@ std::pair<double, double> cost_of(const Camera& camera, const std::vector<const 
       if (t.norm() < 1e-9) continue;
       t.normalize();
       double e2 = 0;
-      if (tube > 0) {
-        Eigen::Vector2d out(-t.y(), t.x());  // across the circle's image, away from its centre's
-        if (out.dot(px - o) < 0) out = -out;
-        const Eigen::Vector2d step = (tube * fx / p.z()) * out;
+      if (tube > 0) {  // the nearer of the two outlines, either way across the circle's image
+        const Eigen::Vector2d step = (tube * fx / p.z()) * Eigen::Vector2d(-t.y(), t.x());
         e2 = std::min(d->grid.d2(px + step, t, tau), d->grid.d2(px - step, t, tau));
       } else {
         e2 = d->grid.d2(px, t, tau);
@@ -315,13 +312,15 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   // for the tube: 12 came out worse), and a fit that also moved the centre
   // along the normal (the height is weakly seen: on 19 cups a mean error
   // of 0.93 mm against this grid's 0.63 mm, and 1.5 mm with no lip).
+  // The lip of a thin circle; the thin one when no lip fits better, or when
+  // the best one has fewer points on edges than the acceptance asks.
   const auto with_lip = [&](const Rim& thin) {
     Rim out = thin;
     for (int i = 1; i <= kTubeSteps; ++i)
       for (int j = -kLipRadiusSteps; j <= kLipRadiusSteps; ++j) {
         const double tube = kMaxTube * i / kTubeSteps * thin.radius, r = thin.radius * (1.0 + kLipRadiusStep * j);
         const auto [cost, on] = cost_of(camera, all, kTruncation, thin.centre, thin.normal, r, tube);
-        if (cost < out.cost) {
+        if (cost < out.cost && on >= std::min(thin.on_edges, kMinOnEdges)) {
           out.tube = tube;
           out.radius = r;
           out.cost = cost;
@@ -335,7 +334,10 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   // a cup seen from below shows only its rim's near half, and a lip's two
   // outlines lie off the thin circle's image (a 640x480 cup: 29 % thin,
   // 31 % with its lip).
+  // Ranked by their thin circles' costs, as before the lip (a lip only
+  // lowers a cost); each kept with its lip if it was judged with it.
   std::vector<Rim> found;
+  std::vector<double> thin_cost;
   std::vector<bool> lipped;
   double best_on = 0;
   for (std::size_t k = 0; k < std::min<std::size_t>(kFineStarts, starts.size()); ++k) {
@@ -345,10 +347,11 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
     unpack(x, r.centre, r.normal, r.radius);
     std::tie(r.cost, r.on_edges) = cost_of(camera, all, kTruncation, r.centre, r.normal, r.radius);
     r.frames = static_cast<int>(data.size());
+    const double thin = r.cost;
     const bool judged_with_lip = r.on_edges < kMinOnEdges && r.on_edges >= kLipJudged * kMinOnEdges;
     if (judged_with_lip) r = with_lip(r);
     best_on = std::max(best_on, r.on_edges);
-    if (r.on_edges >= kMinOnEdges) found.push_back(r), lipped.push_back(judged_with_lip);
+    if (r.on_edges >= kMinOnEdges) found.push_back(r), thin_cost.push_back(thin), lipped.push_back(judged_with_lip);
   }
   if (found.empty()) {
     say("no circle of about the tip's radius lies on the edges: at best " +
@@ -356,13 +359,11 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
         std::to_string(static_cast<int>(std::lround(100 * kMinOnEdges))) + " %");
     return std::nullopt;
   }
-  const double best = std::min_element(found.begin(), found.end(), [](const Rim& a, const Rim& b) {
-                        return a.cost < b.cost;
-                      })->cost;
+  const double best = *std::min_element(thin_cost.begin(), thin_cost.end());
   // Of the circles that fit about as well, the one farthest from the hand.
   std::size_t pick = found.size();
   for (std::size_t i = 0; i < found.size(); ++i)
-    if (found[i].cost <= kDistalSlack * best &&
+    if (thin_cost[i] <= kDistalSlack * best &&
         (pick == found.size() || found[i].centre.dot(n0) > found[pick].centre.dot(n0)))
       pick = i;
   return lipped[pick] ? found[pick] : with_lip(found[pick]);
