@@ -619,7 +619,8 @@ void add_detect_options(po::options_description& desc) {
       "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
       "again on them enlarged 1.5 times (at most to 640 px), and keep those detections when they found a tool's "
       "end and their estimate lies 5-50 mm farther from the hand, within 30 deg: a thin tool's end that the "
-      "small frames lose (on or off)")(
+      "small frames lose; or within 5 mm as far, when their end's outline shows in 15 % more of the frames (on or "
+      "off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -929,6 +930,12 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
+// Or an end about as far out (within kSmallFramesMargin) whose outline shows
+// in this share of the frames more than the first look's. On the 35 second
+// looks at an axis's end here (320x240, 480x360): 13-39 of 59 more where the
+// enlarged look's estimate was the better one by 2.7-27 mm (six screwdrivers
+// and a marker), at most 5 more where it was not.
+constexpr double kClearerEnd = 0.15;
 
 // The factor of that second look; 1 where it does not apply. Its gate is
 // the first look's count of frames showing both sides, which only the move
@@ -1011,10 +1018,25 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (farther > kSmallFramesReach)
     return keep_first(what.str() + ": over " + std::to_string(std::lround(kSmallFramesReach * 1000)) +
                       " mm, another object, not the same tool's end");
+  // About as far out along the same tool, but with an end that clearly more
+  // frames show: the first look's end lay off to the side of the thin end
+  // (the enlarged look resolved its two sides), not short of it.
+  const bool clearer = std::abs(farther) <= kSmallFramesMargin && angle <= est::kSameToolAngleDeg &&
+                       end_seen(result) && end_seen(enlarged) &&
+                       enlarged.profiled_frames == result.profiled_frames &&
+                       enlarged.outline_ends - result.outline_ends >= kClearerEnd * enlarged.profiled_frames;
+  if (clearer) {
+    std::cerr << "tipflow detect: " << what.str() << ", and its end's outline shows in " << enlarged.outline_ends
+              << " of " << enlarged.profiled_frames << " frames against the first look's " << result.outline_ends
+              << "; writing its detections\n";
+    result = std::move(enlarged);
+    return;
+  }
   if (farther <= kSmallFramesMargin || angle > est::kSameToolAngleDeg)
     return keep_first(what.str() + ": not over " + std::to_string(std::lround(kSmallFramesMargin * 1000)) +
                       " mm farther out along the same tool (within " +
-                      std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg)");
+                      std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg), nor an end that clearly more "
+                      "frames show");
   std::cerr << "tipflow detect: " << what.str() << ", farther out along the same tool; writing its detections\n";
   result = std::move(enlarged);
 }

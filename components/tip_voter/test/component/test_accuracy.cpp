@@ -234,6 +234,17 @@ TEST_CASE("tipflow detect at 320x240 on a screwdriver whose blade's end the smal
   CHECK(without > 0.015);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a screwdriver whose first end lies beside the blade: the enlarged look's clearer end is taken") {
+  // Not farther out (1 mm), but its end's outline shows in far more frames
+  // (57 of 59 against 31): the first look's end lay off to the blade's side.
+  const Noted sd = detect_noting("accuracy_clearer", "screwdriver", sim_spec("screwdriver", 115, 60, 4.0, 320, 240),
+                                 "against the first look's");
+  const double without = detect_and_estimate_again(sd.d, sd.dir, "first", "--small-frames off").error;
+  CAPTURE(sd.error, without);
+  CHECK(sd.error < 0.005);
+  CHECK(without > 0.008);
+}
+
 TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circle puts the tip within 5 mm") {
   // The voter's disc sits on the cup's body and its rim and print outvote
   // its sides; the rim is a circle in the hand frame that every frame shows.
