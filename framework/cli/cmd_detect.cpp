@@ -411,12 +411,15 @@ std::optional<est::Estimate> estimate(const sio::Sequence& seq, const Sink& pass
 // two edges a few pixels apart, and the stronger one changes round the rim
 // (measured on the simulated cup: a mean prediction error of 1.45 px instead
 // of 0.98).
+// The axis the end was moved along: the fit's, when it was taken.
+const Eigen::Vector3d& end_axis(const est::ToolEnd& end) { return end.fit ? end.fit->axis : end.axis; }
+
 // Returns how many frames showed the outline's end.
 int follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const est::ToolEnd& end,
                          const Eigen::Vector3d& to, std::map<std::uint64_t, Eigen::Vector2d>& shift) {
   est::EndModel model;
   model.end = to;
-  model.axis = end.fit ? end.fit->axis : end.axis;
+  model.axis = end_axis(end);
   model.face_radius = end.fit ? end.fit->face_radius : 0.0;
   model.width = end.fit ? end.fit->width : end.width_seen;  // a declined fit may still have seen the width
   // Each frame's PNG is decoded once more, which is nearly all of this
@@ -497,7 +500,7 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   std::cerr << "tipflow detect: tool end: " << end->note << "\n";
   s.at_tool_end = true;
   if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
-  if (end->end) s.end_axis = (end->end->fit ? end->end->fit->axis : end->end->axis).normalized();
+  if (end->end) s.end_axis = end_axis(*end->end).normalized();
   return true;
 }
 
@@ -801,12 +804,9 @@ struct Rejected {
 // end that is a rim (a cup's) starts no retry, and a retry is taken only
 // when its end was read and seen (a retry that reached a rim is not: on a
 // marker the fist fitted as a rim 86 mm across, 93 mm from the nib).
-bool end_unseen(const Sink& s) {
-  return s.outline_ends >= 0 && s.profiled_frames > 0 && s.outline_ends < kMinOutlineEnds * s.profiled_frames;
-}
-bool end_seen(const Sink& s) {
-  return s.at_tool_end && s.outline_ends >= 0 && s.profiled_frames > 0 && !end_unseen(s);
-}
+bool end_read(const Sink& s) { return s.outline_ends >= 0 && s.profiled_frames > 0; }
+bool end_unseen(const Sink& s) { return end_read(s) && s.outline_ends < kMinOutlineEnds * s.profiled_frames; }
+bool end_seen(const Sink& s) { return s.at_tool_end && end_read(s) && !end_unseen(s); }
 
 // Drops, in every frame, the candidates within `radius_px` of where p projects.
 void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, double radius_px) {
@@ -857,9 +857,8 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
   };
   const auto seen = [](const Sink& s) {
-    return s.outline_ends >= 0 ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) +
-                                     " frames"
-                               : std::string("no frame (not read: a rim, or no end)");
+    return end_read(s) ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) + " frames"
+                       : std::string("no frame (not read: a rim, or no end)");
   };
   std::string last_seen = seen(first);
   int tries = 0;
@@ -924,9 +923,9 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 // screwdrivers), not another object. Where the first look's end showed no
 // outline in any of its starts (end_rejected), it found no tool's end to
 // compare with: the second look is made whatever the sides, and kept when
-// its own end was read and seen, without the distance and angle rules. Everywhere else the enlarged frames
-// gained nothing or lost a few mm, and once a cup 90 mm
-// (docs/results-perception.md, twelfth session).
+// its own end was read and seen, without the distance and angle rules.
+// Everywhere else the enlarged frames gained nothing or lost a few mm, and
+// once a cup 90 mm (docs/results-perception.md, twelfth session).
 constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
@@ -999,15 +998,18 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // renderer's sample its passes went to something 12 cm beside the brush,
   // with no axis or rim there, while the first look had found the brush's end.
   if (!enlarged.at_tool_end) return keep_first("the enlarged frames show no tool's end where they put the tip");
+  const auto take = [&](const std::string& why) {
+    std::cerr << "tipflow detect: " << why << "; writing its detections\n";
+    result = std::move(enlarged);
+  };
   // The first look's end showed no outline in any of its optima: it found
   // no tool's end to compare with, and the enlarged frames' does show one.
   if (result.end_rejected) {
     if (!end_seen(enlarged)) return keep_first("the enlarged frames' end shows no outline either");
-    std::cerr << "tipflow detect: the first look's end showed no outline; the enlarged frames' estimate ["
-              << after->tip_hand.transpose() << "] m does, in " << enlarged.outline_ends << " of "
-              << enlarged.profiled_frames << " frames; writing its detections\n";
-    result = std::move(enlarged);
-    return;
+    std::ostringstream why;
+    why << "the first look's end showed no outline; the enlarged frames' estimate [" << after->tip_hand.transpose()
+        << "] m does, in " << enlarged.outline_ends << " of " << enlarged.profiled_frames << " frames";
+    return take(why.str());
   }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);
@@ -1025,20 +1027,16 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
                        end_seen(result) && end_seen(enlarged) &&
                        enlarged.profiled_frames == result.profiled_frames &&
                        enlarged.outline_ends - result.outline_ends >= kClearerEnd * enlarged.profiled_frames;
-  if (clearer) {
-    std::cerr << "tipflow detect: " << what.str() << ", and its end's outline shows in " << enlarged.outline_ends
-              << " of " << enlarged.profiled_frames << " frames against the first look's " << result.outline_ends
-              << "; writing its detections\n";
-    result = std::move(enlarged);
-    return;
-  }
+  if (clearer)
+    return take(what.str() + ", and its end's outline shows in " + std::to_string(enlarged.outline_ends) + " of " +
+                std::to_string(enlarged.profiled_frames) + " frames against the first look's " +
+                std::to_string(result.outline_ends));
   if (farther <= kSmallFramesMargin || angle > est::kSameToolAngleDeg)
     return keep_first(what.str() + ": not over " + std::to_string(std::lround(kSmallFramesMargin * 1000)) +
                       " mm farther out along the same tool (within " +
                       std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg), nor an end that clearly more "
                       "frames show");
-  std::cerr << "tipflow detect: " << what.str() << ", farther out along the same tool; writing its detections\n";
-  result = std::move(enlarged);
+  take(what.str() + ", farther out along the same tool");
 }
 
 int detect(const po::variables_map& vm) {

@@ -198,8 +198,7 @@ std::vector<const FrameData*> every(const std::vector<FrameData>& data, std::siz
 }  // namespace
 
 std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
-                                   double tube) {
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius) {
   std::vector<FrameData> data;
   for (const auto& f : frames) {
     const Eigen::Vector3d pc = f.T_cam_hand * centre;
@@ -208,7 +207,7 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
     data.push_back({&f, EdgeGrid(f, predict(camera, f.T_cam_hand, centre), kWindow * r_px,
                                  {std::max(kMinTruncation, kTruncation * r_px)})});
   }
-  return cost_of(camera, every(data, 1), kTruncation, centre, normal, radius, tube);
+  return cost_of(camera, every(data, 1), kTruncation, centre, normal, radius);
 }
 
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
@@ -307,13 +306,13 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   // below the lip's top (on the simulated cups by 1.1-2.1 mm). With the
   // circle's centre and normal kept, a grid over the tube's radius and the
   // circle's finds the pair that puts the lip's outlines on the edges best;
-  // a sharp edge keeps tube 0. Tried and dropped, on 21 simulated cups: a
-  // free fit of all seven parameters (it traded the centre across the tool
-  // for the tube: 12 came out worse), and a fit that also moved the centre
-  // along the normal (the height is weakly seen: on 19 cups a mean error
-  // of 0.93 mm against this grid's 0.63 mm, and 1.5 mm with no lip).
-  // The lip of a thin circle; the thin one when no lip fits better, or when
-  // the best one has fewer points on edges than the acceptance asks.
+  // the thin circle stays when no lip fits better, or when the best lip has
+  // fewer points on edges than the acceptance asks (a sharp edge: tube 0).
+  // Tried and dropped, on 21 simulated cups: a free fit of all seven
+  // parameters (it traded the centre across the tool for the tube: 12 came
+  // out worse), and a fit that also moved the centre along the normal (the
+  // height is weakly seen: on 19 cups a mean error of 0.93 mm against this
+  // grid's 0.63 mm, and 1.5 mm with no lip).
   const auto with_lip = [&](const Rim& thin) {
     Rim out = thin;
     for (int i = 1; i <= kTubeSteps; ++i)
@@ -330,28 +329,29 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
     return out;
   };
   // Fine: the best few on every frame, truncated ever tighter. A thin
-  // circle a little short of the share on edges is judged with its lip:
-  // a cup seen from below shows only its rim's near half, and a lip's two
-  // outlines lie off the thin circle's image (a 640x480 cup: 29 % thin,
-  // 31 % with its lip).
-  // Ranked by their thin circles' costs, as before the lip (a lip only
-  // lowers a cost); each kept with its lip if it was judged with it.
-  std::vector<Rim> found;
-  std::vector<double> thin_cost;
-  std::vector<bool> lipped;
+  // circle a little short of the share on edges is judged with its lip: a
+  // cup seen from below shows only its rim's near half, and a lip's two
+  // outlines lie off the thin circle's image (a 640x480 cup: 29 % thin, 31 %
+  // with its lip). The circles are ranked by their thin costs, as before the
+  // lip (a lip only lowers a cost).
+  struct Found {
+    Rim thin;
+    std::optional<Rim> lipped;  // when it was judged with its lip
+  };
+  std::vector<Found> found;
   double best_on = 0;
   for (std::size_t k = 0; k < std::min<std::size_t>(kFineStarts, starts.size()); ++k) {
     std::vector<double> x = starts[k].second;
     descend(x, all, {2.0, 1.0}, kFineEvals);
-    Rim r;
+    Found f;
+    Rim& r = f.thin;
     unpack(x, r.centre, r.normal, r.radius);
     std::tie(r.cost, r.on_edges) = cost_of(camera, all, kTruncation, r.centre, r.normal, r.radius);
     r.frames = static_cast<int>(data.size());
-    const double thin = r.cost;
-    const bool judged_with_lip = r.on_edges < kMinOnEdges && r.on_edges >= kLipJudged * kMinOnEdges;
-    if (judged_with_lip) r = with_lip(r);
-    best_on = std::max(best_on, r.on_edges);
-    if (r.on_edges >= kMinOnEdges) found.push_back(r), thin_cost.push_back(thin), lipped.push_back(judged_with_lip);
+    if (r.on_edges < kMinOnEdges && r.on_edges >= kLipJudged * kMinOnEdges) f.lipped = with_lip(r);
+    const double on = f.lipped ? f.lipped->on_edges : r.on_edges;
+    best_on = std::max(best_on, on);
+    if (on >= kMinOnEdges) found.push_back(std::move(f));
   }
   if (found.empty()) {
     say("no circle of about the tip's radius lies on the edges: at best " +
@@ -359,14 +359,14 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
         std::to_string(static_cast<int>(std::lround(100 * kMinOnEdges))) + " %");
     return std::nullopt;
   }
-  const double best = *std::min_element(thin_cost.begin(), thin_cost.end());
+  const double best = std::min_element(found.begin(), found.end(), [](const Found& a, const Found& b) {
+                        return a.thin.cost < b.thin.cost;
+                      })->thin.cost;
   // Of the circles that fit about as well, the one farthest from the hand.
-  std::size_t pick = found.size();
-  for (std::size_t i = 0; i < found.size(); ++i)
-    if (thin_cost[i] <= kDistalSlack * best &&
-        (pick == found.size() || found[i].centre.dot(n0) > found[pick].centre.dot(n0)))
-      pick = i;
-  return lipped[pick] ? found[pick] : with_lip(found[pick]);
+  const Found* pick = nullptr;
+  for (const auto& f : found)
+    if (f.thin.cost <= kDistalSlack * best && (!pick || f.thin.centre.dot(n0) > pick->thin.centre.dot(n0))) pick = &f;
+  return pick->lipped ? *pick->lipped : with_lip(pick->thin);
 }
 
 double first_candidate_radius(const Camera& camera, const std::vector<Observation>& observations,

@@ -17,20 +17,25 @@ namespace pe = tipflow::perception_eval;
 
 namespace {
 
+// The sequence's true tip in {H} (the test reads the truth; the commands never do).
+Eigen::Vector3d truth_tip(const std::filesystem::path& seq) {
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const auto truth = sio::read_sequence(seq, ro).truth.tip_hand;
+  REQUIRE(truth.has_value());
+  return *truth;
+}
+
 // tipflow estimate on a detections file -> the distance of its tip_hand from
-// the sequence's truth [m] (the test reads the truth; the commands never do).
+// the sequence's truth [m].
 double estimate_error(const std::filesystem::path& seq, const std::filesystem::path& csv,
                       const std::filesystem::path& out, const std::string& args = "") {
   const CliResult r =
       tipflow_cli("estimate " + seq.string() + " --detections " + csv.string() + " --out " + out.string() + args);
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  namespace sio = tipflow::sequence_io;
-  sio::ReadOptions ro;
-  ro.load_truth = true;
-  const auto truth = sio::read_sequence(seq, ro).truth.tip_hand;
-  REQUIRE(truth.has_value());
-  return (sio::read_estimate(out).tip_hand - *truth).norm();
+  return (tipflow::sequence_io::read_estimate(out).tip_hand - truth_tip(seq)).norm();
 }
 
 // A simulated sequence of `spec` written under dir/name, `tipflow detect`
@@ -253,11 +258,9 @@ TEST_CASE("tipflow detect on a wide cup: the images show no axis, the rim's circ
   // Along the tool, the end is the rolled lip's top, not the thin circle's
   // place at the lip's mid-height (about 1.0 mm lower on this cup, 1.1-2.1 mm on
   // 19 others).
-  namespace sio = tipflow::sequence_io;
-  sio::ReadOptions ro;
-  ro.load_truth = true;
-  const Eigen::Vector3d truth = *sio::read_sequence(cup.d.seq, ro).truth.tip_hand;
-  const double along = (sio::read_estimate(cup.dir / "cup.yaml").tip_hand - truth).dot(truth.normalized());
+  const Eigen::Vector3d truth = truth_tip(cup.d.seq);
+  const double along =
+      (tipflow::sequence_io::read_estimate(cup.dir / "cup.yaml").tip_hand - truth).dot(truth.normalized());
   const double without = detect_and_estimate_again(cup.d, cup.dir, "off", "--end-rim off").error;
   CAPTURE(with, along, without);
   CHECK(with < 0.005);

@@ -63,11 +63,8 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
 // (at least 2 px) and divided by that square, so 0 is on the edges and 1 off
 // them; and the fraction of points on an edge. "Strong" is at least 0.3 of
 // the 95th-percentile weight of the edges within 3 radii of the centre.
-// With a tube [m], each point is the nearer of the lip's outer and inner
-// outlines, the circle's image moved out and in by the tube's image radius.
 std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius,
-                                   double tube = 0.0);
+                                   const Eigen::Vector3d& centre, const Eigen::Vector3d& normal, double radius);
 
 // The voter's radius at c: the median over the frames of the first
 // candidate's scale at c's depth [m]; 0 when no candidate has a scale. The
