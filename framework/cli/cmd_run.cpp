@@ -187,6 +187,23 @@ void print_reader_losses(const tr::DdsBridge& bridge, const std::string& process
   }
 }
 
+// Images read in place from a writer's shared pool (transport.read_in_place),
+// one line per reader that did, with those the writer reused while a
+// component still held them.
+void print_in_place_reads(const tr::DdsBridge& bridge, const std::string& process) {
+  for (const auto& t : bridge.reader_tallies()) {
+    if (t.in_place == 0) continue;
+    std::ostringstream out;
+    out << "tipflow run [" << process << "]: the DDS reader of " << t.topic << " handed " << t.in_place << " of "
+        << t.taken << " images to its components in place (in the writer's shared pool, not copied)";
+    if (t.overwritten)
+      out << "; " << t.overwritten << " of them the writer reused while a component still held them, so what it read "
+          << "of those may be a later image's: hold an image for fewer than 2 x depth + 4 of the writer's images "
+          << "(the edge's depth is " << t.depth << "), or set transport.read_in_place: false";
+    std::cerr << out.str() + "\n";
+  }
+}
+
 // Seconds as a person writes them: 60, 2.5.
 std::string format_seconds(double s) {
   std::ostringstream out;
@@ -345,7 +362,11 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
   if (r.exit_code == 0 && !signalled) bridge->finish(std::cerr);
   if (!gave_up.empty() && !signalled) bridge->give_up(gave_up, std::cerr);
   print_summary(r, opts.process);
+  // The components go first: the images they hold in place are let go,
+  // and so judged, before the readers' tallies are printed.
+  ex.reset();
   print_reader_losses(*bridge, opts.process);
+  print_in_place_reads(*bridge, opts.process);
   if (peer_died) return leave_without_dds(r.exit_code);
   return r.exit_code;
 }

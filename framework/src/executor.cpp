@@ -152,6 +152,12 @@ struct Executor::Impl {
   std::deque<std::pair<std::uint64_t, Node*>> ready;
   std::atomic<int> in_flight{0};
   std::atomic<std::uint64_t> arrivals{0};
+  // deliver_here: open while the threaded run lasts, and how many reader
+  // threads are running a node meanwhile.
+  std::mutex here_m;
+  std::condition_variable here_cv;
+  bool here_open = false;
+  int here_running = 0;
 
   std::mutex timer_m;
   std::condition_variable timer_cv;
@@ -247,7 +253,10 @@ struct Executor::Impl {
       if (!from && bridge) {
         has_remote_inputs = true;
         if (bridge->lockstep()) remote_in[edge_index(e)] = {to, ip};
-        else bridge->attach(e, [this, to, ip](AnyMessage m) { deliver(to, ip, std::move(m)); });
+        else if (!opts.deterministic && e.policy == QueuePolicy::DropOldest && bridge->delivers_on_own_thread(e))
+          bridge->attach(e, [this, to, ip](AnyMessage m) { deliver_here(to, ip, std::move(m)); });
+        else
+          bridge->attach(e, [this, to, ip](AnyMessage m) { deliver(to, ip, std::move(m)); });
       }
     }
     if (from) {
@@ -369,18 +378,60 @@ struct Executor::Impl {
   // Delivers with a given arrival number (lock-step: the sender's).
   void deliver_as(Node* n, int port, AnyMessage m, std::uint64_t arrival) {
     std::lock_guard lk(n->m);
-    auto& in = n->inputs[port];
+    if (enqueue_locked(*n, port, std::move(m), arrival)) schedule_locked(*n, arrival);
+  }
+
+  // Puts a message on an input; true when it may wake the node (a trigger
+  // or a sync group's port). Caller holds n.m.
+  static bool enqueue_locked(Node& n, int port, AnyMessage m, std::uint64_t arrival) {
+    auto& in = n.inputs[port];
     if (!in.spec->trigger && in.group < 0) {
       in.latest = std::move(m);
-      return;
+      return false;
     }
     if (static_cast<int>(in.queue.size()) >= in.depth) {
-      ++n->stats.dropped;
-      if (in.policy == QueuePolicy::DropNewest) return;
+      ++n.stats.dropped;
+      if (in.policy == QueuePolicy::DropNewest) return false;
       in.queue.pop_front();
     }
     in.queue.emplace_back(arrival, std::move(m));
-    schedule_locked(*n, arrival);
+    return true;
+  }
+
+  // A remote input whose reader has a thread of its own (threaded runs,
+  // EdgeBridge::delivers_on_own_thread): when the node is idle, that thread
+  // runs it at once. Waking a worker instead costs 60-100 us on a machine
+  // of two cores (docs/performance.md) -- more than the transport itself.
+  // While it runs, the reader's next samples wait in its DDS history, which
+  // like the input's queue (DropOldest) keeps the newest `depth`. A node
+  // already scheduled or running takes the message from its queue as usual.
+  void deliver_here(Node* n, int port, AnyMessage m) {
+    {
+      std::lock_guard lk(here_m);
+      if (!here_open) return deliver(n, port, std::move(m));
+      ++here_running;
+    }
+    const std::uint64_t arrival = arrivals.fetch_add(1);
+    bool mine = false;
+    {
+      std::lock_guard lk(n->m);
+      if (enqueue_locked(*n, port, std::move(m), arrival) && !n->scheduled && !n->dead && has_event(*n)) {
+        n->scheduled = true;
+        in_flight.fetch_add(1);
+        mine = true;
+      }
+    }
+    if (mine) run_one(*n);
+    std::lock_guard lk(here_m);
+    if (--here_running == 0) here_cv.notify_all();
+  }
+
+  // Ends deliver_here's runs before the workers end: the nodes are stopped
+  // after run_threaded() returns, and no reader thread may run one then.
+  void close_here() {
+    std::unique_lock lk(here_m);
+    here_open = false;
+    here_cv.wait(lk, [&] { return here_running == 0; });
   }
 
   OutputPort& declared_output(Node* n, std::string_view port, const char* verb) {
@@ -809,6 +860,10 @@ struct Executor::Impl {
   }
 
   void run_threaded() {
+    {
+      std::lock_guard lk(here_m);
+      here_open = true;
+    }
     std::vector<std::thread> workers;
     for (int i = 0; i < std::max(1, opts.threads); ++i) workers.emplace_back([this] { worker(); });
     std::thread timers([this] { timer_loop(); });
@@ -835,6 +890,7 @@ struct Executor::Impl {
         }
       }
     }
+    close_here();
     for (auto& w : workers) w.join();
     timers.join();
     if (status.joinable()) status.join();

@@ -1,5 +1,10 @@
 // The executor: ordering, determinism, pairing, cycles, failures, no copies.
 #include <catch2/catch.hpp>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <sstream>
+#include <thread>
 
 #include "test_support.hpp"
 #include "tipflow/framework/executor.hpp"
@@ -378,4 +383,111 @@ TEST_CASE("a transport's loan published on an undeclared output goes back, and t
   CHECK(bridge.lent == 1);
   CHECK(bridge.written == 0);
   CHECK(bridge.given_back == 1);
+}
+
+namespace {
+
+// A transport whose one remote input is delivered by the test's own thread,
+// standing for a data-sharing reader's listener thread (or, with `own`
+// false, for a receiving thread that other readers share).
+class OwnThreadBridge final : public EdgeBridge {
+ public:
+  explicit OwnThreadBridge(bool own) : own_(own) {}
+  void send(const ConnectionDecl&, const AnyMessage&) override {}
+  // Called as the run wires the graph, on the executor's thread.
+  void attach(const ConnectionDecl&, std::function<void(AnyMessage)> deliver) override {
+    std::lock_guard lk(m_);
+    target_ = std::move(deliver);
+    cv_.notify_all();
+  }
+  bool delivers_on_own_thread(const ConnectionDecl&) const override { return own_; }
+  // The executor's delivery function, once it has attached.
+  std::function<void(AnyMessage)> target() {
+    std::unique_lock lk(m_);
+    cv_.wait_for(lk, std::chrono::seconds(10), [&] { return static_cast<bool>(target_); });
+    return target_;
+  }
+
+ private:
+  bool own_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::function<void(AnyMessage)> target_;
+};
+
+AnyMessage detection(std::uint64_t seq) {
+  auto d = std::make_shared<msg::TipDetection>();
+  d->seq(seq);
+  d->candidates().push_back(msg::TipCandidate());
+  return make_any<msg::TipDetection>(std::shared_ptr<const msg::TipDetection>(std::move(d)));
+}
+
+// The recorder's lines so far, each split into its words.
+std::vector<std::vector<std::string>> recorded(const std::filesystem::path& p) {
+  std::vector<std::vector<std::string>> out;
+  std::istringstream in(read_file(p));
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    if (w.size() == 5) out.push_back(w);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a remote input whose reader has a thread of its own runs its idle component on that thread, and a shared one wakes a worker") {
+  const std::string me = std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
+  for (const bool own : {true, false}) {
+    INFO("the reader's thread is " << (own ? "its own" : "shared"));
+    const auto path = temp_path(own ? "own_thread.txt" : "shared_thread.txt");
+    std::filesystem::remove(path);  // a previous run's lines
+    const std::string g = "components:\n  remote: {type: counter_source, process: a}\n"
+                          "  rec: {type: recorder, process: b, params: {path: " + path.string() +
+                          ", stop_after: 5, thread: true}}\n"
+                          "connections: [remote.out -> rec.in]\n";
+    const auto graph = resolve_text(g);
+    OwnThreadBridge bridge(own);
+    RunOptions o;
+    o.process = "b";
+    o.threads = 2;
+    Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
+    RunResult r;
+    std::thread run([&] { r = ex.run(); });
+    // A failed REQUIRE below still ends the run and joins it.
+    struct Joiner {
+      Executor& ex;
+      std::thread& t;
+      ~Joiner() {
+        if (!t.joinable()) return;
+        ex.request_stop("the test ended");
+        t.join();
+      }
+    } joiner{ex, run};
+    const auto deliver = bridge.target();
+    REQUIRE(deliver);
+    // Message 0 may arrive before the run has begun: it then waits in the
+    // queue for a worker. Each later one is sent once the one before it is
+    // recorded, so that the component is idle when it arrives.
+    std::vector<bool> at_once;
+    for (std::uint64_t k = 0; k < 5; ++k) {
+      deliver(detection(k));
+      at_once.push_back(recorded(path).size() == k + 1);
+      const auto t0 = std::chrono::steady_clock::now();
+      while (recorded(path).size() < k + 1 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(10))
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));  // waiting for the record, not for time
+      REQUIRE(recorded(path).size() == k + 1);
+    }
+    run.join();
+    CHECK(r.exit_code == 0);
+    const auto lines = recorded(path);
+    REQUIRE(lines.size() == 5);
+    for (std::size_t k = 1; k < 5; ++k) {
+      // Its own thread: the component ran there, before deliver returned.
+      // (A worker may be as quick, so `at_once` says nothing when shared.)
+      if (own) CHECK(at_once[k]);
+      CHECK((lines[k][4] == me) == own);
+    }
+  }
 }

@@ -2,6 +2,7 @@
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
+#include <thread>
 
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/image.hpp"
@@ -88,23 +89,28 @@ class Recorder : public Component {
     s.input<TipDetection>("in", "anything");
     s.param("path", "", "output file");
     s.param("stop_after", 0, "ask the graph to stop after this many messages (0: never)").at_least(0);
+    s.param("thread", false, "also write which thread ran it (a hash of its id), and flush each line");
   }
   void configure(const Params& p, Context&) override {
     out_.open(p.get<std::string>("path"));
     if (!out_) throw std::runtime_error("cannot write '" + p.get<std::string>("path") + "'");
     stop_after_ = p.get<int>("stop_after");
+    thread_ = p.get<bool>("thread");
   }
   void process(Context& ctx) override {
     auto m = ctx.input<TipDetection>("in");
     const auto& c = m->candidates().at(0);
     const bool same = static_cast<std::uintptr_t>(c.u()) == reinterpret_cast<std::uintptr_t>(m.get());
-    out_ << m->stamp().nanosec() << ' ' << m->seq() << ' ' << c.score() << ' ' << same << '\n';
+    out_ << m->stamp().nanosec() << ' ' << m->seq() << ' ' << c.score() << ' ' << same;
+    if (thread_) out_ << ' ' << std::hash<std::thread::id>{}(std::this_thread::get_id()) << std::endl;
+    else out_ << '\n';
     if (stop_after_ && ++n_ >= stop_after_) ctx.request_stop("recorded enough", 0);
   }
 
  private:
   std::ofstream out_;
   int stop_after_ = 0, n_ = 0;
+  bool thread_ = false;
 };
 
 class Thrower : public Component {

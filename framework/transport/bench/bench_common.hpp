@@ -32,6 +32,9 @@ struct Case {
   // tipflow's source fills a heap message, which the bridge copies into the
   // writer's loan, instead of filling the loan (Context::loan) itself.
   bool heap_source = false;
+  // tipflow's reader copies each image out of the writer's pool
+  // (transport.read_in_place: false) instead of handing it over in place.
+  bool copy_out = false;
   // How long a sink waits for the last seq: samples lost at the start
   // (sent before the reader matched) must not stall the run.
   double sink_timeout_s() const { return samples / rate_hz + 20.0; }

@@ -13,6 +13,9 @@
 //
 // usage: tipflow_dds_bench_latency [image_samples=300] [small_samples=2000] [rounds=3] [case filter]
 // (the filter, a part of a case's name, runs only the cases that contain it)
+// The one-host image runs three ways in tipflow: filled in the writer's loan
+// and read in place (the default), the same copied out by the reader
+// (transport.read_in_place: false), and published from the heap.
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/wait.h>
@@ -151,13 +154,19 @@ int main(int argc, char** argv) {
     // message (copied into the loan by the bridge), as a component that
     // does not use Context::loan does.
     const bool heap_too = c.image && !c.netns;
-    tb::Case heap = c;
+    // And with the reader copying each image out of the writer's pool, as
+    // tipflow did before it read them in place.
+    tb::Case heap = c, copied = c;
     heap.heap_source = true;
-    std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds, heap_rounds;
+    copied.copy_out = true;
+    std::vector<std::vector<tb::Sample>> raw_rounds, tf_rounds, heap_rounds, copied_rounds;
     for (int r = 0; r < rounds; ++r) {
       raw_rounds.push_back(run_pair(c, true, have_ns));
       tf_rounds.push_back(run_pair(c, false, have_ns));
-      if (heap_too) heap_rounds.push_back(run_pair(heap, false, have_ns));
+      if (heap_too) {
+        copied_rounds.push_back(run_pair(copied, false, have_ns));
+        heap_rounds.push_back(run_pair(heap, false, have_ns));
+      }
     }
     const Stats raw = stats(raw_rounds, measured, warmup);
     std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", ("raw Fast DDS, " + c.name).c_str(), raw.n, raw.lost,
@@ -168,7 +177,10 @@ int main(int argc, char** argv) {
       std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", name.c_str(), tf.n, tf.lost, tf.median_us, tf.p99_us, ratio);
     };
     row("tipflow, " + c.name + (heap_too ? ", loaned" : ""), stats(tf_rounds, measured, warmup));
-    if (heap_too) row("tipflow, " + c.name + ", heap", stats(heap_rounds, measured, warmup));
+    if (heap_too) {
+      row("tipflow, " + c.name + ", loaned, copied out", stats(copied_rounds, measured, warmup));
+      row("tipflow, " + c.name + ", heap", stats(heap_rounds, measured, warmup));
+    }
     std::fflush(stdout);
   }
   if (have_ns) tb::remove_namespaces();

@@ -117,7 +117,7 @@ std::string graph_yaml(const Case& c) {
       << "transport: {discovery: initial_peers, hosts: {alpha: 198.18.0.1, beta: 198.18.0.2}, "
          "initial_peers: [198.18.0.1, 198.18.0.2], peer_timeout: 30}\n";
   else
-    y << "transport: {peer_timeout: 30}\n";
+    y << "transport: {peer_timeout: 30" << (c.copy_out ? ", read_in_place: false" : "") << "}\n";
   return y.str();
 }
 

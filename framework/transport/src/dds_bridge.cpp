@@ -169,6 +169,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::mutex gaps_m;
     SeqGaps<eprosima::fastrtps::rtps::GUID_t> gaps;
     int depth = 0;  // the edge's history depth, for the report
+    // Set when its images are read in place (reads_in_place).
+    std::shared_ptr<InPlaceReads> in_place;
   };
 
   DdsBridge* self;
@@ -255,6 +257,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
         std::lock_guard lk(impl->m);
         if (change > 0) rd->matched.insert(id);
         else if (change < 0) rd->matched.erase(id);
+        // Its pool stays mapped for the images still held from it, no longer.
+        if (change < 0 && rd->in_place) rd->in_place->forget(eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle));
         impl->matches_changed = true;
       }
       impl->announce_cv.notify_all();
@@ -378,6 +382,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       r.peer = pf;
       r.depth = e.depth;
       Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
+      if (reads_in_place(*r.ops)) r.in_place = std::make_shared<InPlaceReads>();
       auto l = std::make_unique<DataListener>();
       l->impl = this;
       l->rd = &r;
@@ -392,6 +397,21 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::unique_ptr<TopicDataType> t(ops.make());
     return t->is_plain() && ops.plain;
   }
+
+  // A data-shared image reaches its components in the writer's pool
+  // (transport.read_in_place; not in lock-step, whose queued samples wait
+  // for the token for as long as it takes).
+  bool reads_in_place(const TypeOps& ops) const {
+    return opts.config.data_sharing && opts.config.read_in_place && !opts.lockstep && ops.take_in_place && plain(ops);
+  }
+  // The writer's pool, for readers that read in place: Fast DDS reuses its
+  // samples in turn (a free list, first in first out), so a sample taken by
+  // a reader stays as written for `depth + extra` of the writer's samples.
+  // With extra = depth + 4, that is 2 x depth + 4 (12 at the default depth
+  // 4: 0.4 s of a 30 Hz camera), room
+  // for a component that keeps an image a while (edge motion keeps the last
+  // frame). One kept longer is reported (reader_tallies).
+  static int pool_extra(const ConnectionDecl& e) { return std::max(1, e.depth) + 4; }
 
   template <class Q>
   void common_qos(Q& q, const ConnectionDecl& e, const TypeOps& ops) {
@@ -428,6 +448,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     // caller's thread, with no flow controller: no thread hop on the way
     // out. (Fast DDS 2.9's default; said here because latency relies on it.)
     q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+    if (reads_in_place(ops)) q.resource_limits().extra_samples = pool_extra(e);
     return q;
   }
 
@@ -521,7 +542,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   // One sample from the reader, counted by its writer's sequence number.
   static AnyMessage take_counted(Reader& rd) {
     SampleInfo info;
-    AnyMessage msg = rd.ops->take(*rd.r, info);
+    AnyMessage msg = rd.in_place ? rd.ops->take_in_place(*rd.r, info, rd.in_place) : rd.ops->take(*rd.r, info);
     if (msg) {
       std::lock_guard lk(rd.gaps_m);
       rd.gaps.saw(info.sample_identity.writer_guid(), info.sample_identity.sequence_number().to64long());
@@ -898,6 +919,14 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
   if (ready) impl_->drain(r);  // what arrived before the last target attached
 }
 
+bool DdsBridge::delivers_on_own_thread(const ConnectionDecl& edge) const {
+  const auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
+  // Fast DDS gives each data-sharing reader a listener thread of its own;
+  // a reader on the shared-memory or UDP transport shares its participant's
+  // receiving threads with every other reader (and the control topic).
+  return it != impl_->readers.end() && it->second.in_place && it->second.local_targets == 1;
+}
+
 void DdsBridge::detach() {
   for (auto& [name, r] : impl_->readers) {
     std::unique_lock lk(r.dm);
@@ -1122,8 +1151,8 @@ std::vector<ReaderTally> DdsBridge::reader_tallies() const {
       const auto it = written.find(writer_id(g));
       return it == written.end() ? std::uint64_t{0} : it->second;
     });
-    out.push_back(
-        {name, r.peer, r.depth, r.gaps.taken(), r.gaps.missing(), r.gaps.before_first(), r.gaps.writers(), after});
+    out.push_back({name, r.peer, r.depth, r.gaps.taken(), r.gaps.missing(), r.gaps.before_first(), r.gaps.writers(),
+                   after, r.in_place ? r.in_place->in_place() : 0, r.in_place ? r.in_place->overwritten() : 0});
   }
   return out;
 }

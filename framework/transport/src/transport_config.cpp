@@ -11,7 +11,7 @@ namespace {
 
 const std::vector<std::string> kKeys = {"domain",        "discovery",           "hosts",
                                         "initial_peers", "server",              "data_sharing",
-                                        "socket_buffer_bytes", "shm_segment_bytes", "peer_timeout"};
+                                        "read_in_place", "socket_buffer_bytes", "shm_segment_bytes", "peer_timeout"};
 
 bool is_ipv4(const std::string& s) {
   in_addr a{};
@@ -77,6 +77,10 @@ class Reader {
     if (const auto& s = t["server"]) parse_server(s);
     if (const auto& b = t["data_sharing"]) {
       if (!b.IsScalar() || !YAML::convert<bool>::decode(b, c_.data_sharing)) fail(b, "'transport.data_sharing' must be true or false");
+    }
+    if (const auto& b = t["read_in_place"]) {
+      if (!b.IsScalar() || !YAML::convert<bool>::decode(b, c_.read_in_place))
+        fail(b, "'transport.read_in_place' must be true or false");
     }
     c_.socket_buffer_bytes = integer(t["socket_buffer_bytes"], "socket_buffer_bytes", 65536, 1 << 30, c_.socket_buffer_bytes);
     c_.shm_segment_bytes = integer(t["shm_segment_bytes"], "shm_segment_bytes", 65536, 1 << 30, c_.shm_segment_bytes);

@@ -7,8 +7,15 @@
 #include <fastcdr/FastBuffer.h>
 #include <fastcdr/exceptions/Exception.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstring>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <type_traits>
 #include <vector>
 
@@ -98,24 +105,54 @@ bool write_image(DataWriter& w, const AnyMessage& m) {
   return true;
 }
 
-AnyMessage take_image(DataReader& r, SampleInfo& info) {
+// The message for a sample Fast DDS has just loaned: the image in place
+// when its pool can be mapped here (`reads` set), else copied out into a
+// recycled image; empty for a sample the writer already reused (dropped, its
+// sequence number then missing from what the reader took) or with a corrupt
+// size.
+AnyMessage image_from_loan(DataReader& r, const msg::Image& im, const SampleInfo& si,
+                           const std::shared_ptr<InPlaceReads>& reads) {
+  if (im.data_size() > im.data().size() || !r.is_sample_valid(&im, &si)) return {};
+  if (reads) {
+    const std::size_t used =
+        static_cast<std::size_t>(reinterpret_cast<const char*>(im.data().data()) - reinterpret_cast<const char*>(&im)) +
+        im.data_size();
+    if (auto seg = reads->segment(si.sample_identity.writer_guid(), &im, used)) {
+      const auto* mine = reinterpret_cast<const msg::Image*>(seg->ours + (reinterpret_cast<const char*>(&im) - seg->theirs));
+      // The same header through both mappings, or it is not the same sample.
+      if (mine->seq() == im.seq() && mine->stamp() == im.stamp() && mine->data_size() == im.data_size()) {
+        reads->handed_out();
+        const std::uint64_t seq = im.seq();
+        const msg::Time stamp = im.stamp();
+        // A writer that reused the sample cleared its header (as it loaned
+        // it) and then wrote another image's there.
+        std::shared_ptr<const msg::Image> view(mine, [seg, reads, seq, stamp](const msg::Image* q) {
+          reads->let_go(q->seq() == seq && q->stamp() == stamp);
+        });
+        return make_any<msg::Image>(std::move(view));
+      }
+    }
+  }
+  std::shared_ptr<msg::Image> out = image_pool()->get();
+  // A fast writer may reuse the sample while we copy it: checked again after.
+  if (!copy_image(im, *out) || !r.is_sample_valid(&im, &si)) return {};
+  return make_any<msg::Image>(std::move(out));
+}
+
+AnyMessage take_image_loaned(DataReader& r, SampleInfo& info, const std::shared_ptr<InPlaceReads>& reads) {
   LoanableSequence<msg::Image> data;
   SampleInfoSeq infos;
   while (ok(r.take(data, infos, 1))) {
-    std::shared_ptr<msg::Image> out;
-    if (infos[0].valid_data) {
-      out = image_pool()->get();
-      // A data-shared sample may be overwritten by a fast writer while we
-      // copy it: check after copying and drop it rather than pass it garbled
-      // (its sequence number is then missing from what the reader took).
-      if (!copy_image(data[0], *out) || !r.is_sample_valid(&data[0], &infos[0])) out.reset();
-      else info = infos[0];
-    }
+    AnyMessage out;
+    if (infos[0].valid_data) out = image_from_loan(r, data[0], infos[0], reads);
+    if (out) info = infos[0];
     r.return_loan(data, infos);
-    if (out) return make_any<msg::Image>(std::move(out));
+    if (out) return out;
   }
   return {};
 }
+
+AnyMessage take_image(DataReader& r, SampleInfo& info) { return take_image_loaned(r, info, nullptr); }
 
 }  // namespace
 
@@ -229,7 +266,7 @@ const std::vector<TypeOps>& table() {
     std::vector<TypeOps> v;
     v.push_back({MessageTraits<msg::Image>::name, MessageTraits<msg::Image>::version, true,
                  []() -> TopicDataType* { return new msg::ImagePubSubType(); }, &write_image, &take_image, {},
-                 &kCompactImage, &clear_image_header});
+                 &kCompactImage, &clear_image_header, &take_image_loaned});
 #define TIPFLOW_DDS_VALUE_OPS(Type) \
   if constexpr (!std::is_same_v<msg::Type, msg::Image>) v.push_back(value_ops<msg::Type, msg::Type##PubSubType>(false));
     TIPFLOW_DDS_MESSAGES(TIPFLOW_DDS_VALUE_OPS)
@@ -240,6 +277,68 @@ const std::vector<TypeOps>& table() {
 }
 
 }  // namespace
+
+// --- images read in place: this reader's own mappings of writers' pools ---
+
+InPlaceReads::Segment::~Segment() {
+  if (ours) munmap(const_cast<char*>(ours), size);
+}
+
+namespace {
+
+// Maps, read-only, the file mapped at the range of this process's address
+// space that holds [p, p + n): Fast DDS's mapping of a writer's pool (a
+// file in /dev/shm). Null when the range is not a file's, the file is gone
+// (its writer ended before this reader saw it), or mapping fails.
+std::shared_ptr<const InPlaceReads::Segment> map_again(const void* p, std::size_t n) {
+  const auto at = reinterpret_cast<std::uintptr_t>(p);
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    // start-end perms offset dev inode path
+    std::istringstream in(line);
+    std::string range, perms, dev, path;
+    std::uint64_t offset = 0, inode = 0;
+    in >> range >> perms >> std::hex >> offset >> dev >> std::dec >> inode >> path;
+    const auto dash = range.find('-');
+    if (dash == std::string::npos) continue;
+    const std::uintptr_t begin = std::stoull(range.substr(0, dash), nullptr, 16);
+    const std::uintptr_t end = std::stoull(range.substr(dash + 1), nullptr, 16);
+    if (at < begin || at >= end) continue;
+    if (at + n > end || path.empty() || path[0] != '/' || inode == 0) return nullptr;
+    const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return nullptr;
+    struct stat st {};
+    const bool same = fstat(fd, &st) == 0 && static_cast<std::uint64_t>(st.st_ino) == inode;
+    void* ours = same ? mmap(nullptr, end - begin, PROT_READ, MAP_SHARED, fd, static_cast<off_t>(offset)) : MAP_FAILED;
+    close(fd);  // the mapping keeps the file
+    if (ours == MAP_FAILED) return nullptr;
+    auto seg = std::make_shared<InPlaceReads::Segment>();
+    seg->theirs = reinterpret_cast<const char*>(begin);
+    seg->size = end - begin;
+    seg->ours = static_cast<const char*>(ours);
+    return seg;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::shared_ptr<const InPlaceReads::Segment> InPlaceReads::segment(const eprosima::fastrtps::rtps::GUID_t& writer,
+                                                                   const void* p, std::size_t n) {
+  const char* c = static_cast<const char*>(p);
+  std::lock_guard lk(m_);
+  auto& known = by_writer_[writer];
+  // Fast DDS maps a writer's pool once; should it map it again elsewhere
+  // (the writer unmatched and matched again), its samples fall outside.
+  if (!known || c < known->theirs || c + n > known->theirs + known->size) known = map_again(p, n);
+  return known;
+}
+
+void InPlaceReads::forget(const eprosima::fastrtps::rtps::GUID_t& writer) {
+  std::lock_guard lk(m_);
+  by_writer_.erase(writer);
+}
 
 const TypeOps* find_type(std::string_view name) {
   for (const auto& t : table())

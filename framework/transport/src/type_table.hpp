@@ -6,13 +6,59 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
+#include <atomic>
+#include <cstdint>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string_view>
 
 #include "tipflow/framework/component.hpp"
 #include "tipflow_msgsPubSubTypes.h"
 
 namespace tipflow::transport {
+
+// A reader's images read in place (TypeOps::take_in_place): its own
+// read-only mappings of the writers' data-sharing pools, and what it counted.
+//
+// Why its own mappings: Fast DDS unmaps a writer's pool from the reader's
+// process as soon as the writer is gone (its process ended or restarted),
+// loaned samples or not, and a component may keep an image longer than
+// that (edge motion keeps the previous frame). A mapping of the same file
+// made here stays valid for as long as a message points into it, whatever
+// Fast DDS does with its own. The loan itself is returned at once: it never
+// kept the writer from reusing the sample anyway (Fast DDS counts a
+// data-shared sample as acknowledged when it is first taken).
+class InPlaceReads {
+ public:
+  struct Segment {
+    const char* theirs = nullptr;  // Fast DDS's mapping of the pool, in this process
+    std::size_t size = 0;
+    const char* ours = nullptr;    // this reader's mapping of the same bytes
+    ~Segment();
+  };
+  // The segment holding [p, p + n) of `writer`'s pool, mapped here; null when
+  // it cannot be (the caller copies the sample out instead).
+  std::shared_ptr<const Segment> segment(const eprosima::fastrtps::rtps::GUID_t& writer, const void* p, std::size_t n);
+  // Drops this reader's hold on a writer's mapping (it unmatched): the
+  // messages still pointing into it keep it.
+  void forget(const eprosima::fastrtps::rtps::GUID_t& writer);
+
+  void handed_out() { in_place_.fetch_add(1, std::memory_order_relaxed); }
+  void let_go(bool intact) {
+    if (!intact) overwritten_.fetch_add(1, std::memory_order_relaxed);
+  }
+  std::uint64_t in_place() const { return in_place_.load(); }
+  std::uint64_t overwritten() const { return overwritten_.load(); }
+
+ private:
+  std::mutex m_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::shared_ptr<const Segment>> by_writer_;
+  std::atomic<std::uint64_t> in_place_{0};
+  // Of those, the images the writer reused before their last holder let go.
+  std::atomic<std::uint64_t> overwritten_{0};
+};
 
 struct TypeOps {
   std::string_view name;  // MessageTraits<T>::name
@@ -34,6 +80,12 @@ struct TypeOps {
   // Image: the header cleared, the 3.6 MB of pixels not zeroed); null: the
   // loan is constructed.
   void (*clear_loan)(void* sample) = nullptr;
+  // Takes one valid sample of a data-shared plain type without copying it:
+  // the message points into the writer's pool (through `reads`' own mapping
+  // of it); a sample that cannot be mapped is copied out as take() does.
+  // Null: the type is always copied.
+  AnyMessage (*take_in_place)(eprosima::fastdds::dds::DataReader&, eprosima::fastdds::dds::SampleInfo& info,
+                              const std::shared_ptr<InPlaceReads>& reads) = nullptr;
 };
 
 // The ops of a message type (its own wire form); null if it has no DDS support.

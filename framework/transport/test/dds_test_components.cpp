@@ -4,6 +4,7 @@
 // the way between processes (in either wire form) is caught.
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -111,10 +112,14 @@ class PatternImageCheck : public Component {
     s.doc("Checks every field and byte of each image from pattern_image_source; one line per image (DDS tests).");
     s.input<msg::Image>("image", "frames");
     s.param("path", "", "output file: 'seq width height ok', or 'seq BAD what'");
+    s.param("keep", 0, "also keep the last `keep` images and check each again when it leaves that window and at the "
+                       "end: 'late seq ok', or 'late seq changed' (the writer reused the buffer it was read in)")
+        .at_least(0);
   }
   void configure(const Params& p, Context&) override {
     out_.open(p.get<std::string>("path"));
     if (!out_) throw std::runtime_error("cannot write '" + p.get<std::string>("path") + "'");
+    keep_ = static_cast<std::size_t>(p.get<int>("keep"));
   }
   void process(Context& ctx) override {
     const auto m = ctx.input<msg::Image>("image");
@@ -122,11 +127,27 @@ class PatternImageCheck : public Component {
     out_ << m->seq() << ' ';
     if (why.empty()) out_ << m->width() << ' ' << m->height() << " ok\n";
     else out_ << "BAD " << why << '\n';
+    if (keep_ > 0) {
+      kept_.emplace_back(m->seq(), m);
+      if (kept_.size() > keep_) late_check();
+    }
+    out_.flush();
+  }
+  // After the run: the writer's process has finished, and may be gone.
+  void stop(Context&) override {
+    while (!kept_.empty()) late_check();
     out_.flush();
   }
 
  private:
+  void late_check() {
+    const auto& [seq, m] = kept_.front();
+    out_ << "late " << seq << (m->seq() == seq && check(*m).empty() ? " ok\n" : " changed\n");
+    kept_.pop_front();
+  }
   std::ofstream out_;
+  std::size_t keep_ = 0;
+  std::deque<std::pair<std::uint64_t, std::shared_ptr<const msg::Image>>> kept_;
 };
 
 }  // namespace

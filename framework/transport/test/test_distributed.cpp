@@ -5,6 +5,7 @@
 // For the listener below, which removes this run's files when it passes.
 #define CATCH_CONFIG_EXTERNAL_INTERFACES
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -363,6 +364,61 @@ TEST_CASE("an image filled in a loan goes to its reader on this host from the wr
       CHECK(run.log().find("0 of 20 images published from the transport's loans") != std::string::npos);
     } else {
       CHECK(run.log().find("20 of 20 images published from the transport's loans") != std::string::npos);
+    }
+    // The other process reads them in place, from the writer's pool (from
+    // the loan or from the bridge's copy into one), and none changed.
+    CHECK(run.log().find("handed 20 of 20 images to its components in place") != std::string::npos);
+    CHECK(run.log().find("the writer reused") == std::string::npos);
+  }
+}
+
+TEST_CASE("images read in place stay readable after their writer's process has gone, and those the writer reused while a component held them are reported") {
+  tt::Netns ns("inplace");
+  for (const bool in_place : {true, false}) {
+    const std::string tag = in_place ? "inplace_on" : "inplace_off";
+    const std::string near = tmp(tag + "_near.txt");
+    fs::remove(near);
+    // Depth 1: the writer's pool holds 1 + (1 + 4) images (DdsBridge's
+    // pool_extra), and the checker keeps the last 12, checking each again as
+    // it leaves that window and, for the last 12, after the run, when the
+    // writer's process has finished.
+    const std::string graph =
+        "name: dds_" + tag + "\ncomponents:\n"
+        "  source: {type: pattern_image_source, process: cam, params: {count: 20, rate_hz: 20, loan: true}}\n"
+        "  near: {type: pattern_image_check, process: near, params: {path: " + near + ", keep: 12}}\n"
+        "connections:\n  - source.image -> near.image: {depth: 1}\n"
+        "transport: {peer_timeout: 60" + (in_place ? "" : ", read_in_place: false") + "}\n";
+    tt::Background run(ns.exec(kBin + " run " + write_file(tag + ".yaml", graph) + kDdsPlugins), tmp(tag + ".log"));
+    const int code = run.wait(120);
+    INFO(run.log());
+    REQUIRE(code == 0);  // no crash reading a kept image after its writer went
+    std::vector<std::string> arrived, late_ok, late_changed;
+    for (const auto& l : tt::lines(near)) {
+      if (l.rfind("late ", 0) != 0) arrived.push_back(l);
+      else if (l.size() > 3 && l.compare(l.size() - 3, 3, " ok") == 0) late_ok.push_back(l);
+      else late_changed.push_back(l);
+    }
+    // Each image was intact when it arrived: what the reader took it is.
+    REQUIRE(arrived.size() == 20);
+    for (const auto& l : arrived) CHECK(l.compare(l.size() - 3, 3, " ok") == 0);
+    CHECK(late_ok.size() + late_changed.size() == 20);
+    // The newest is still as written: the pool has not come round to it.
+    CHECK(std::find(late_ok.begin(), late_ok.end(), "late 19 ok") != late_ok.end());
+    const std::string key = " of them the writer reused";
+    const auto at = run.log().find(key);
+    if (in_place) {
+      CHECK(run.log().find("handed 20 of 20 images to its components in place") != std::string::npos);
+      // Kept for 12 of the writer's images in a pool of 6: some changed, and
+      // the reader said how many (each judged as its last holder let go).
+      CHECK(!late_changed.empty());
+      REQUIRE(at != std::string::npos);
+      const auto from = run.log().rfind("; ", at) + 2;
+      CHECK(std::stoul(run.log().substr(from, at - from)) == late_changed.size());
+    } else {
+      // Copied out, a kept image is the component's own.
+      CHECK(late_changed.empty());
+      CHECK(at == std::string::npos);
+      CHECK(run.log().find("in place") == std::string::npos);
     }
   }
 }

@@ -83,6 +83,13 @@ class EdgeBridge {
   // A remote output feeds a local input: the bridge calls `deliver`.
   // Not called in lock-step runs, whose inputs are taken with take().
   virtual void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) = 0;
+  // True when `deliver` for this edge is called on a thread of its own (a
+  // data-shared reader's), which may then run the input's component itself
+  // instead of waking a worker: no other reader waits while it does.
+  virtual bool delivers_on_own_thread(const ConnectionDecl& edge) const {
+    (void)edge;
+    return false;
+  }
   // Stops calling the functions given to attach() and returns once none is
   // running: the executor calls it as it goes away, since the bridge may
   // outlive it while messages still arrive.

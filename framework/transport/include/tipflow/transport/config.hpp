@@ -35,6 +35,9 @@ struct TransportConfig {
   std::string server_host;                          // and its host
   int server_port = 11811;
   bool data_sharing = true;                         // loaned plain samples between processes of one host
+  // Data-shared images reach the components in the writer's pool, not copied
+  // out (threaded runs; lock-step runs copy).
+  bool read_in_place = true;
   int socket_buffer_bytes = 4 << 20;
   int shm_segment_bytes = 4 << 20;
   double peer_timeout_s = 0.0;                      // 0: wait for peers forever

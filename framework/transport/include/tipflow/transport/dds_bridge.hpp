@@ -47,6 +47,12 @@ struct ReaderTally {
   // Written after the last sample taken from each writer, by the count the
   // writer's process announced when it finished (0 until then): lost.
   std::uint64_t after_last = 0;
+  // Images handed to the components in the writer's shared pool, not copied
+  // (transport.read_in_place), and of those, how many the writer reused
+  // before the components let go of them: what they read of those may be
+  // another image's.
+  std::uint64_t in_place = 0;
+  std::uint64_t overwritten = 0;
 };
 
 // A process feeding this one that gave up (DdsBridge::give_up), and why.
@@ -75,6 +81,9 @@ class DdsBridge final : public EdgeBridge {
 
   void send(const ConnectionDecl& edge, const AnyMessage& m) override;
   void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) override;
+  // A reader of images in place with one local target: its data-sharing
+  // listener thread serves it alone.
+  bool delivers_on_own_thread(const ConnectionDecl& edge) const override;
   void detach() override;
   // A loaned sample of the one data-shared writer of `edges` (a plain type
   // on this host): the component fills it in place and finish(true) writes
