@@ -197,9 +197,10 @@ void print_in_place_reads(const tr::DdsBridge& bridge, const std::string& proces
     out << "tipflow run [" << process << "]: the DDS reader of " << t.topic << " handed " << t.in_place << " of "
         << t.taken << " images to its components in place (in the writer's shared pool, not copied)";
     if (t.overwritten)
-      out << "; " << t.overwritten << " of them the writer reused while a component still held them, so what it read "
-          << "of those may be a later image's: hold an image for fewer than 2 x depth + 4 of the writer's images "
-          << "(the edge's depth is " << t.depth << "), or set transport.read_in_place: false";
+      out << "; the writer reused " << t.overwritten << " of them while a component still held them, so what it "
+          << "read of those may be a later image's (the reader copied its images out after the first): a component "
+          << "that keeps an image for more than depth + 4 = " << std::max(1, t.depth) + 4 << " of the writer's "
+          << "images after it arrives needs a deeper edge, or transport.read_in_place: false";
     std::cerr << out.str() + "\n";
   }
 }

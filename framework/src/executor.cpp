@@ -402,15 +402,26 @@ struct Executor::Impl {
   // EdgeBridge::delivers_on_own_thread): when the node is idle, that thread
   // runs it at once. Waking a worker instead costs 60-100 us on a machine
   // of two cores (docs/performance.md) -- more than the transport itself.
-  // While it runs, the reader's next samples wait in its DDS history, which
-  // like the input's queue (DropOldest) keeps the newest `depth`. A node
-  // already scheduled or running takes the message from its queue as usual.
+  // While it runs, the next images wait in the writer's shared history
+  // (data-sharing), which like the input's queue (DropOldest) keeps the
+  // newest `depth`; those it replaces are counted by the reader as missing,
+  // not by the node as dropped. A node already scheduled or running takes
+  // the message from its queue as usual.
   void deliver_here(Node* n, int port, AnyMessage m) {
-    {
+    bool open = false;
+    if (bridge->on_own_thread_now()) {
       std::lock_guard lk(here_m);
-      if (!here_open) return deliver(n, port, std::move(m));
-      ++here_running;
+      if ((open = here_open)) ++here_running;
     }
+    if (!open) return deliver(n, port, std::move(m));
+    // Counted out however run_one ends (close_here waits for the count).
+    struct Running {
+      Impl& ex;
+      ~Running() {
+        std::lock_guard lk(ex.here_m);
+        if (--ex.here_running == 0) ex.here_cv.notify_all();
+      }
+    } running{*this};
     const std::uint64_t arrival = arrivals.fetch_add(1);
     bool mine = false;
     {
@@ -422,8 +433,6 @@ struct Executor::Impl {
       }
     }
     if (mine) run_one(*n);
-    std::lock_guard lk(here_m);
-    if (--here_running == 0) here_cv.notify_all();
   }
 
   // Ends deliver_here's runs before the workers end: the nodes are stopped

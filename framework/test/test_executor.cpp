@@ -401,6 +401,7 @@ class OwnThreadBridge final : public EdgeBridge {
     cv_.notify_all();
   }
   bool delivers_on_own_thread(const ConnectionDecl&) const override { return own_; }
+  bool on_own_thread_now() const override { return own_; }
   // The executor's delivery function, once it has attached.
   std::function<void(AnyMessage)> target() {
     std::unique_lock lk(m_);
@@ -469,7 +470,7 @@ TEST_CASE("a remote input whose reader has a thread of its own runs its idle com
     REQUIRE(deliver);
     // Message 0 may arrive before the run has begun: it then waits in the
     // queue for a worker. Each later one is sent once the one before it is
-    // recorded, so that the component is idle when it arrives.
+    // recorded.
     std::vector<bool> at_once;
     for (std::uint64_t k = 0; k < 5; ++k) {
       deliver(detection(k));
@@ -483,7 +484,10 @@ TEST_CASE("a remote input whose reader has a thread of its own runs its idle com
     CHECK(r.exit_code == 0);
     const auto lines = recorded(path);
     REQUIRE(lines.size() == 5);
-    for (std::size_t k = 1; k < 5; ++k) {
+    // From message 2 on: message 0 may have gone to a worker, which writes
+    // its record a moment before it lets go of the node, so message 1 may
+    // still find the node busy.
+    for (std::size_t k = 2; k < 5; ++k) {
       // Its own thread: the component ran there, before deliver returned.
       // (A worker may be as quick, so `at_once` says nothing when shared.)
       if (own) CHECK(at_once[k]);

@@ -55,6 +55,10 @@ std::string topic_name(const GraphDecl& g, const Endpoint& from) {
 
 namespace {
 
+// Set by a reader's drain while it delivers an image it read in place
+// (DdsBridge::on_own_thread_now).
+thread_local bool t_own_thread = false;
+
 const ComponentDecl* component(const GraphDecl& g, const std::string& name) {
   for (const auto& c : g.components)
     if (c.name == name) return &c;
@@ -169,8 +173,10 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::mutex gaps_m;
     SeqGaps<eprosima::fastrtps::rtps::GUID_t> gaps;
     int depth = 0;  // the edge's history depth, for the report
-    // Set when its images are read in place (reads_in_place).
+    // Set when its images are read in place (reads_in_place, and see
+    // settle_in_place), and whether its edge allows it.
     std::shared_ptr<InPlaceReads> in_place;
+    bool in_place_edge = false;
   };
 
   DdsBridge* self;
@@ -319,6 +325,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     create_control();
     if (opts.lockstep) create_token_topic();
     for (const auto& e : graph.decl.connections) add_edge(e);
+    settle_in_place();
     std::vector<Seen> early;
     {
       std::lock_guard lk(m);
@@ -382,7 +389,10 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       r.peer = pf;
       r.depth = e.depth;
       Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
-      if (reads_in_place(*r.ops)) r.in_place = std::make_shared<InPlaceReads>();
+      if (reads_in_place(*r.ops)) {
+        r.in_place = std::make_shared<InPlaceReads>();
+        r.in_place_edge = e.policy == QueuePolicy::DropOldest && !(e.deadline_s > 0);
+      }
       auto l = std::make_unique<DataListener>();
       l->impl = this;
       l->rd = &r;
@@ -404,6 +414,29 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   bool reads_in_place(const TypeOps& ops) const {
     return opts.config.data_sharing && opts.config.read_in_place && !opts.lockstep && ops.take_in_place && plain(ops);
   }
+  // Images are read in place only where they reach their component at once,
+  // on the reader's own thread (Executor's deliver_here), so that an image
+  // does not age in a queue while the writer's pool comes round to it: one
+  // local target, its queue drop_oldest (that of the reader's DDS history
+  // too), and no deadline (Fast DDS's event thread checks a deadline under
+  // the reader's lock, which a component on the reader's thread holds).
+  // Every other reader copies its images out.
+  void settle_in_place() {
+    for (auto& [name, r] : readers) {
+      if (!r.in_place) continue;
+      if (r.local_targets != 1 || !r.in_place_edge) {
+        r.in_place.reset();
+        continue;
+      }
+      r.in_place->on_first_reused = [process = opts.process, topic = name, depth = r.depth] {
+        std::cerr << "tipflow run [" + process + "]: the DDS reader of " + topic +
+                         ": the writer reused an image read in place while a component still held it (held for "
+                         "more than depth + 4 = " + std::to_string(std::max(1, depth) + 4) +
+                         " of the writer's images after it arrived); its images are copied out from now on\n";
+      };
+    }
+  }
+
   // The writer's pool, for readers that read in place: Fast DDS reuses its
   // samples in turn (a free list, first in first out), so a sample taken by
   // a reader stays as written for `depth + extra` of the writer's samples.
@@ -539,10 +572,13 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     }
   }
 
-  // One sample from the reader, counted by its writer's sequence number.
-  static AnyMessage take_counted(Reader& rd) {
+  // One sample from the reader, counted by its writer's sequence number;
+  // `in_place` (if given) says whether it was handed out in place.
+  static AnyMessage take_counted(Reader& rd, bool* in_place = nullptr) {
     SampleInfo info;
+    const std::uint64_t before = rd.in_place ? rd.in_place->in_place() : 0;
     AnyMessage msg = rd.in_place ? rd.ops->take_in_place(*rd.r, info, rd.in_place) : rd.ops->take(*rd.r, info);
+    if (in_place) *in_place = rd.in_place && rd.in_place->in_place() != before;
     if (msg) {
       std::lock_guard lk(rd.gaps_m);
       rd.gaps.saw(info.sample_identity.writer_guid(), info.sample_identity.sequence_number().to64long());
@@ -662,9 +698,15 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       rd.draining = true;
     }
     while (true) {
+      bool in_place = false;
       while (!rd.closed.load())
-        if (AnyMessage msg = take_counted(rd)) {
+        if (AnyMessage msg = take_counted(rd, &in_place)) {
+          // Only an image that came by data-sharing and lies in place is
+          // on the reader's own thread (a reader that fell back to a
+          // transport shares its participant's receiving threads).
+          t_own_thread = in_place;
           for (auto& d : rd.deliver) d(msg);
+          t_own_thread = false;
         } else {
           break;
         }
@@ -918,6 +960,8 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
   }
   if (ready) impl_->drain(r);  // what arrived before the last target attached
 }
+
+bool DdsBridge::on_own_thread_now() const { return t_own_thread; }
 
 bool DdsBridge::delivers_on_own_thread(const ConnectionDecl& edge) const {
   const auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);

@@ -106,24 +106,24 @@ bool write_image(DataWriter& w, const AnyMessage& m) {
 }
 
 // The message for a sample Fast DDS has just loaned: the image in place
-// when its pool can be mapped here (`reads` set), else copied out into a
-// recycled image; empty for a sample the writer already reused (dropped, its
-// sequence number then missing from what the reader took) or with a corrupt
-// size.
+// when `reads` is set, still reads in place, and the writer's pool can be
+// mapped here; else copied out into a recycled image. Empty for a sample the
+// writer already reused (dropped, its sequence number then missing from what
+// the reader took) or with a corrupt size.
 AnyMessage image_from_loan(DataReader& r, const msg::Image& im, const SampleInfo& si,
                            const std::shared_ptr<InPlaceReads>& reads) {
+  // The header first, then the check that the sample is still the one
+  // taken: a reuse in between shows as invalid, not as another image's
+  // header noted for this one.
+  const std::uint64_t seq = im.seq();
+  const msg::Time stamp = im.stamp();
   if (im.data_size() > im.data().size() || !r.is_sample_valid(&im, &si)) return {};
-  if (reads) {
-    const std::size_t used =
-        static_cast<std::size_t>(reinterpret_cast<const char*>(im.data().data()) - reinterpret_cast<const char*>(&im)) +
-        im.data_size();
-    if (auto seg = reads->segment(si.sample_identity.writer_guid(), &im, used)) {
+  if (reads && !reads->copying()) {
+    if (auto seg = reads->segment(si.sample_identity.writer_guid(), &im, sizeof(msg::Image))) {
       const auto* mine = reinterpret_cast<const msg::Image*>(seg->ours + (reinterpret_cast<const char*>(&im) - seg->theirs));
       // The same header through both mappings, or it is not the same sample.
-      if (mine->seq() == im.seq() && mine->stamp() == im.stamp() && mine->data_size() == im.data_size()) {
+      if (mine->seq() == seq && mine->stamp() == stamp && mine->data_size() == im.data_size()) {
         reads->handed_out();
-        const std::uint64_t seq = im.seq();
-        const msg::Time stamp = im.stamp();
         // A writer that reused the sample cleared its header (as it loaned
         // it) and then wrote another image's there.
         std::shared_ptr<const msg::Image> view(mine, [seg, reads, seq, stamp](const msg::Image* q) {
@@ -331,8 +331,15 @@ std::shared_ptr<const InPlaceReads::Segment> InPlaceReads::segment(const eprosim
   auto& known = by_writer_[writer];
   // Fast DDS maps a writer's pool once; should it map it again elsewhere
   // (the writer unmatched and matched again), its samples fall outside.
-  if (!known || c < known->theirs || c + n > known->theirs + known->size) known = map_again(p, n);
-  return known;
+  if (known.segment && c >= known.segment->theirs && c + n <= known.segment->theirs + known.segment->size)
+    return known.segment;
+  // A writer whose samples are in no file (they came by the shared-memory
+  // or UDP transport into this reader's own history) is not looked up again
+  // for every image.
+  if (known.unmappable) return nullptr;
+  known.segment = map_again(p, n);
+  known.unmappable = !known.segment;
+  return known.segment;
 }
 
 void InPlaceReads::forget(const eprosima::fastrtps::rtps::GUID_t& writer) {

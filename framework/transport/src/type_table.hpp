@@ -30,6 +30,11 @@ namespace tipflow::transport {
 // Fast DDS does with its own. The loan itself is returned at once: it never
 // kept the writer from reusing the sample anyway (Fast DDS counts a
 // data-shared sample as acknowledged when it is first taken).
+//
+// The writer reuses its pool's samples in turn, so an image read in place
+// stays as written only while the components keep up (DdsBridge sizes the
+// pool); from the first one found reused under its holder on, the reader
+// copies its images out.
 class InPlaceReads {
  public:
   struct Segment {
@@ -46,18 +51,31 @@ class InPlaceReads {
   void forget(const eprosima::fastrtps::rtps::GUID_t& writer);
 
   void handed_out() { in_place_.fetch_add(1, std::memory_order_relaxed); }
+  // The last holder of an image let go; `intact`: its header was still the
+  // one taken. The first one that was not turns the reader to copying its
+  // images out for the rest of the run (the components are too slow for
+  // the writer's pool) and calls `on_first_reused` (which says so at once).
   void let_go(bool intact) {
-    if (!intact) overwritten_.fetch_add(1, std::memory_order_relaxed);
+    if (intact) return;
+    overwritten_.fetch_add(1, std::memory_order_relaxed);
+    if (!copying_.exchange(true) && on_first_reused) on_first_reused();
   }
+  bool copying() const { return copying_.load(std::memory_order_relaxed); }
   std::uint64_t in_place() const { return in_place_.load(); }
   std::uint64_t overwritten() const { return overwritten_.load(); }
+  std::function<void()> on_first_reused;  // set before the first take
 
  private:
+  struct Known {
+    std::shared_ptr<const Segment> segment;
+    bool unmappable = false;
+  };
   std::mutex m_;
-  std::map<eprosima::fastrtps::rtps::GUID_t, std::shared_ptr<const Segment>> by_writer_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, Known> by_writer_;
   std::atomic<std::uint64_t> in_place_{0};
   // Of those, the images the writer reused before their last holder let go.
   std::atomic<std::uint64_t> overwritten_{0};
+  std::atomic<bool> copying_{false};
 };
 
 struct TypeOps {

@@ -2,12 +2,18 @@
 // field and byte is a known function of the image's index, and a checker
 // that recomputes them, so that an image damaged, cut short or shifted on
 // the way between processes (in either wire form) is caught.
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <deque>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "tipflow/framework/component.hpp"
 
@@ -42,11 +48,13 @@ class PatternImageSource : public Component {
     s.param("rate_hz", 100.0, "tick rate").range(0.001, 1e6);
     s.param("count", 8, "how many").at_least(0);
     s.param("loan", false, "fill each image in a buffer from ctx.loan() (the transport's, where it lends one)");
+    s.param("pid_file", "", "write this process's id there (for a checker that waits for it to end)");
     s.timer("rate_hz");
   }
   void configure(const Params& p, Context&) override {
     count_ = p.get<int>("count");
     loan_ = p.get<bool>("loan");
+    if (const auto f = p.get<std::string>("pid_file"); !f.empty()) std::ofstream(f) << getpid() << '\n';
   }
   void process(Context& ctx) override {
     if (k_ >= static_cast<std::uint64_t>(count_)) return ctx.end_of_stream();
@@ -115,11 +123,15 @@ class PatternImageCheck : public Component {
     s.param("keep", 0, "also keep the last `keep` images and check each again when it leaves that window and at the "
                        "end: 'late seq ok', or 'late seq changed' (the writer reused the buffer it was read in)")
         .at_least(0);
+    s.param("writer_pid_file", "",
+            "before the checks at the end, wait (up to 30 s) for the process whose id the source wrote there to end: "
+            "'writer gone', or 'writer still running'");
   }
   void configure(const Params& p, Context&) override {
     out_.open(p.get<std::string>("path"));
     if (!out_) throw std::runtime_error("cannot write '" + p.get<std::string>("path") + "'");
     keep_ = static_cast<std::size_t>(p.get<int>("keep"));
+    writer_pid_file_ = p.get<std::string>("writer_pid_file");
   }
   void process(Context& ctx) override {
     const auto m = ctx.input<msg::Image>("image");
@@ -133,8 +145,11 @@ class PatternImageCheck : public Component {
     }
     out_.flush();
   }
-  // After the run: the writer's process has finished, and may be gone.
+  // After the run: the writer's process has finished; with
+  // writer_pid_file, it is gone too (and with it Fast DDS's own mapping of
+  // its pool in this process) before the kept images are checked again.
   void stop(Context&) override {
+    if (!writer_pid_file_.empty()) out_ << (writer_gone() ? "writer gone\n" : "writer still running\n");
     while (!kept_.empty()) late_check();
     out_.flush();
   }
@@ -145,8 +160,26 @@ class PatternImageCheck : public Component {
     out_ << "late " << seq << (m->seq() == seq && check(*m).empty() ? " ok\n" : " changed\n");
     kept_.pop_front();
   }
+  // Waits for the writer's process to end: no such process, or a zombie
+  // (its memory, and its DDS participant, gone) that its supervisor has not
+  // reaped yet. Waiting on the process itself, with a bound.
+  bool writer_gone() const {
+    int pid = 0;
+    std::ifstream(writer_pid_file_) >> pid;
+    if (pid <= 0) return false;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < until) {
+      if (kill(pid, 0) != 0 && errno == ESRCH) return true;
+      std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+      for (std::string line; std::getline(status, line);)
+        if (line.rfind("State:", 0) == 0 && line.find('Z') != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return false;
+  }
   std::ofstream out_;
   std::size_t keep_ = 0;
+  std::string writer_pid_file_;
   std::deque<std::pair<std::uint64_t, std::shared_ptr<const msg::Image>>> kept_;
 };
 

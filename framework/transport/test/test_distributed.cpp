@@ -374,18 +374,26 @@ TEST_CASE("an image filled in a loan goes to its reader on this host from the wr
 
 TEST_CASE("images read in place stay readable after their writer's process has gone, and those the writer reused while a component held them are reported") {
   tt::Netns ns("inplace");
-  for (const bool in_place : {true, false}) {
-    const std::string tag = in_place ? "inplace_on" : "inplace_off";
-    const std::string near = tmp(tag + "_near.txt");
+  struct Run {
+    int keep;
+    bool in_place;
+  };
+  for (const Run c : {Run{3, true}, Run{12, true}, Run{12, false}}) {
+    const bool in_place = c.in_place;
+    const std::string tag = std::string(in_place ? "inplace_on" : "inplace_off") + std::to_string(c.keep);
+    const std::string near = tmp(tag + "_near.txt"), pid = tmp(tag + "_cam.pid");
     fs::remove(near);
+    fs::remove(pid);
     // Depth 1: the writer's pool holds 1 + (1 + 4) images (DdsBridge's
-    // pool_extra), and the checker keeps the last 12, checking each again as
-    // it leaves that window and, for the last 12, after the run, when the
-    // writer's process has finished.
+    // pool_extra). The checker keeps the last 3 (within it) or 12 (beyond),
+    // checking each again as it leaves that window and, for the last ones,
+    // after the run, once the writer's process has ended.
     const std::string graph =
         "name: dds_" + tag + "\ncomponents:\n"
-        "  source: {type: pattern_image_source, process: cam, params: {count: 20, rate_hz: 20, loan: true}}\n"
-        "  near: {type: pattern_image_check, process: near, params: {path: " + near + ", keep: 12}}\n"
+        "  source: {type: pattern_image_source, process: cam, params: {count: 20, rate_hz: 20, loan: true, pid_file: " +
+        pid + "}}\n"
+        "  near: {type: pattern_image_check, process: near, params: {path: " + near +
+        ", keep: " + std::to_string(c.keep) + ", writer_pid_file: " + pid + "}}\n"
         "connections:\n  - source.image -> near.image: {depth: 1}\n"
         "transport: {peer_timeout: 60" + (in_place ? "" : ", read_in_place: false") + "}\n";
     tt::Background run(ns.exec(kBin + " run " + write_file(tag + ".yaml", graph) + kDdsPlugins), tmp(tag + ".log"));
@@ -393,32 +401,49 @@ TEST_CASE("images read in place stay readable after their writer's process has g
     INFO(run.log());
     REQUIRE(code == 0);  // no crash reading a kept image after its writer went
     std::vector<std::string> arrived, late_ok, late_changed;
+    bool writer_gone = false;
     for (const auto& l : tt::lines(near)) {
-      if (l.rfind("late ", 0) != 0) arrived.push_back(l);
+      if (l == "writer gone") writer_gone = true;
+      else if (l.rfind("writer ", 0) == 0) continue;
+      else if (l.rfind("late ", 0) != 0) arrived.push_back(l);
       else if (l.size() > 3 && l.compare(l.size() - 3, 3, " ok") == 0) late_ok.push_back(l);
       else late_changed.push_back(l);
     }
+    CHECK(writer_gone);
     // Each image was intact when it arrived: what the reader took it is.
     REQUIRE(arrived.size() == 20);
     for (const auto& l : arrived) CHECK(l.compare(l.size() - 3, 3, " ok") == 0);
     CHECK(late_ok.size() + late_changed.size() == 20);
-    // The newest is still as written: the pool has not come round to it.
+    // The newest is as written, after its writer's process has gone.
     CHECK(std::find(late_ok.begin(), late_ok.end(), "late 19 ok") != late_ok.end());
-    const std::string key = " of them the writer reused";
-    const auto at = run.log().find(key);
-    if (in_place) {
-      CHECK(run.log().find("handed 20 of 20 images to its components in place") != std::string::npos);
-      // Kept for 12 of the writer's images in a pool of 6: some changed, and
-      // the reader said how many (each judged as its last holder let go).
+    INFO("keep " << c.keep << ", read_in_place " << in_place);
+    const std::string& log = run.log();
+    const std::string key = "; the writer reused ";  // the end-of-run line, not the warning at the switch
+    const auto at = log.find(key);
+    if (in_place && c.keep == 3) {
+      // Within the pool: every image in place and intact, the last three
+      // still so through the reader's own mapping after the writer's process,
+      // and with it Fast DDS's mapping of its pool here, has gone.
+      CHECK(log.find("handed 20 of 20 images to its components in place") != std::string::npos);
+      CHECK(late_changed.empty());
+      CHECK(at == std::string::npos);
+    } else if (in_place) {
+      // Kept for 12 of the writer's images in a pool of 6: the first one
+      // found reused (image 0, as image 12 arrived) turned the reader to
+      // copying, said at once; the reader's count of those reused equals
+      // the checker's, and the images after the switch are intact.
+      CHECK(log.find("its images are copied out from now on") != std::string::npos);
       CHECK(!late_changed.empty());
+      CHECK(late_changed.size() < 20);
       REQUIRE(at != std::string::npos);
-      const auto from = run.log().rfind("; ", at) + 2;
-      CHECK(std::stoul(run.log().substr(from, at - from)) == late_changed.size());
+      CHECK(std::stoul(log.substr(at + key.size())) == late_changed.size());
+      const std::string handed = "handed " + std::to_string(late_changed.size()) + " of 20 images";
+      CHECK(log.find(handed) != std::string::npos);
     } else {
       // Copied out, a kept image is the component's own.
       CHECK(late_changed.empty());
       CHECK(at == std::string::npos);
-      CHECK(run.log().find("in place") == std::string::npos);
+      CHECK(log.find("in place") == std::string::npos);
     }
   }
 }

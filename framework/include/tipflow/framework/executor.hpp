@@ -83,13 +83,17 @@ class EdgeBridge {
   // A remote output feeds a local input: the bridge calls `deliver`.
   // Not called in lock-step runs, whose inputs are taken with take().
   virtual void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) = 0;
-  // True when `deliver` for this edge is called on a thread of its own (a
-  // data-shared reader's), which may then run the input's component itself
-  // instead of waking a worker: no other reader waits while it does.
+  // True when `deliver` for this edge may be called on a thread of its own
+  // (a data-sharing reader's), which may then run the input's component
+  // itself instead of waking a worker: no other reader's samples wait while
+  // it does. Asked once, when attaching.
   virtual bool delivers_on_own_thread(const ConnectionDecl& edge) const {
     (void)edge;
     return false;
   }
+  // Asked inside such a `deliver`: whether this delivery is on that thread
+  // (a reader that fell back to a shared transport thread says false).
+  virtual bool on_own_thread_now() const { return false; }
   // Stops calling the functions given to attach() and returns once none is
   // running: the executor calls it as it goes away, since the bridge may
   // outlive it while messages still arrive.

@@ -81,9 +81,12 @@ class DdsBridge final : public EdgeBridge {
 
   void send(const ConnectionDecl& edge, const AnyMessage& m) override;
   void attach(const ConnectionDecl& edge, std::function<void(AnyMessage)> deliver) override;
-  // A reader of images in place with one local target: its data-sharing
-  // listener thread serves it alone.
+  // A reader of images in place (one local target, drop_oldest, no
+  // deadline): its data-sharing listener thread serves it alone.
   bool delivers_on_own_thread(const ConnectionDecl& edge) const override;
+  // True while such a reader delivers an image that came by data-sharing
+  // and lies in place.
+  bool on_own_thread_now() const override;
   void detach() override;
   // A loaned sample of the one data-shared writer of `edges` (a plain type
   // on this host): the component fills it in place and finish(true) writes
