@@ -38,6 +38,10 @@ constexpr double kMaxFitCost = 10.0;
 constexpr double kPointFace = 0.1;       // fit_end: a face under this of the tool's width is a point
 constexpr double kFlatFace = 0.4;        // fit_end: a face over this of it is the flat end; between, neither
 constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this of the tool's width near its end
+// [m] Two sides near the end farther apart than this are not one tool's end
+// but its end and the fist holding it (docs/results-perception.md,
+// fourteenth session): no move across the tool, no fit to every frame.
+constexpr double kMaxEndWidth = 0.040;
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -501,23 +505,26 @@ std::optional<EndFit> fit_end(const Camera& camera, const std::vector<EdgeFrame>
 
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                              const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
-                                             int* used, std::string* why) {
+                                             int* used, std::string* why, double* width) {
   const Eigen::Vector3d a = axis.normalized();
   Eigen::Matrix<double, 3, 2> B;
   B.col(0) = a.unitOrthogonal();
   B.col(1) = a.cross(B.col(0));
   std::vector<Eigen::RowVector2d> rows;
-  std::vector<double> mids;
+  std::vector<double> mids, widths;
   for (const auto& f : frames) {
     const auto x = axis_view(camera, f, c, a, radius);
     if (!x) continue;
-    const auto mid = midline(*x, f);
+    double w = 0;
+    const auto mid = midline(*x, f, &w);
     if (!mid) continue;
     rows.push_back(x->n.transpose() * x->v.J * B);
     mids.push_back(*mid);
+    widths.push_back(w * x->v.p.z() / camera.K(0, 0));
   }
   const auto n = static_cast<int>(rows.size());
   if (used) *used = n;
+  if (width) *width = widths.empty() ? 0.0 : detail::upper_median(widths);
   if (n < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
     say(why, "only " + std::to_string(n) + " frames show both sides of the tool near its end");
     return std::nullopt;
@@ -624,9 +631,20 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   t.axis = axis_fit->axis;
   t.shift = factor * radius;
   t.frames = axis_fit->inliers;
+  bool too_wide = false;
   if (centre) {
     std::string centre_why;
-    if (const auto d = centre_across(camera, frames, c, t.axis, radius, &t.centred_frames, &centre_why))
+    double width = 0;
+    const auto d = centre_across(camera, frames, c, t.axis, radius, &t.centred_frames, &centre_why, &width);
+    // The voter's disc took in the fist as well as a thin tool's end: the
+    // two "sides" are the fist's, and their midline, and the end face a fit
+    // would size from them, are not the tool's. The move along the axis
+    // still finds the outline's end.
+    too_wide = t.centred_frames >= 5 && width > kMaxEndWidth;
+    if (too_wide)
+      t.centre_note = "the sides near the end lie " + std::to_string(static_cast<int>(std::lround(width * 1000))) +
+                      " mm apart, wider than a tool's end (its end and the fist)";
+    else if (d)
       t.across = *d;
     else
       t.centre_note = centre_why;
@@ -647,7 +665,9 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   t.median_end = t.end;
   // The fit puts the end where the frames show it: with a factor other than
   // 1 (a deliberately shorter or longer move) it would undo that.
-  if (fit && factor != 1.0) {
+  if (fit && too_wide) {
+    t.fit_note = "the sides near the end are wider than a tool's end";
+  } else if (fit && factor != 1.0) {
     t.fit_note = "the move along the axis is scaled (factor " + std::to_string(factor).substr(0, 4) + ")";
   } else if (fit) {
     std::string fit_why;

@@ -294,6 +294,17 @@ TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the 
   CHECK(marker.error < 0.010);
 }
 
+TEST_CASE("tipflow detect on a marker at 320x240 whose two sides near the end are the fist's: only the move along the axis") {
+  // The voter's disc holds nib and fist; the "sides" near the end lie
+  // 75 mm apart, the fist's, and their midline moved the end 8.7 mm off the
+  // marker, the fit to every frame further (16.8 mm in all). Along the axis
+  // alone the outline's end is the nib's.
+  const Noted marker = detect_noting("accuracy_fist_sides", "marker", sim_spec("marker", 116, 60, 4.0, 320, 240),
+                                     "wider than a tool's end");
+  CAPTURE(marker.error);
+  CHECK(marker.error < 0.005);
+}
+
 TEST_CASE("tipflow detect reads the end again in each frame's pixels: a marker's nib, short in the subsampled edges") {
   // Edge motion keeps about 1 Canny edge in 17 on these frames, so the
   // outline's farthest kept edge stops short of a thin end, and the one
