@@ -807,6 +807,11 @@ struct Rejected {
 bool end_read(const Sink& s) { return s.outline_ends >= 0 && s.profiled_frames > 0; }
 bool end_unseen(const Sink& s) { return end_read(s) && s.outline_ends < kMinOutlineEnds * s.profiled_frames; }
 bool end_seen(const Sink& s) { return s.at_tool_end && end_read(s) && !end_unseen(s); }
+// "N of M frames": how many showed the end's outline, for the messages.
+std::string outline_shown(const Sink& s) {
+  return end_read(s) ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) + " frames"
+                     : std::string("no frame (not read: a rim, or no end)");
+}
 
 // Drops, in every frame, the candidates within `radius_px` of where p projects.
 void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, double radius_px) {
@@ -856,11 +861,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   const auto covered = [&](const Eigen::Vector3d& p) {
     return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
   };
-  const auto seen = [](const Sink& s) {
-    return end_read(s) ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) + " frames"
-                       : std::string("no frame (not read: a rim, or no end)");
-  };
-  std::string last_seen = seen(first);
+  std::string last_seen = outline_shown(first);
   int tries = 0;
   while (tries < kEndRetries) {
     Sink kept = pass1;
@@ -894,11 +895,12 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
       break;
     }
     if (end_seen(again)) {
-      std::cerr << "tipflow detect: its end shows its outline in " << seen(again) << "; writing its detections\n";
+      std::cerr << "tipflow detect: its end shows its outline in " << outline_shown(again)
+                << "; writing its detections\n";
       return again;
     }
     rejected.push_back({*next, again.end_axis});
-    last_seen = seen(again);
+    last_seen = outline_shown(again);
   }
   std::cerr << "tipflow detect: note: " << (tries ? "no other start's end shows its outline"
                                                   : "no other optimum to re-detect from")
@@ -1008,7 +1010,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     if (!end_seen(enlarged)) return keep_first("the enlarged frames' end shows no outline either");
     std::ostringstream why;
     why << "the first look's end showed no outline; the enlarged frames' estimate [" << after->tip_hand.transpose()
-        << "] m does, in " << enlarged.outline_ends << " of " << enlarged.profiled_frames << " frames";
+        << "] m does, in " << outline_shown(enlarged);
     return take(why.str());
   }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
@@ -1028,9 +1030,8 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
                        enlarged.profiled_frames == result.profiled_frames &&
                        enlarged.outline_ends - result.outline_ends >= kClearerEnd * enlarged.profiled_frames;
   if (clearer)
-    return take(what.str() + ", and its end's outline shows in " + std::to_string(enlarged.outline_ends) + " of " +
-                std::to_string(enlarged.profiled_frames) + " frames against the first look's " +
-                std::to_string(result.outline_ends));
+    return take(what.str() + ", and its end's outline shows in " + outline_shown(enlarged) +
+                " against the first look's " + std::to_string(result.outline_ends));
   if (farther <= kSmallFramesMargin || angle > est::kSameToolAngleDeg)
     return keep_first(what.str() + ": not over " + std::to_string(std::lround(kSmallFramesMargin * 1000)) +
                       " mm farther out along the same tool (within " +

@@ -199,7 +199,7 @@ void print_in_place_reads(const tr::DdsBridge& bridge, const std::string& proces
     if (t.overwritten)
       out << "; the writer reused " << t.overwritten << " of them while a component still held them, so what it "
           << "read of those may be a later image's (the reader copied its images out after the first): a component "
-          << "that keeps an image for more than depth + 4 = " << std::max(1, t.depth) + 4 << " of the writer's "
+          << "that keeps an image for more than depth + 4 = " << tr::in_place_hold(t.depth) << " of the writer's "
           << "images after it arrives needs a deeper edge, or transport.read_in_place: false";
     std::cerr << out.str() + "\n";
   }

@@ -362,10 +362,18 @@ struct Executor::Impl {
 
   static bool has_event(Node& n) { return select_event(n).kind != Event::None; }
 
-  void schedule_locked(Node& n, std::uint64_t key) {
-    if (n.scheduled || n.dead || !has_event(n)) return;
+  // Marks an idle node that has an event as running or about to: whoever
+  // claims it runs it (a worker, via the ready queue, or deliver_here).
+  // Caller holds n.m.
+  bool claim_locked(Node& n) {
+    if (n.scheduled || n.dead || !has_event(n)) return false;
     n.scheduled = true;
     in_flight.fetch_add(1);
+    return true;
+  }
+
+  void schedule_locked(Node& n, std::uint64_t key) {
+    if (!claim_locked(n)) return;
     {
       std::lock_guard lk(ready_m);
       ready.emplace_back(key, &n);
@@ -426,11 +434,7 @@ struct Executor::Impl {
     bool mine = false;
     {
       std::lock_guard lk(n->m);
-      if (enqueue_locked(*n, port, std::move(m), arrival) && !n->scheduled && !n->dead && has_event(*n)) {
-        n->scheduled = true;
-        in_flight.fetch_add(1);
-        mine = true;
-      }
+      mine = enqueue_locked(*n, port, std::move(m), arrival) && claim_locked(*n);
     }
     if (mine) run_one(*n);
   }

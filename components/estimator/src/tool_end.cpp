@@ -42,6 +42,7 @@ constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this o
 // but its end and the fist holding it (docs/results-perception.md,
 // fourteenth session): no move across the tool, no fit to every frame.
 constexpr double kMaxEndWidth = 0.040;
+constexpr std::size_t kMinWidthFrames = 5;  // frames showing both sides, for the tool's width to count
 
 // One frame's line through the disc centre's projection.
 struct AxisLine {
@@ -305,6 +306,16 @@ std::optional<double> midline(const AxisView& x, const EdgeFrame& f, double* wid
   return mid;
 }
 
+// The sides' distance apart that midline measured in frame x's pixels, in
+// metres at the depth x looks at.
+double width_m(const Camera& camera, const AxisView& x, double width_px) { return width_px * x.v.p.z() / camera.K(0, 0); }
+
+// The tool's width near its end [m]: the median over the frames that showed
+// both sides, where at least kMinWidthFrames did; 0 (unseen) otherwise.
+double tool_width(std::vector<double>& widths) {
+  return widths.size() >= kMinWidthFrames ? detail::upper_median(widths) : 0.0;
+}
+
 // One frame's measurement for fit_end: how far from the reference's pixel,
 // along `dir`, the frame puts the outline's end (along the axis) or the
 // sides' midline (across it).
@@ -414,7 +425,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     double width = 0;
     if (const auto mid = midline(*x, f, &width)) {
       obs.push_back({&f, x->n, x->v, *mid, false}), ++out.across_frames;
-      widths.push_back(width * x->v.p.z() / camera.K(0, 0));
+      widths.push_back(width_m(camera, *x, width));
     }
   }
   if (out.along_frames < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
@@ -430,10 +441,10 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
   }
   u.normalize();
   // A face at most kFaceOfWidth of the tool's width near its end (at most
-  // the tip radius where fewer than 5 frames show both sides).
+  // the tip radius where too few frames show both sides).
   double face_max = radius;
-  if (widths.size() >= 5) {
-    out.width = detail::upper_median(widths);
+  out.width = tool_width(widths);
+  if (out.width > 0) {
     face_max = kFaceOfWidth * out.width;
     if (width_seen) *width_seen = out.width;
   }
@@ -520,11 +531,11 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
     if (!mid) continue;
     rows.push_back(x->n.transpose() * x->v.J * B);
     mids.push_back(*mid);
-    widths.push_back(w * x->v.p.z() / camera.K(0, 0));
+    widths.push_back(width_m(camera, *x, w));
   }
   const auto n = static_cast<int>(rows.size());
   if (used) *used = n;
-  if (width) *width = widths.empty() ? 0.0 : detail::upper_median(widths);
+  if (width) *width = tool_width(widths);
   if (n < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
     say(why, "only " + std::to_string(n) + " frames show both sides of the tool near its end");
     return std::nullopt;
@@ -640,7 +651,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // two "sides" are the fist's, and their midline, and the end face a fit
     // would size from them, are not the tool's. The move along the axis
     // still finds the outline's end.
-    too_wide = t.centred_frames >= 5 && width > kMaxEndWidth;
+    too_wide = width > kMaxEndWidth;
     if (too_wide)
       t.centre_note = "the sides near the end lie " + std::to_string(static_cast<int>(std::lround(width * 1000))) +
                       " mm apart, wider than a tool's end (its end and the fist)";

@@ -431,20 +431,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       r.in_place->on_first_reused = [process = opts.process, topic = name, depth = r.depth] {
         std::cerr << "tipflow run [" + process + "]: the DDS reader of " + topic +
                          ": the writer reused an image read in place while a component still held it (held for "
-                         "more than depth + 4 = " + std::to_string(std::max(1, depth) + 4) +
+                         "more than depth + 4 = " + std::to_string(in_place_hold(depth)) +
                          " of the writer's images after it arrived); its images are copied out from now on\n";
       };
     }
   }
 
-  // The writer's pool, for readers that read in place: Fast DDS reuses its
-  // samples in turn (a free list, first in first out), so a sample taken by
-  // a reader stays as written for `depth + extra` of the writer's samples.
-  // With extra = depth + 4, that is 2 x depth + 4 (12 at the default depth
-  // 4: 0.4 s of a 30 Hz camera), room
-  // for a component that keeps an image a while (edge motion keeps the last
-  // frame). One kept longer is reported (reader_tallies).
-  static int pool_extra(const ConnectionDecl& e) { return std::max(1, e.depth) + 4; }
 
   template <class Q>
   void common_qos(Q& q, const ConnectionDecl& e, const TypeOps& ops) {
@@ -481,7 +473,14 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     // caller's thread, with no flow controller: no thread hop on the way
     // out. (Fast DDS 2.9's default; said here because latency relies on it.)
     q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
-    if (reads_in_place(ops)) q.resource_limits().extra_samples = pool_extra(e);
+    // The writer's pool, for readers that read in place: Fast DDS reuses its
+    // samples in turn (a free list, first in first out), so a sample taken
+    // by a reader stays as written for `depth + extra` of the writer's
+    // samples. With extra = in_place_hold(depth) = depth + 4, that is
+    // 2 x depth + 4 (12 at the default depth 4: 0.4 s of a 30 Hz camera),
+    // room for a component that keeps an image a while (edge motion keeps
+    // the last frame). One kept longer is reported (reader_tallies).
+    if (reads_in_place(ops)) q.resource_limits().extra_samples = in_place_hold(e.depth);
     return q;
   }
 
@@ -573,12 +572,12 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
 
   // One sample from the reader, counted by its writer's sequence number;
-  // `in_place` (if given) says whether it was handed out in place.
-  static AnyMessage take_counted(Reader& rd, bool* in_place = nullptr) {
+  // `in_place` says whether it was handed out in place.
+  static AnyMessage take_counted(Reader& rd, bool& in_place) {
     SampleInfo info;
-    const std::uint64_t before = rd.in_place ? rd.in_place->in_place() : 0;
-    AnyMessage msg = rd.in_place ? rd.ops->take_in_place(*rd.r, info, rd.in_place) : rd.ops->take(*rd.r, info);
-    if (in_place) *in_place = rd.in_place && rd.in_place->in_place() != before;
+    in_place = false;
+    AnyMessage msg =
+        rd.in_place ? rd.ops->take_in_place(*rd.r, info, rd.in_place, in_place) : rd.ops->take(*rd.r, info);
     if (msg) {
       std::lock_guard lk(rd.gaps_m);
       rd.gaps.saw(info.sample_identity.writer_guid(), info.sample_identity.sequence_number().to64long());
@@ -587,7 +586,8 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
 
   void enqueue(Reader& rd) {
-    while (AnyMessage msg = take_counted(rd)) {
+    bool in_place = false;  // never in lock-step (reads_in_place)
+    while (AnyMessage msg = take_counted(rd, in_place)) {
       std::lock_guard lk(m);
       rd.queued.push_back(std::move(msg));
       cv.notify_all();
@@ -700,7 +700,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     while (true) {
       bool in_place = false;
       while (!rd.closed.load())
-        if (AnyMessage msg = take_counted(rd, &in_place)) {
+        if (AnyMessage msg = take_counted(rd, in_place)) {
           // Only an image that came by data-sharing and lies in place is
           // on the reader's own thread (a reader that fell back to a
           // transport shares its participant's receiving threads).
@@ -961,14 +961,17 @@ void DdsBridge::attach(const ConnectionDecl& edge, std::function<void(AnyMessage
   if (ready) impl_->drain(r);  // what arrived before the last target attached
 }
 
+int in_place_hold(int depth) { return std::max(1, depth) + 4; }
+
 bool DdsBridge::on_own_thread_now() const { return t_own_thread; }
 
 bool DdsBridge::delivers_on_own_thread(const ConnectionDecl& edge) const {
   const auto it = impl_->readers.find(edge_wire(impl_->graph, impl_->opts.config, edge).topic);
-  // Fast DDS gives each data-sharing reader a listener thread of its own;
-  // a reader on the shared-memory or UDP transport shares its participant's
-  // receiving threads with every other reader (and the control topic).
-  return it != impl_->readers.end() && it->second.in_place && it->second.local_targets == 1;
+  // Fast DDS gives each data-sharing reader a listener thread of its own
+  // (settle_in_place left `in_place` only on readers with one local
+  // target); a delivery that came by a transport instead is on a thread
+  // shared with every other reader, and says so (on_own_thread_now).
+  return it != impl_->readers.end() && it->second.in_place;
 }
 
 void DdsBridge::detach() {

@@ -75,13 +75,8 @@ class Reader {
         }
     }
     if (const auto& s = t["server"]) parse_server(s);
-    if (const auto& b = t["data_sharing"]) {
-      if (!b.IsScalar() || !YAML::convert<bool>::decode(b, c_.data_sharing)) fail(b, "'transport.data_sharing' must be true or false");
-    }
-    if (const auto& b = t["read_in_place"]) {
-      if (!b.IsScalar() || !YAML::convert<bool>::decode(b, c_.read_in_place))
-        fail(b, "'transport.read_in_place' must be true or false");
-    }
+    c_.data_sharing = boolean(t["data_sharing"], "data_sharing", c_.data_sharing);
+    c_.read_in_place = boolean(t["read_in_place"], "read_in_place", c_.read_in_place);
     c_.socket_buffer_bytes = integer(t["socket_buffer_bytes"], "socket_buffer_bytes", 65536, 1 << 30, c_.socket_buffer_bytes);
     c_.shm_segment_bytes = integer(t["shm_segment_bytes"], "shm_segment_bytes", 65536, 1 << 30, c_.shm_segment_bytes);
     if (const auto& pt = t["peer_timeout"]) {
@@ -129,6 +124,16 @@ class Reader {
       return def;
     }
     return static_cast<int>(v);
+  }
+
+  bool boolean(const YAML::Node& n, const std::string& key, bool def) {
+    if (!n) return def;
+    bool v = def;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) {
+      fail(n, "'transport." + key + "' must be true or false");
+      return def;
+    }
+    return v;
   }
 
   void fail(const YAML::Node& n, std::string msg, std::string hint = "") {

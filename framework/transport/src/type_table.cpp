@@ -105,13 +105,20 @@ bool write_image(DataWriter& w, const AnyMessage& m) {
   return true;
 }
 
+// Whether image q still has the header an image had when it was taken: a
+// writer that reused its sample cleared the header (as it loaned it) and
+// then wrote another image's there.
+bool same_image(const msg::Image& q, std::uint64_t seq, const msg::Time& stamp) {
+  return q.seq() == seq && q.stamp() == stamp;
+}
+
 // The message for a sample Fast DDS has just loaned: the image in place
-// when `reads` is set, still reads in place, and the writer's pool can be
-// mapped here; else copied out into a recycled image. Empty for a sample the
-// writer already reused (dropped, its sequence number then missing from what
-// the reader took) or with a corrupt size.
+// (`in_place` set) when `reads` is set, still reads in place, and the
+// writer's pool can be mapped here; else copied out into a recycled image.
+// Empty for a sample the writer already reused (dropped, its sequence
+// number then missing from what the reader took) or with a corrupt size.
 AnyMessage image_from_loan(DataReader& r, const msg::Image& im, const SampleInfo& si,
-                           const std::shared_ptr<InPlaceReads>& reads) {
+                           const std::shared_ptr<InPlaceReads>& reads, bool& in_place) {
   // The header first, then the check that the sample is still the one
   // taken: a reuse in between shows as invalid, not as another image's
   // header noted for this one.
@@ -122,12 +129,11 @@ AnyMessage image_from_loan(DataReader& r, const msg::Image& im, const SampleInfo
     if (auto seg = reads->segment(si.sample_identity.writer_guid(), &im, sizeof(msg::Image))) {
       const auto* mine = reinterpret_cast<const msg::Image*>(seg->ours + (reinterpret_cast<const char*>(&im) - seg->theirs));
       // The same header through both mappings, or it is not the same sample.
-      if (mine->seq() == seq && mine->stamp() == stamp && mine->data_size() == im.data_size()) {
+      if (same_image(*mine, seq, stamp) && mine->data_size() == im.data_size()) {
         reads->handed_out();
-        // A writer that reused the sample cleared its header (as it loaned
-        // it) and then wrote another image's there.
+        in_place = true;
         std::shared_ptr<const msg::Image> view(mine, [seg, reads, seq, stamp](const msg::Image* q) {
-          reads->let_go(q->seq() == seq && q->stamp() == stamp);
+          reads->let_go(same_image(*q, seq, stamp));
         });
         return make_any<msg::Image>(std::move(view));
       }
@@ -139,12 +145,14 @@ AnyMessage image_from_loan(DataReader& r, const msg::Image& im, const SampleInfo
   return make_any<msg::Image>(std::move(out));
 }
 
-AnyMessage take_image_loaned(DataReader& r, SampleInfo& info, const std::shared_ptr<InPlaceReads>& reads) {
+AnyMessage take_image_loaned(DataReader& r, SampleInfo& info, const std::shared_ptr<InPlaceReads>& reads,
+                             bool& in_place) {
   LoanableSequence<msg::Image> data;
   SampleInfoSeq infos;
+  in_place = false;
   while (ok(r.take(data, infos, 1))) {
     AnyMessage out;
-    if (infos[0].valid_data) out = image_from_loan(r, data[0], infos[0], reads);
+    if (infos[0].valid_data) out = image_from_loan(r, data[0], infos[0], reads, in_place);
     if (out) info = infos[0];
     r.return_loan(data, infos);
     if (out) return out;
@@ -152,7 +160,10 @@ AnyMessage take_image_loaned(DataReader& r, SampleInfo& info, const std::shared_
   return {};
 }
 
-AnyMessage take_image(DataReader& r, SampleInfo& info) { return take_image_loaned(r, info, nullptr); }
+AnyMessage take_image(DataReader& r, SampleInfo& info) {
+  bool in_place = false;  // never, without `reads`
+  return take_image_loaned(r, info, nullptr, in_place);
+}
 
 }  // namespace
 

@@ -100,10 +100,10 @@ struct TypeOps {
   void (*clear_loan)(void* sample) = nullptr;
   // Takes one valid sample of a data-shared plain type without copying it:
   // the message points into the writer's pool (through `reads`' own mapping
-  // of it); a sample that cannot be mapped is copied out as take() does.
-  // Null: the type is always copied.
+  // of it), and `in_place` says so; a sample that cannot be mapped is copied
+  // out as take() does. Null: the type is always copied.
   AnyMessage (*take_in_place)(eprosima::fastdds::dds::DataReader&, eprosima::fastdds::dds::SampleInfo& info,
-                              const std::shared_ptr<InPlaceReads>& reads) = nullptr;
+                              const std::shared_ptr<InPlaceReads>& reads, bool& in_place) = nullptr;
 };
 
 // The ops of a message type (its own wire form); null if it has no DDS support.

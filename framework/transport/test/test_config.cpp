@@ -45,6 +45,24 @@ TEST_CASE("transport errors name the file and line") {
   }
 }
 
+TEST_CASE("the transport's switches are true or false, and an error names the key and line") {
+  unsetenv("TIPFLOW_DDS_DOMAIN");
+  const auto c = parse_transport(graph_with("data_sharing: false\nread_in_place: no\n"));
+  CHECK_FALSE(c.data_sharing);
+  CHECK_FALSE(c.read_in_place);
+  CHECK(parse_transport(graph_with("domain: 1\n")).read_in_place);
+  try {
+    parse_transport(graph_with("data_sharing: maybe\nread_in_place: [1]\n"));
+    FAIL("accepted switches that are not true or false");
+  } catch (const GraphError& e) {
+    std::string all;
+    for (const auto& x : e.diagnostics()) all += to_string(x.where) + ": " + x.message + "\n";
+    CHECK(e.diagnostics().size() == 2);
+    CHECK(all.find("g.yaml:1:15: 'transport.data_sharing' must be true or false") != std::string::npos);
+    CHECK(all.find("g.yaml:2:16: 'transport.read_in_place' must be true or false") != std::string::npos);
+  }
+}
+
 TEST_CASE("initial peers discovery needs its peers, and the env overrides the domain") {
   unsetenv("TIPFLOW_DDS_DOMAIN");
   CHECK_THROWS_AS(parse_transport(graph_with("discovery: initial_peers\n")), GraphError);

@@ -373,6 +373,7 @@ TEST_CASE("an image filled in a loan goes to its reader on this host from the wr
 }
 
 TEST_CASE("images read in place stay readable after their writer's process has gone, and those the writer reused while a component held them are reported") {
+  REQUIRE(tipflow::transport::in_place_hold(1) == 5);
   tt::Netns ns("inplace");
   struct Run {
     int keep;
@@ -384,8 +385,9 @@ TEST_CASE("images read in place stay readable after their writer's process has g
     const std::string near = tmp(tag + "_near.txt"), pid = tmp(tag + "_cam.pid");
     fs::remove(near);
     fs::remove(pid);
-    // Depth 1: the writer's pool holds 1 + (1 + 4) images (DdsBridge's
-    // pool_extra). The checker keeps the last 3 (within it) or 12 (beyond),
+    // Depth 1: the writer's pool holds 1 + in_place_hold(1) = 1 + (1 + 4)
+    // images (checked: the cases below assume that pool). The checker keeps
+    // the last 3 (within it) or 12 (beyond),
     // checking each again as it leaves that window and, for the last ones,
     // after the run, once the writer's process has ended.
     const std::string graph =

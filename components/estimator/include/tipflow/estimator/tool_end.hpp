@@ -183,7 +183,7 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 // `why`, when fewer than a quarter of the frames (or fewer than 5) show both
 // sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
 // number of frames that showed both sides; `width`, the median distance
-// between the two sides there [m] (0 when none did).
+// between the two sides there [m] (0 when fewer than 5 frames showed them).
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                              const Eigen::Vector3d& c, const Eigen::Vector3d& axis, double radius,
                                              int* used = nullptr, std::string* why = nullptr,

@@ -55,6 +55,12 @@ struct ReaderTally {
   std::uint64_t overwritten = 0;
 };
 
+// How many of the writer's images after its arrival a component may keep
+// an image read in place from an edge of this depth before the writer may
+// reuse it: the extra samples DdsBridge gives the writer's pool beyond its
+// history (depth + 4).
+int in_place_hold(int depth);
+
 // A process feeding this one that gave up (DdsBridge::give_up), and why.
 struct GaveUp {
   std::string process;
