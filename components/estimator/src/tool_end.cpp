@@ -535,7 +535,15 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
   }
   const auto n = static_cast<int>(rows.size());
   if (used) *used = n;
-  if (width) *width = tool_width(widths);
+  const double seen_width = tool_width(widths);
+  if (width) *width = seen_width;
+  // The voter's disc took in the fist as well as a thin tool's end: the two
+  // "sides" are the fist's, and their midline is not the tool's.
+  if (seen_width > kMaxEndWidth) {
+    say(why, "the sides near the end lie " + std::to_string(static_cast<int>(std::lround(seen_width * 1000))) +
+                 " mm apart, wider than a tool's end (its end and the fist)");
+    return std::nullopt;
+  }
   if (n < std::max<int>(5, static_cast<int>(frames.size()) / 4)) {
     say(why, "only " + std::to_string(n) + " frames show both sides of the tool near its end");
     return std::nullopt;
@@ -647,18 +655,12 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     std::string centre_why;
     double width = 0;
     const auto d = centre_across(camera, frames, c, t.axis, radius, &t.centred_frames, &centre_why, &width);
-    // The voter's disc took in the fist as well as a thin tool's end: the
-    // two "sides" are the fist's, and their midline, and the end face a fit
-    // would size from them, are not the tool's. The move along the axis
-    // still finds the outline's end.
+    // Sides as wide as the fist (centre_across declined, saying so) also
+    // rule out the fit below, which would size the end face from them. The
+    // move along the axis still finds the outline's end.
     too_wide = width > kMaxEndWidth;
-    if (too_wide)
-      t.centre_note = "the sides near the end lie " + std::to_string(static_cast<int>(std::lround(width * 1000))) +
-                      " mm apart, wider than a tool's end (its end and the fist)";
-    else if (d)
-      t.across = *d;
-    else
-      t.centre_note = centre_why;
+    if (d) t.across = *d;
+    else t.centre_note = centre_why;
   }
   // The end is where the outline ends along the axis; the disc's radius is
   // the fallback when too few frames show it.

@@ -150,12 +150,12 @@ int main(int argc, char** argv) {
     const std::size_t measured = static_cast<std::size_t>(std::max(1, c.samples / rounds));
     const std::uint64_t warmup = c.warmup();
     c.samples = static_cast<int>(measured + warmup);  // per round
-    // On one host the image also runs with a source that publishes a heap
-    // message (copied into the loan by the bridge), as a component that
-    // does not use Context::loan does.
-    const bool heap_too = c.image && !c.netns;
-    // And with the reader copying each image out of the writer's pool, as
-    // tipflow did before it read them in place.
+    // On one host the image also runs two other ways: with the reader
+    // copying each image out of the writer's pool, as tipflow did before it
+    // read them in place; and with a source that publishes a heap message
+    // (copied into the loan by the bridge), as a component that does not use
+    // Context::loan does.
+    const bool one_host_image = c.image && !c.netns;
     tb::Case heap = c, copied = c;
     heap.heap_source = true;
     copied.copy_out = true;
@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < rounds; ++r) {
       raw_rounds.push_back(run_pair(c, true, have_ns));
       tf_rounds.push_back(run_pair(c, false, have_ns));
-      if (heap_too) {
+      if (one_host_image) {
         copied_rounds.push_back(run_pair(copied, false, have_ns));
         heap_rounds.push_back(run_pair(heap, false, have_ns));
       }
@@ -176,8 +176,8 @@ int main(int argc, char** argv) {
       std::snprintf(ratio, sizeof ratio, "%.2fx", raw.median_us > 0 ? tf.median_us / raw.median_us : 0.0);
       std::printf("%-48s %8zu %6zu %12.1f %12.1f %8s\n", name.c_str(), tf.n, tf.lost, tf.median_us, tf.p99_us, ratio);
     };
-    row("tipflow, " + c.name + (heap_too ? ", loaned" : ""), stats(tf_rounds, measured, warmup));
-    if (heap_too) {
+    row("tipflow, " + c.name + (one_host_image ? ", loaned" : ""), stats(tf_rounds, measured, warmup));
+    if (one_host_image) {
       row("tipflow, " + c.name + ", loaned, copied out", stats(copied_rounds, measured, warmup));
       row("tipflow, " + c.name + ", heap", stats(heap_rounds, measured, warmup));
     }

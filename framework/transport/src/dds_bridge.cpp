@@ -173,10 +173,9 @@ struct DdsBridge::Impl : public DomainParticipantListener {
     std::mutex gaps_m;
     SeqGaps<eprosima::fastrtps::rtps::GUID_t> gaps;
     int depth = 0;  // the edge's history depth, for the report
-    // Set when its images are read in place (reads_in_place, and see
-    // settle_in_place), and whether its edge allows it.
+    // Set when its images are read in place (edge_reads_in_place, and see
+    // settle_in_place).
     std::shared_ptr<InPlaceReads> in_place;
-    bool in_place_edge = false;
   };
 
   DdsBridge* self;
@@ -389,10 +388,7 @@ struct DdsBridge::Impl : public DomainParticipantListener {
       r.peer = pf;
       r.depth = e.depth;
       Topic* t = topic(wire, port_type(graph, e.from), &r.ops, &r.type_name);
-      if (reads_in_place(*r.ops)) {
-        r.in_place = std::make_shared<InPlaceReads>();
-        r.in_place_edge = e.policy == QueuePolicy::DropOldest && !(e.deadline_s > 0);
-      }
+      if (edge_reads_in_place(*r.ops, e)) r.in_place = std::make_shared<InPlaceReads>();
       auto l = std::make_unique<DataListener>();
       l->impl = this;
       l->rd = &r;
@@ -416,15 +412,21 @@ struct DdsBridge::Impl : public DomainParticipantListener {
   }
   // Images are read in place only where they reach their component at once,
   // on the reader's own thread (Executor's deliver_here), so that an image
-  // does not age in a queue while the writer's pool comes round to it: one
-  // local target, its queue drop_oldest (that of the reader's DDS history
-  // too), and no deadline (Fast DDS's event thread checks a deadline under
-  // the reader's lock, which a component on the reader's thread holds).
-  // Every other reader copies its images out.
+  // does not age in a queue while the writer's pool comes round to it: its
+  // queue drop_oldest (that of the reader's DDS history too), no deadline
+  // (Fast DDS's event thread checks a deadline under the reader's lock,
+  // which a component on the reader's thread holds), and (settle_in_place)
+  // one local target. Every other reader copies its images out. The writer's
+  // pool is sized by reads_in_place alone: its other readers may differ.
+  bool edge_reads_in_place(const TypeOps& ops, const ConnectionDecl& e) const {
+    return reads_in_place(ops) && e.policy == QueuePolicy::DropOldest && !(e.deadline_s > 0);
+  }
+  // Once every edge is added: a reader with more than one local target
+  // copies out after all.
   void settle_in_place() {
     for (auto& [name, r] : readers) {
       if (!r.in_place) continue;
-      if (r.local_targets != 1 || !r.in_place_edge) {
+      if (r.local_targets != 1) {
         r.in_place.reset();
         continue;
       }

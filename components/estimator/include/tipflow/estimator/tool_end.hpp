@@ -180,8 +180,10 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 // weighted quartiles is the axis's image (its offset from c's projection m_i). The move
 // d across the axis then satisfies n_i^T J_i d = m_i (n_i the image normal of
 // the axis), solved robustly over the frames with a weak ridge. Nullopt, with
-// `why`, when fewer than a quarter of the frames (or fewer than 5) show both
-// sides, or the move exceeds 1.5 tip radii. `used`, when given, receives the
+// `why`, when the sides lie more than 40 mm apart in the median of 5 frames
+// or more (the fist's and the end's, not one tool's end: kMaxEndWidth), when
+// fewer than a quarter of the frames (or fewer than 5) show both sides, or
+// when the move exceeds 1.5 tip radii. `used`, when given, receives the
 // number of frames that showed both sides; `width`, the median distance
 // between the two sides there [m] (0 when fewer than 5 frames showed them).
 std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::vector<EdgeFrame>& frames,
