@@ -611,7 +611,8 @@ void add_detect_options(po::options_description& desc) {
       "robust, multiscale, with --end-profile: when the end's outline shows in under 10 % of the frames (what "
       "runs on out of view, as a forearm, has no end), re-detect from the first estimate's next most distal "
       "well-supported optimum (or, with none, the estimate of pass 1's candidates less the rejected point's), at "
-      "most twice, and keep the first whose end does show, dropping the rejected points' candidates (on or off)")(
+      "most twice, and keep the one whose end shows in the most frames (a first shown in 90 % of them ends the "
+      "retries), dropping the rejected points' candidates (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
                    "clearly the more distal tip, out along the same tool (within ") +
@@ -783,6 +784,12 @@ Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio:
 // markers' first estimates on the forearm, 22-29 cm off, in none.
 constexpr double kMinOutlineEnds = 0.1;
 constexpr int kEndRetries = 2;
+// A retry whose end shows its outline in this share of the frames ends the
+// retries; one seen in fewer is weighed against the next start's. On the
+// sequences made here the retries that reached the tool's end showed it in
+// 47-59 of 59 frames (80-100 %); marker-103's retry that reached the fist's
+// side, 75 mm off, in 33 of 59.
+constexpr double kClearOutline = 0.9;
 // [m] another optimum this near the rejected end, or this near the line
 // along its axis (the forearm gives several optima along itself), lies on
 // the same thing.
@@ -807,6 +814,8 @@ struct Rejected {
 bool end_read(const Sink& s) { return s.outline_ends >= 0 && s.profiled_frames > 0; }
 bool end_unseen(const Sink& s) { return end_read(s) && s.outline_ends < kMinOutlineEnds * s.profiled_frames; }
 bool end_seen(const Sink& s) { return s.at_tool_end && end_read(s) && !end_unseen(s); }
+// The share of the frames read that showed the end's outline.
+double shown_share(const Sink& s) { return end_read(s) ? double(s.outline_ends) / s.profiled_frames : 0.0; }
 // "N of M frames": how many showed the end's outline, for the messages.
 std::string outline_shown(const Sink& s) {
   return end_read(s) ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) + " frames"
@@ -835,8 +844,10 @@ void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, doub
 // tool. Its end, read in the frames' pixels, shows no outline: when the chosen
 // start's does not, the start's next most distal well-supported optima are
 // tried (or, with none left, the estimate of pass 1's candidates less the
-// rejected points'), their passes run on those candidates, and the first
-// whose end does show is kept.
+// rejected points'), their passes run on those candidates, and of those
+// whose end does show, the one shown in the most frames is kept: a start
+// beside the tool (on the fist's side) can reach an end that shows in some
+// frames, and the next start the tool's, shown in more.
 Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                    const std::string& tag) {
   const Sink pass1 =
@@ -861,8 +872,11 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   const auto covered = [&](const Eigen::Vector3d& p) {
     return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
   };
+  // What the last start's end showed, for the next message.
   std::string last_seen = outline_shown(first);
-  int tries = 0;
+  bool last_unseen = true;
+  std::optional<Sink> best;  // of the retries whose end shows, the one shown in the most frames
+  int tries = 0, best_try = 0;
   while (tries < kEndRetries) {
     Sink kept = pass1;
     for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
@@ -885,22 +899,29 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     if (!next) break;
     ++tries;
     std::cerr << "tipflow detect: the end from [" << rejected.back().at.transpose() << "] m shows its outline in "
-              << last_seen << ": something that runs on out of view, not a tool's end; re-detecting from " << what
-              << ", [" << next->transpose() << "] m\n";
+              << last_seen
+              << (last_unseen ? ": something that runs on out of view, not a tool's end"
+                              : ": seen, but in few enough frames that another start may show more")
+              << "; re-detecting from " << what << ", [" << next->transpose() << "] m\n";
     Sink again;
     try {
       again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, next);
-    } catch (const std::exception& e) {  // the first detections stand
+    } catch (const std::exception& e) {  // the detections so far stand
       std::cerr << "tipflow detect: note: the retry failed (" << e.what() << ")\n";
       break;
     }
-    if (end_seen(again)) {
-      std::cerr << "tipflow detect: its end shows its outline in " << outline_shown(again)
-                << "; writing its detections\n";
-      return again;
-    }
     rejected.push_back({*next, again.end_axis});
     last_seen = outline_shown(again);
+    last_unseen = !end_seen(again);
+    if (last_unseen) continue;
+    const double share = shown_share(again);
+    if (!best || share > shown_share(*best)) best = std::move(again), best_try = tries;
+    if (share >= kClearOutline) break;
+  }
+  if (best) {
+    std::cerr << "tipflow detect: the end of retry " << best_try << " shows its outline in " << outline_shown(*best)
+              << (tries > 1 ? ", the most frames of the retries" : "") << "; writing its detections\n";
+    return std::move(*best);
   }
   std::cerr << "tipflow detect: note: " << (tries ? "no other start's end shows its outline"
                                                   : "no other optimum to re-detect from")

@@ -333,6 +333,17 @@ TEST_CASE("tipflow detect on a marker whose first estimate is the forearm: that 
   CHECK(without > 0.1);
 }
 
+TEST_CASE("tipflow detect on a marker whose first retry reaches the fist's side: the retry whose end shows in more frames") {
+  // 320x240: the forearm is pass 1's most distal optimum; the next, 70 mm
+  // beside the marker on the fist's side, re-detects to an end whose outline
+  // shows in 33 of 59 frames (taken before: 75 mm off); the one after, on
+  // the nib, in 42.
+  const Noted m = detect_noting("accuracy_retry_share", "marker", sim_spec("marker", 103, 60, 4.0, 320, 240),
+                                "the most frames of the retries");
+  CAPTURE(m.error);
+  CHECK(m.error < 0.012);
+}
+
 TEST_CASE("tipflow detect when the forearm is the first estimate's only well-supported optimum: estimated again without it") {
   // A 640x480 marker: pass 1's estimate has no other well-supported
   // optimum; its candidates less the forearm's estimate the marker's.
