@@ -421,6 +421,7 @@ int follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const
   model.end = to;
   model.axis = end_axis(end);
   model.face_radius = end.fit ? end.fit->face_radius : 0.0;
+  model.dome_radius = end.fit ? end.fit->dome_radius : 0.0;
   model.width = end.fit ? end.fit->width : end.width_seen;  // a declined fit may still have seen the width
   // Each frame's PNG is decoded once more, which is nearly all of this
   // step's time: the frames are shared out among the cores.
@@ -597,8 +598,9 @@ void add_detect_options(po::options_description& desc) {
       "of its two sides (on or off)")(
       "end-fit", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: then refine the end from every frame at once: where each "
-      "frame's outline ends and where its sides' midline lies, with a flat end face's reach and the axis's tilt "
-      "toward the camera (estimator/tool_end.hpp, fit_end; on or off)")(
+      "frame's outline ends and where its sides' midline lies, with the reach of a flat end face or a rounded "
+      "end (whichever fits better) and the axis's tilt toward the camera (estimator/tool_end.hpp, fit_end; on or "
+      "off)")(
       "end-rim", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
       "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "

@@ -132,6 +132,19 @@ std::optional<FrameProfile> profile_end(const cv::Mat& image, const Camera& came
       }
     }
   }
+  // A rounded end's outline is its cap's: the sphere of radius D whose
+  // centre lies D back from the apex shows a disc of about f D / z about
+  // that centre's image (as fit_end's model, added to the face's reach).
+  if (model.dome_radius > 0) {
+    const Eigen::Vector3d centre = model.end - model.dome_radius * a;
+    const double zc = (T_cam_hand * centre).z();
+    if (zc <= model.dome_radius) return std::nullopt;
+    try {
+      reach += out.d.dot(predict(camera, T_cam_hand, centre) - p) + camera.K(0, 0) * model.dome_radius / zc;
+    } catch (const EstimatorError&) {
+      return std::nullopt;
+    }
+  }
   const double scale = std::max(1.0, camera.width / 640.0);
   const double search = options.along_px * scale;
   const double z = (T_cam_hand * model.end).z();

@@ -403,8 +403,10 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
            << end->fit->along_frames << " show the outline's end, " << end->fit->across_frames
            << " both sides"
            << (end->fit->width > 0 ? "; the tool " + std::to_string(static_cast<int>(std::lround(end->fit->width * 1000))) + " mm wide there" : std::string())
-           << "): an end face of radius "
-           << end->fit->face_radius * 1000 << " mm, the axis tilted "
+           << "): "
+           << (end->fit->dome_radius > 0 ? "a rounded end of radius " : "an end face of radius ")
+           << (end->fit->dome_radius > 0 ? end->fit->dome_radius : end->fit->face_radius) * 1000
+           << " mm, the axis tilted "
            << end->fit->tilt_deg << " deg toward the line of sight";
     note << " -> [" << c.to.transpose() << "] m";
     if (end->window_radius != estimate.tip_radius)

@@ -327,35 +327,46 @@ struct EndObservation {
   bool along = false;
 };
 
+// The two shapes fit_end knows for an end that is not a point.
+enum class EndShape { flat, dome };
+
 struct EndSolution {
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // from the reference, {H} [m]
-  double face = 0;                                  // [m]
+  EndShape shape = EndShape::flat;
+  double size = 0;                                  // [m] the face's radius R, or the dome's D
   double cost = std::numeric_limits<double>::infinity();
 };
 
-// The end's move from `ref` and the face radius R >= 0 for one axis a:
-//   along:  far_i = d_i . (x_i(ref + delta) - x_i(ref)) + R |(I - a a^T) J_i^T d_i|
+// The end's move from `ref` and its size S >= 0 for one axis a and shape
+// (g_i = J_i^T d_i, x_i the projection in frame i, J_i its Jacobian):
+//   along:  far_i = d_i . (x_i(ref + delta) - x_i(ref)) + S c_i
 //   across: mid_i = n_i . (x_i(ref + delta) - x_i(ref))
-// (x_i the projection in frame i, J_i its Jacobian). The second term is the
-// face's reach beyond its centre along the projected axis: a disc of radius
-// R across a reaches R |(I - a a^T) J^T d| pixels, about R |sin tilt| f / z.
-// Gauss-Newton, re-linearised kGaussNewtonSteps times, each solved by Huber
-// IRLS. R is kept within [0, face_max] by a one-way active set: once a solve
-// puts it outside, it is held at that bound for the rest of the fit and the
-// other unknowns are solved with it fixed. A weak ridge keeps directions that
-// no frame measures (across the tool, when no frame shows both sides) where
-// they were. Four unknowns and a few hundred rows: Eigen's LDLT, no
-// optimiser library needed. An infinite cost: the end went behind a camera.
+// S c_i is the end's reach beyond `end` along the projected axis, where the
+// outline ends. A flat face of radius R across a reaches R |(I - a a^T) g_i|
+// pixels, about R |sin tilt| f / z beyond its centre. A rounded cap of
+// radius D whose apex is the end has its centre D back along a, and its
+// outline lies D f / z beyond that centre's image in every direction:
+// D (|g_i| - g_i . a), about D (1 - cos tilt) f / z beyond the apex's. A
+// pointed end has S = 0; a bottle's mouth is a face of about half its
+// width, a brush's tuft a dome of about that. Gauss-Newton, re-linearised
+// kGaussNewtonSteps times, each solved by Huber IRLS. S is kept within
+// [0, size_max] by a one-way active set: once a solve puts it outside, it is
+// held at that bound for the rest of the fit and the other unknowns are
+// solved with it fixed. A weak ridge keeps directions that no frame measures
+// (across the tool, when no frame shows both sides) where they were. Four
+// unknowns and a few hundred rows: Eigen's LDLT, no optimiser library
+// needed. An infinite cost: the end went behind a camera.
 EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& obs, const Eigen::Vector3d& ref,
-                      const Eigen::Vector3d& a, double face_max, double radius) {
+                      const Eigen::Vector3d& a, EndShape shape, double size_max, double radius) {
   using Row = Eigen::Matrix<double, 1, 4>;
   const Eigen::Matrix3d across_a = Eigen::Matrix3d::Identity() - a * a.transpose();
   std::vector<Row> rows(obs.size());
   std::vector<double> offset(obs.size());  // model = row . y + offset
   Eigen::Vector4d y = Eigen::Vector4d::Zero();
-  bool face_free = face_max > 0;
-  double face_fixed = 0;  // R's value while it is not free
+  bool size_free = size_max > 0;
+  double size_fixed = 0;  // S's value while it is not free
   EndSolution s;
+  s.shape = shape;
   for (int step = 0; step < kGaussNewtonSteps; ++step) {
     const Eigen::Vector3d at = ref + y.head<3>();
     double information = 0;
@@ -371,7 +382,14 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
       }
       const Eigen::Vector2d& dir = obs[k].dir;
       rows[k].head<3>() = dir.transpose() * v->J;
-      rows[k](3) = obs[k].along ? (across_a * v->J.transpose() * dir).norm() : 0.0;
+      if (!obs[k].along) {
+        rows[k](3) = 0.0;
+      } else if (shape == EndShape::flat) {
+        rows[k](3) = (across_a * v->J.transpose() * dir).norm();
+      } else {
+        const Eigen::Vector3d g = v->J.transpose() * dir;
+        rows[k](3) = g.norm() - g.dot(a);
+      }
       offset[k] = dir.dot(v->px - obs[k].ref.px) - rows[k].head<3>().dot(y.head<3>());
       information += rows[k].head<3>().squaredNorm();
     }
@@ -389,23 +407,23 @@ EndSolution solve_end(const Camera& camera, const std::vector<EndObservation>& o
         g += w * rows[k].transpose() * target;
       }
       s.cost = cost;
-      if (!face_free) {
-        g -= H.col(3) * face_fixed;
+      if (!size_free) {
+        g -= H.col(3) * size_fixed;
         H.row(3).setZero();
         H.col(3).setZero();
         H(3, 3) = 1;
-        g(3) = face_fixed;
+        g(3) = size_fixed;
       }
       y = H.ldlt().solve(g);
-      if (face_free && (y(3) < 0 || y(3) > face_max)) {
-        face_free = false;
-        face_fixed = y(3) < 0 ? 0.0 : face_max;
-        y(3) = face_fixed;
+      if (size_free && (y(3) < 0 || y(3) > size_max)) {
+        size_free = false;
+        size_fixed = y(3) < 0 ? 0.0 : size_max;
+        y(3) = size_fixed;
       }
     }
   }
   s.delta = y.head<3>();
-  s.face = y(3);
+  s.size = y(3);
   return s;
 }
 
@@ -448,7 +466,21 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     face_max = kFaceOfWidth * out.width;
     if (width_seen) *width_seen = out.width;
   }
-  const EndSolution untilted = solve_end(camera, obs, end, a, face_max, radius);
+  // Two models of the end: a flat face (R free, D = 0) and, where the
+  // tool's width is seen, a rounded cap (D free, R = 0); for each axis
+  // tried, the one that fits the frames better is kept, unless its size
+  // says it describes neither end (below) and the other's does not.
+  const auto neither = [&](const EndSolution& x) {
+    return out.width > 0 && x.size > kPointFace * out.width && x.size < kFlatFace * out.width;
+  };
+  const auto solve = [&](const Eigen::Vector3d& axis) {
+    EndSolution flat = solve_end(camera, obs, end, axis, EndShape::flat, face_max, radius);
+    if (out.width <= 0) return flat;
+    EndSolution dome = solve_end(camera, obs, end, axis, EndShape::dome, face_max, radius);
+    if (neither(flat) != neither(dome)) return neither(flat) ? dome : flat;
+    return dome.cost < flat.cost ? dome : flat;
+  };
+  const EndSolution untilted = solve(a);
   if (!std::isfinite(untilted.cost)) {
     say(why, "the end moved behind a camera");
     return std::nullopt;
@@ -460,8 +492,7 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
     if (std::abs(deg) < 1e-9) continue;
     const double b = deg * M_PI / 180.0;
     const Eigen::Vector3d t = (std::cos(b) * a + std::sin(b) * u).normalized();
-    if (const EndSolution s = solve_end(camera, obs, end, t, face_max, radius); s.cost < best.cost)
-      best = s, best_axis = t, best_tilt = deg;
+    if (const EndSolution s = solve(t); s.cost < best.cost) best = s, best_axis = t, best_tilt = deg;
   }
   // The tilt is one more unknown: kept only where it explains the frames
   // significantly better than the axis from tool_axis (a chi-square test
@@ -478,19 +509,22 @@ std::optional<EndFit> fit_end_round(const Camera& camera, const std::vector<Edge
                  " of robust cost per measurement, over " + std::to_string(kMaxFitCost).substr(0, 4));
     return std::nullopt;
   }
-  // The model knows two ends: a point (R = 0) and a flat face as wide as
-  // the tool there (R about half its width). A rounded end, a brush's tuft
-  // or a marker's dome, fits as neither: R comes out in between, and its
-  // trade against depth is then worth nothing (measured over 53 sequences:
-  // 4 fits better and 4 worse there; points and faces 26 better, 3 worse).
-  if (out.width > 0 && best.face > kPointFace * out.width && best.face < kFlatFace * out.width) {
-    say(why, "the end is neither pointed nor flat: a face of " + std::to_string(best.face * 1000).substr(0, 4) +
-                 " mm on a tool " + std::to_string(out.width * 1000).substr(0, 4) + " mm wide");
+  // Each model knows two ends: a point (S = 0) and a face or dome as wide
+  // as the tool there (S about half its width). An end that fits either as
+  // neither (a small flat tip on a narrowing tool, a cap flatter than a
+  // hemisphere) has its trade of S against depth worth nothing: with the
+  // flat model alone, over 53 sequences, 4 such fits were better and 4
+  // worse, points and faces 26 better and 3 worse.
+  if (neither(best)) {
+    const bool flat = best.shape == EndShape::flat;
+    say(why, std::string("the end is neither pointed nor ") + (flat ? "flat: a face of " : "rounded: a dome of ") +
+                 std::to_string(best.size * 1000).substr(0, 4) + " mm on a tool " +
+                 std::to_string(out.width * 1000).substr(0, 4) + " mm wide");
     return std::nullopt;
   }
   out.end = end + best.delta;
   out.axis = best_axis;
-  out.face_radius = best.face;
+  (best.shape == EndShape::flat ? out.face_radius : out.dome_radius) = best.size;
   out.tilt_deg = best_tilt;
   return out;
 }

@@ -75,32 +75,71 @@ std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d&
     return obs;
 }
 
+namespace {
+
+// One edge at pixel x running along dir.
+void push_edge(EdgeFrame& f, const Eigen::Vector2d& x, const Eigen::Vector2d& dir) {
+  f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()),
+                     static_cast<float>(std::atan(dir.y() / (std::abs(dir.x()) > 1e-9 ? dir.x() : 1e-9))), 1.0f});
+}
+
+// A tool's two sides in the image from pixel b to pixel e, r_b pixels from
+// the axis's image at b and r_e at e.
+void push_sides(EdgeFrame& f, const Eigen::Vector2d& b, const Eigen::Vector2d& e, double r_b, double r_e) {
+  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
+  for (const double s : {-1.0, 1.0})
+    for (double t = 0; t <= 1.0; t += 0.02)
+      push_edge(f, b + t * (e - b) + s * ((1 - t) * r_b + t * r_e) * n, e + s * r_e * n - (b + s * r_b * n));
+}
+
+}  // namespace
+
 EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
                       const Eigen::Vector3d& axis, double face, double body) {
   EdgeFrame f;
   f.T_cam_hand = T;
-  const auto push = [&](const Eigen::Vector2d& x, const Eigen::Vector2d& dir) {
-    f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()),
-                       static_cast<float>(std::atan(dir.y() / (std::abs(dir.x()) > 1e-9 ? dir.x() : 1e-9))), 1.0f});
-  };
   const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
   for (int k = 0; k < 64 && face > 0; ++k) {
     const double phi = 2 * M_PI * k / 64;
     const Eigen::Vector3d p = end + face * (std::cos(phi) * u + std::sin(phi) * w);
     const Eigen::Vector3d q = end + face * (std::cos(phi + 0.01) * u + std::sin(phi + 0.01) * w);
-    push(predict(cam, T, p), predict(cam, T, q) - predict(cam, T, p));
+    push_edge(f, predict(cam, T, p), predict(cam, T, q) - predict(cam, T, p));
   }
   // The sides: the outline of the body's image, `body` across the axis in
   // the image, from 3 body widths behind the end to the end (or to the point).
   const Eigen::Vector2d e = predict(cam, T, end), b = predict(cam, T, end - 3 * body * axis);
-  const Eigen::Vector2d d = (e - b).normalized(), n(-d.y(), d.x());
   const double r_end = (face > 0 ? face : 0.0) * cam.K(0, 0) / (T * end).z();
   const double r_back = body * cam.K(0, 0) / (T * (end - 3 * body * axis)).z();
-  for (const double s : {-1.0, 1.0})
-    for (double t = 0; t <= 1.0; t += 0.02) {
-      const Eigen::Vector2d x = b + t * (e - b) + s * ((1 - t) * r_back + t * r_end) * n;
-      push(x, e + s * r_end * n - (b + s * r_back * n));
-    }
+  push_sides(f, b, e, r_back, r_end);
+  return f;
+}
+
+EdgeFrame domed_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& apex,
+                      const Eigen::Vector3d& axis, double dome) {
+  EdgeFrame f;
+  f.T_cam_hand = T;
+  const Eigen::Vector3d centre_h = apex - dome * axis;
+  const Eigen::Vector2d c = predict(cam, T, centre_h), b = predict(cam, T, centre_h - 3 * dome * axis);
+  const Eigen::Vector2d d = (c - b).normalized();
+  // The outline: the sphere's points whose ray from the camera grazes it, a
+  // circle about the camera-to-centre line.
+  const Eigen::Vector3d C = T * centre_h;
+  const double k = 1.0 - dome * dome / C.squaredNorm();
+  const Eigen::Vector3d on = C * k, ray = C.normalized();
+  const Eigen::Vector3d u = ray.unitOrthogonal(), w = ray.cross(u);
+  const double rho = dome * std::sqrt(k);
+  const auto image = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector2d(cam.K(0, 0) * p.x() / p.z() + cam.K(0, 2), cam.K(1, 1) * p.y() / p.z() + cam.K(1, 2));
+  };
+  for (int j = 0; j < 128; ++j) {
+    const double phi = 2 * M_PI * j / 128;
+    const Eigen::Vector2d x = image(on + rho * (std::cos(phi) * u + std::sin(phi) * w));
+    const Eigen::Vector2d y = image(on + rho * (std::cos(phi + 0.01) * u + std::sin(phi + 0.01) * w));
+    if ((x - c).dot(d) >= 0) push_edge(f, x, y - x);
+  }
+  const double r_c = dome * cam.K(0, 0) / C.z();
+  const double r_b = dome * cam.K(0, 0) / (T * (centre_h - 3 * dome * axis)).z();
+  push_sides(f, b, c, r_b, r_c);
   return f;
 }
 

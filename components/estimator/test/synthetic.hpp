@@ -33,6 +33,14 @@ std::vector<Observation> single_candidate_sequence(int n, const Eigen::Vector3d&
 EdgeFrame faced_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& end,
                       const Eigen::Vector3d& axis, double face, double body);
 
+// A tool seen from T whose end is rounded: a cylinder of radius `dome`
+// about `axis` capped by a hemisphere whose apex is `apex`. Its edges are
+// the sphere's exact outline (the circle where the cone of sight touches
+// it), on the half beyond the cap's centre along the tool, and the two
+// sides from 3 `dome` behind that centre to it.
+EdgeFrame domed_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen::Vector3d& apex,
+                      const Eigen::Vector3d& axis, double dome);
+
 inline const Eigen::Vector3d kTip{0.01, -0.005, 0.25};
 
 // The multi-scale voter's estimate as the end corrections take it: a disc

@@ -212,6 +212,7 @@ TEST_CASE("centre_across puts a disc centre that leans across the tool back on i
     for (const bool centre : {true, false}) {
       const auto fitted = tool_end(cam, frames, disc(c, R), 1.0, &why, centre, true);
       REQUIRE(fitted.has_value());
+      INFO(fitted->fit_note);
       REQUIRE(fitted->fit.has_value());
       CHECK((fitted->end - end).norm() < 0.006);
     }
@@ -280,6 +281,31 @@ TEST_CASE("fit_end finds a flat face's centre, and the depth the median move lea
   CHECK(fitted->fit->along_frames > 100);
 }
 
+TEST_CASE("fit_end finds a rounded end's apex: a dome, which a flat face fits worse") {
+  // A brush's tuft, as a hemisphere on a 24 mm wide tool: its outline ends
+  // about D (1 - cos tilt) beyond the apex's image, not R |sin tilt| beyond
+  // a face's centre. The flat model alone finds a face between a point's
+  // and a flat end's here and declines; on brush-93 and -94 of the
+  // paper-like exploration it sized one at its bound and left the tip
+  // 10.5-11.1 mm off.
+  const Camera cam = synthetic::camera();
+  const double dome = 0.012;
+  const Eigen::Vector3d axis(0, 0, 1), apex(0.0, 0.0, 0.2);
+  std::vector<EdgeFrame> frames;
+  for (const auto& T : synthetic::turning_hand_poses(150, 29, apex))
+    frames.push_back(synthetic::domed_frame(cam, T, apex, axis, dome));
+  std::string why;
+  // Started 5 mm off along the line of sight (x_H points at the camera).
+  const auto f = fit_end(cam, frames, apex - Eigen::Vector3d(0.005, 0, 0), axis, dome, &why);
+  INFO(why);
+  REQUIRE(f.has_value());
+  CAPTURE(f->end.transpose(), f->face_radius, f->dome_radius, f->tilt_deg, f->width);
+  CHECK(f->width == Approx(2 * dome).margin(0.003));
+  CHECK(f->face_radius == 0.0);
+  CHECK(f->dome_radius == Approx(dome).margin(0.003));
+  CHECK((f->end - apex).norm() < 0.0015);
+}
+
 TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward the camera") {
   const Camera cam = synthetic::camera();
   const Eigen::Vector3d end(0.0, 0.0, 0.2);
@@ -299,26 +325,40 @@ TEST_CASE("fit_end gives a pointed end no face, and finds an axis tilted toward 
     CAPTURE(lean, p->end.transpose(), p->face_radius, p->tilt_deg);
     CHECK((p->end - end).norm() < 0.0015);
     CHECK(p->face_radius < 0.002);
+    CHECK(p->dome_radius < 0.002);
     const auto f = fit_end(cam, faced, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.015, &why);
     REQUIRE(f.has_value());
     CAPTURE(f->end.transpose(), f->face_radius, f->tilt_deg, f->axis.transpose());
     CHECK((f->end - end).norm() < 0.0015);
     CHECK(f->face_radius == Approx(0.015).margin(0.003));
+    CHECK(f->dome_radius == 0.0);
     // A face's reach shows the tilt; with none there is no reason to tilt.
     if (lean == 0.0) CHECK(f->tilt_deg == 0.0);
     else CHECK(std::acos(std::min(1.0, f->axis.dot(truth))) < 5.0 * M_PI / 180.0);
   }
-  // A rounded end: a small flat tip on a tool that narrows to it, as a
-  // brush's tuft; its face comes out between a point's and a flat end's, and
-  // the fit declines rather than trade a wrong face against depth.
+  // A small flat tip on a tool that narrows to it, as a brush's tuft: the
+  // flat model's face comes out between a point's and a flat end's (with
+  // that model alone the fit declined here); the narrowing outline fits as
+  // a rounded end, and the tip comes out within 1.5 mm.
   {
     std::vector<EdgeFrame> rounded;
     for (const auto& T : synthetic::turning_hand_poses(150, 19, end)) rounded.push_back(faced_frame(cam, T, end, Eigen::Vector3d::UnitZ(), 0.006, 0.015));
     std::string why;
     const auto r = fit_end(cam, rounded, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.015, &why);
-    CAPTURE(r ? r->face_radius : -1.0, r ? r->width : -1.0);
-    CHECK_FALSE(r.has_value());
-    CHECK_THAT(why, Catch::Contains("neither pointed nor flat"));
+    CAPTURE(r ? r->face_radius : -1.0, r ? r->dome_radius : -1.0, r ? r->width : -1.0, why);
+    const double off = r ? (r->end - end).norm() : -1.0;
+    CAPTURE(off);
+    REQUIRE(r.has_value());
+    CHECK(r->face_radius == 0.0);
+    CHECK(r->dome_radius > 0.4 * r->width);
+    CHECK(off < 0.0015);
+    // A smaller tip (3 mm on a tool narrowing from 15) fits as neither
+    // model's end: the fit declines rather than trade a wrong size against
+    // depth.
+    std::vector<EdgeFrame> small_tip;
+    for (const auto& T : synthetic::turning_hand_poses(150, 19, end)) small_tip.push_back(faced_frame(cam, T, end, Eigen::Vector3d::UnitZ(), 0.003, 0.015));
+    CHECK_FALSE(fit_end(cam, small_tip, end - Eigen::Vector3d(0.004, 0, 0), Eigen::Vector3d::UnitZ(), 0.015, &why).has_value());
+    CHECK_THAT(why, Catch::Contains("neither pointed nor"));
   }
   // With a factor other than 1, tool_end leaves the move as scaled.
   {

@@ -14,7 +14,8 @@
 // just behind the end (where the tool's two sides lie): the strongest step of
 // each profile, to a quarter of a pixel by a parabola through its peak. What
 // the outline cannot show (a flat face's centre lies R |sin tilt| short of
-// the outline's end) comes from the model: the face's reach is subtracted.
+// the outline's end, a rounded end's apex about D (1 - cos tilt)) comes from
+// the model: the face's and the dome's reach is subtracted.
 // OpenCV converts and blurs a small crop round the end; the profiles
 // themselves, a few hundred bilinear reads along the tool's own directions,
 // are read by hand (cv::remap would need maps built for each frame).
@@ -34,6 +35,7 @@ struct EndModel {
   Eigen::Vector3d end = Eigen::Vector3d::Zero();    // the end's centre [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, out of the tool
   double face_radius = 0.0;                         // [m] a flat end face's radius; 0 for a pointed end
+  double dome_radius = 0.0;                         // [m] a rounded end's radius (apex at `end`); 0: not rounded
   double width = 0.0;                               // [m] the tool's width near its end; 0: unknown (no sides)
 };
 

@@ -38,6 +38,7 @@ struct EndFit {
   Eigen::Vector3d end = Eigen::Vector3d::Zero();     // {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit, {H}: the given axis, or it tilted
   double face_radius = 0.0;                          // [m]: 0 for a pointed end
+  double dome_radius = 0.0;                          // [m] a rounded end's cap (then face_radius is 0)
   double width = 0.0;                                // [m] the tool's median width near its end (0: unseen)
   double tilt_deg = 0.0;                             // the angle between that axis and the given one (unsigned)
   int along_frames = 0;                              // frames that showed where the outline ends
@@ -128,29 +129,34 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
 // The tool's end from every frame at once. The median move above treats the
 // outline's end as one point in {H}, so two things it cannot see turn into
 // depth along the mean line of sight, where ~15-35 degree views fix the
-// estimate least: the view-dependent reach of a flat end face (a bottle's
-// mouth seen tilted reaches R |sin tilt| beyond its centre along the tool),
-// and a tilt of the axis toward the camera, which the frames' line
+// estimate least: the view-dependent reach of the end's outline beyond the
+// tip (a bottle's mouth seen tilted reaches R |sin tilt| beyond its centre
+// along the tool, a brush's rounded tuft about D (1 - cos tilt) beyond its
+// apex), and a tilt of the axis toward the camera, which the frames' line
 // directions hardly show. Here each frame gives, measured from `end`'s pixel,
 // where its outline ends along the projected axis (as outline_extent) and,
 // where it shows both sides, where their midline lies across it (as
-// centre_across); the end's move in 3D and the face radius R >= 0 are fitted
-// to all of them (robust Gauss-Newton; see solve_end in tool_end.cpp), for
-// the given axis and for it tilted by up to 30 degrees toward the mean line
-// of sight. A tilt is kept only where it fits significantly better (a
-// chi-square test at 1 %, and not at the search's bound); the frames are
-// then measured again along the tilted axis and fitted once more (where that
-// second round declines, the first round's answer stands). R is at
-// most 0.6 of the tool's median width near its end, between its sides
-// (where at least 5 frames show both; else at most the tip radius). A
-// pointed end comes out with R near 0, a flat one with R near half the
-// tool's width. Nullopt, with `why`, when fewer than a quarter of the frames
-// (or 5) show the outline's end; when the axis lies along the line of sight
-// or the end goes behind a camera; when the frames disagree (a mean robust
-// cost per measurement over 10 px^2, about 7 px); and when R lies between
-// 0.1 and 0.4 of the tool's width: a rounded end (a brush's tuft), which
-// the model fits as neither (not applied where the width is unseen), and
-// where the fit was as often worse as better over 53 simulated sequences
+// centre_across); the end's move in 3D and its size are fitted to all of
+// them (robust Gauss-Newton; see solve_end in tool_end.cpp) for two models
+// of the end, a flat face of radius R >= 0 and, where the tool's width is
+// seen, a rounded cap of radius D >= 0 (a hemisphere whose apex is the
+// tip), and the one fitting the frames better is kept: for the given axis
+// and for it tilted by up to 30 degrees toward the mean line of sight. A
+// tilt is kept only where it fits significantly better (a chi-square test
+// at 1 %, and not at the search's bound); the frames are then measured again
+// along the tilted axis and fitted once more (where that second round
+// declines, the first round's answer stands). R or D is at most 0.6 of the
+// tool's median width near its end, between its sides (where at least 5
+// frames show both; else at most the tip radius, and only the flat model).
+// A pointed end comes out with a size near 0, a flat or rounded one with
+// about half the tool's width. Nullopt, with `why`, when fewer than a
+// quarter of the frames (or 5) show the outline's end; when the axis lies
+// along the line of sight or the end goes behind a camera; when the frames
+// disagree (a mean robust cost per measurement over 10 px^2, about 7 px);
+// and when the size lies between 0.1 and 0.4 of the tool's width: an end
+// the kept model fits as neither a point nor as wide as the tool (not
+// applied where the width is unseen), where the flat model's fit was as
+// often worse as better over 53 simulated sequences
 // (docs/results-perception.md, fifth session).
 // `width_seen`, when given, receives the tool's median width near its end
 // wherever at least 5 frames showed both sides, whether or not the fit is
