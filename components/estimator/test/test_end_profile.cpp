@@ -98,6 +98,19 @@ TEST_CASE("end_profile finds a bar's square end and its sides to a quarter pixel
     const double reach = 0.002 * std::sin(kTilt) * cam.K(0, 0) / (T * faced.end).z();
     CHECK(g->along == Approx(f->along - reach).margin(0.2));
   }
+  SECTION("a rounded end's reach is taken off the outline's end") {
+    // Told that the end is a cap of 6 mm radius, its apex the model's end,
+    // tilted 25 degrees toward the camera, the profile puts the apex about
+    // D (1 - cos tilt) f / z (0.59 px) short of the outline's end: the cap's
+    // centre lies D back along the tool, its outline D f / z beyond that.
+    EndModel domed = model;
+    domed.dome_radius = 0.006;
+    const auto g = profile_end(img, cam, T, domed);
+    REQUIRE(g);
+    const double reach = 0.006 * (1.0 - std::cos(kTilt)) * cam.K(0, 0) / (T * domed.end).z();
+    CHECK(reach > 0.5);  // more than the margin below: the term is seen
+    CHECK(g->along == Approx(f->along - reach).margin(0.2));
+  }
 }
 
 TEST_CASE("end_profile finds a thin tool's sides first when no width is known, the axis passing beside it", "[end_profile]") {
