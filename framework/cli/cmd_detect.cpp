@@ -874,9 +874,14 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   const auto covered = [&](const Eigen::Vector3d& p) {
     return std::any_of(rejected.begin(), rejected.end(), [&](const Rejected& r) { return r.covers(p); });
   };
-  // What the last start's end showed, for the next message.
-  std::string last_seen = outline_shown(first);
-  bool last_unseen = true;
+  // What the last start's end showed, and so why another is tried, for the
+  // next message. A seen retry is in `rejected` too: the next start must lie
+  // elsewhere, on candidates other than its.
+  const auto verdict = [](const Sink& s) {
+    return outline_shown(s) + (end_seen(s) ? ": seen, but in few enough frames that another start may show more"
+                                           : ": something that runs on out of view, not a tool's end");
+  };
+  std::string last = verdict(first);
   std::optional<Sink> best;  // of the retries whose end shows, the one shown in the most frames
   int tries = 0, best_try = 0;
   while (tries < kEndRetries) {
@@ -901,10 +906,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     if (!next) break;
     ++tries;
     std::cerr << "tipflow detect: the end from [" << rejected.back().at.transpose() << "] m shows its outline in "
-              << last_seen
-              << (last_unseen ? ": something that runs on out of view, not a tool's end"
-                              : ": seen, but in few enough frames that another start may show more")
-              << "; re-detecting from " << what << ", [" << next->transpose() << "] m\n";
+              << last << "; re-detecting from " << what << ", [" << next->transpose() << "] m\n";
     Sink again;
     try {
       again = passes_from(o, vm, seq, tag + " (retry " + std::to_string(tries) + ")", kept, next);
@@ -913,9 +915,8 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
       break;
     }
     rejected.push_back({*next, again.end_axis});
-    last_seen = outline_shown(again);
-    last_unseen = !end_seen(again);
-    if (last_unseen) continue;
+    last = verdict(again);
+    if (!end_seen(again)) continue;
     const double share = shown_share(again);
     if (!best || share > shown_share(*best)) best = std::move(again), best_try = tries;
     if (share >= kClearOutline) break;

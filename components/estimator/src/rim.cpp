@@ -398,16 +398,17 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
          << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
                                     : std::string("the radius, no outline's end seen"))
          << ")";
-    if (end->fit)
+    if (end->fit) {
+      const bool rounded = end->fit->dome_radius > 0;
       note << " -> [" << end->median_end.transpose() << "] m; fitted to every frame ("
            << end->fit->along_frames << " show the outline's end, " << end->fit->across_frames
            << " both sides"
            << (end->fit->width > 0 ? "; the tool " + std::to_string(static_cast<int>(std::lround(end->fit->width * 1000))) + " mm wide there" : std::string())
            << "): "
-           << (end->fit->dome_radius > 0 ? "a rounded end of radius " : "an end face of radius ")
-           << (end->fit->dome_radius > 0 ? end->fit->dome_radius : end->fit->face_radius) * 1000
-           << " mm, the axis tilted "
+           << (rounded ? "a rounded end of radius " : "an end face of radius ")
+           << (rounded ? end->fit->dome_radius : end->fit->face_radius) * 1000 << " mm, the axis tilted "
            << end->fit->tilt_deg << " deg toward the line of sight";
+    }
     note << " -> [" << c.to.transpose() << "] m";
     if (end->window_radius != estimate.tip_radius)
       note << "; the axis seen through a window of " << std::lround(end->window_radius * 1000)

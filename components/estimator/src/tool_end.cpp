@@ -42,6 +42,8 @@ constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this o
 // but its end and the fist holding it (docs/results-perception.md,
 // fourteenth session): no move across the tool, no fit to every frame.
 constexpr double kMaxEndWidth = 0.040;
+// Sides `width` apart [m] near the end are the fist's and the end's.
+bool fist_wide(double width) { return width > kMaxEndWidth; }
 constexpr std::size_t kMinWidthFrames = 5;  // frames showing both sides, for the tool's width to count
 
 // One frame's line through the disc centre's projection.
@@ -573,7 +575,7 @@ std::optional<Eigen::Vector3d> centre_across(const Camera& camera, const std::ve
   if (width) *width = seen_width;
   // The voter's disc took in the fist as well as a thin tool's end: the two
   // "sides" are the fist's, and their midline is not the tool's.
-  if (seen_width > kMaxEndWidth) {
+  if (fist_wide(seen_width)) {
     say(why, "the sides near the end lie " + std::to_string(static_cast<int>(std::lround(seen_width * 1000))) +
                  " mm apart, wider than a tool's end (its end and the fist)");
     return std::nullopt;
@@ -692,7 +694,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // Sides as wide as the fist (centre_across declined, saying so) also
     // rule out the fit below, which would size the end face from them. The
     // move along the axis still finds the outline's end.
-    too_wide = width > kMaxEndWidth;
+    too_wide = fist_wide(width);
     if (d) t.across = *d;
     else t.centre_note = centre_why;
   }

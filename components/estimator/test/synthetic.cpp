@@ -128,9 +128,8 @@ EdgeFrame domed_frame(const Camera& cam, const Eigen::Isometry3d& T, const Eigen
   const Eigen::Vector3d on = C * k, ray = C.normalized();
   const Eigen::Vector3d u = ray.unitOrthogonal(), w = ray.cross(u);
   const double rho = dome * std::sqrt(k);
-  const auto image = [&](const Eigen::Vector3d& p) {
-    return Eigen::Vector2d(cam.K(0, 0) * p.x() / p.z() + cam.K(0, 2), cam.K(1, 1) * p.y() / p.z() + cam.K(1, 2));
-  };
+  // Its points are in the camera frame already.
+  const auto image = [&](const Eigen::Vector3d& p) { return predict(cam, Eigen::Isometry3d::Identity(), p); };
   for (int j = 0; j < 128; ++j) {
     const double phi = 2 * M_PI * j / 128;
     const Eigen::Vector2d x = image(on + rho * (std::cos(phi) * u + std::sin(phi) * w));
