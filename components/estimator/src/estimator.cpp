@@ -26,12 +26,6 @@ std::string fmt(const Eigen::Vector3d& x) {
     return buf;
 }
 
-int support_of(const CostModel& model, const Eigen::Vector3d& x) {
-    int n = 0;
-    for (int f = 0; f < model.frames(); ++f) n += model.explaining_candidate(f, x) >= 0;
-    return n;
-}
-
 // Fraction of the frames in which x projects inside the image, at least 5 %
 // of its smaller side from the edge (1 when the image size is unknown).
 double in_view_fraction(const CostModel& model, const Camera& camera, const Eigen::Vector3d& x) {
@@ -60,6 +54,15 @@ double in_view_fraction(const CostModel& model, const Camera& camera, const Eige
 // tip's 129, at 0.45 of its posterior), and without the rule it won whenever
 // it lay a few millimetres farther out: 32-114 mm errors on 4 of 109 simulated
 // sequences, 1.7-4.7 mm with it, and no sequence worse by more than 0.8 mm.
+// Out of the race as well: an optimum whose supporting frames are, for
+// Config::shared_detections (0.7) of them or more, explained by the same
+// candidates as a better-supported optimum's. It is the same thing seen
+// again, at a depth those views do not fix, not another part: on the shared
+// sample played backwards, edge-max's pass 1 had the tip (35 frames) and a
+// point 0.1 m beyond it along the first half's lines of sight (31 frames,
+// 27 of them by the tip's own candidates, its views spread 5.7 deg rms
+// against the tip's 19); as the more distal it won, 153 mm off. On the 287
+// simulated sequences one estimate moved by more than 1 mm (2.3 -> 4.3 mm).
 // Also beyond the paper: the tip was in view while the robot watched it, so
 // optima that sit at or beyond the image's edge in more than a tenth of the
 // frames come second. Something the frame cuts off, as the forearm leaving
@@ -69,12 +72,16 @@ double in_view_fraction(const CostModel& model, const Camera& camera, const Eige
 std::vector<Alternative> rank_alternatives(const CostModel& model, const Camera& camera, const Config& config,
                                            const std::vector<Optimum>& optima) {
     std::vector<Alternative> alts;
+    // Which candidate of each frame explains each optimum (-1: none).
+    std::vector<std::vector<int>> explained;
     int best_support = 0;
     for (const Optimum& o : optima) {
         Alternative a;
         a.tip_hand = o.x;
         a.log_posterior = -o.cost;
-        a.support = support_of(model, o.x);
+        auto& by = explained.emplace_back(static_cast<std::size_t>(model.frames()), -1);
+        for (int f = 0; f < model.frames(); ++f) by[static_cast<std::size_t>(f)] = model.explaining_candidate(f, o.x);
+        a.support = static_cast<int>(std::count_if(by.begin(), by.end(), [](int k) { return k >= 0; }));
         a.distance_from_hand = o.x.norm();
         a.in_view = in_view_fraction(model, camera, o.x);
         best_support = std::max(best_support, a.support);
@@ -101,10 +108,22 @@ std::vector<Alternative> rank_alternatives(const CostModel& model, const Camera&
                 a.outweighed = true;
         }
     }
+    for (std::size_t i = 0; i < alts.size(); ++i) {
+        Alternative& a = alts[i];
+        if (!in_pool(a) || a.support == 0) continue;
+        for (std::size_t j = 0; j < alts.size(); ++j) {
+            const Alternative& b = alts[j];
+            if (j == i || !in_pool(b) || b.support <= a.support) continue;
+            int shared = 0;
+            for (std::size_t f = 0; f < explained[i].size(); ++f)
+                shared += explained[i][f] >= 0 && explained[i][f] == explained[j][f];
+            if (shared >= config.shared_detections * a.support) a.shadowed = true;
+        }
+    }
     int chosen = -1;
     for (std::size_t i = 0; i < alts.size(); ++i) {
         const Alternative& a = alts[i];
-        if (!in_pool(a) || a.outweighed) continue;
+        if (!in_pool(a) || a.outweighed || a.shadowed) continue;
         if (chosen < 0 || a.distance_from_hand > alts[static_cast<std::size_t>(chosen)].distance_from_hand)
             chosen = static_cast<int>(i);
     }
@@ -212,6 +231,11 @@ Estimate finalise(const CostModel& model, const Camera& camera, const Config& co
                                      std::to_string(a.support) + " frames but is at the image's edge in " +
                                      std::to_string(static_cast<int>(std::lround(100 * (1 - a.in_view)))) +
                                      " % of them (something the frame cuts off); chose " + fmt(e.tip_hand));
+            } else if (a.shadowed) {
+                e.warnings.push_back("another well-supported optimum " + fmt(a.tip_hand) + " explains " +
+                                     std::to_string(a.support) + " frames, most of them by the same candidates as a "
+                                     "better-supported one (the same thing, its depth less fixed by those views); chose " +
+                                     fmt(e.tip_hand));
             } else if (a.outweighed && a.distance_from_hand > e.tip_hand.norm()) {
                 e.warnings.push_back("another well-supported optimum " + fmt(a.tip_hand) + " explains " +
                                      std::to_string(a.support) + " frames and lies " +

@@ -45,6 +45,8 @@ void validate(const Camera& camera, const Config& c) {
     require(std::isfinite(c.distal_margin) && c.distal_margin >= 0.0, "config: distal_margin must be >= 0");
     require(c.distal_posterior_ratio >= 0.0 && c.distal_posterior_ratio <= 1.0,
             "config: distal_posterior_ratio must lie in [0, 1]");
+    require(std::isfinite(c.shared_detections) && c.shared_detections > 0.0,
+            "config: shared_detections must be positive (above 1: off)");
     for (std::size_t i = 0; i < c.body.size(); ++i) {
         const BodyVolume& v = c.body[i];
         const std::string name = "config: body[" + std::to_string(i) + "]";

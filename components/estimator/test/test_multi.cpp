@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <numbers>
+#include <random>
 
 using namespace tipflow::estimator;
 namespace syn = tipflow::estimator::synthetic;
@@ -288,4 +290,61 @@ TEST_CASE("beyond the distal margin the farther well-supported optimum wins thou
     CHECK(chosen->log_posterior < near->log_posterior);
     REQUIRE_FALSE(e.warnings.empty());
     CHECK_THAT(e.warnings.front(), Catch::Contains("chose the more distal"));
+}
+
+TEST_CASE("an optimum explained by a better-supported one's own detections is out of the distal race",
+          "[estimator][multi]") {
+    // The tip seen from all round in 100 frames, and from 120 more whose
+    // cameras all lie on one line through it (at 0.35-0.65 m, turned about
+    // that line): in those, every point of the line projects where the tip
+    // does. A point 0.1 m beyond the tip along the line explains those 120
+    // frames, by the very candidates that the tip explains: well supported
+    // and the more distal, but no other thing, only the tip's depth where
+    // these views do not fix it (the shared sample reversed: edge-max's first
+    // estimate, 0.1 m out along the first frames' line of sight). The
+    // frames from all round keep that point in view, as it was there: the
+    // rule is then what keeps it from being chosen.
+    const Camera cam = syn::camera();
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    const Eigen::Vector3d along = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
+    const Eigen::Vector3d beyond = syn::kTip + 0.1 * along;
+    std::vector<Observation> obs;
+    for (const Eigen::Isometry3d& T : syn::turning_hand_poses(100, 23u, beyond))
+        obs.push_back({T, {syn::noisy_projection(cam, T, syn::kTip, 1.0, rng), syn::uniform_outlier(cam, rng)}});
+    const Eigen::Vector3d side = along.cross(Eigen::Vector3d::UnitX()).normalized();
+    for (int i = 0; i < 120; ++i) {
+        const double turn = 2.0 * std::numbers::pi * u01(rng), s = 0.35 + 0.3 * u01(rng);
+        const Eigen::Vector3d x = Eigen::AngleAxisd(turn, along) * side, y = along.cross(x);
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear().row(0) = x.transpose();
+        T.linear().row(1) = y.transpose();
+        T.linear().row(2) = along.transpose();
+        T.translation() = -T.linear() * (syn::kTip - s * along);  // the camera s behind the tip, looking along the line
+        REQUIRE((predict(cam, T, beyond) - predict(cam, T, syn::kTip)).norm() < 1e-6);
+        obs.push_back({T, {syn::noisy_projection(cam, T, syn::kTip, 1.0, rng), syn::uniform_outlier(cam, rng)}});
+    }
+    const Estimate e = estimate_tip(cam, obs, Config{}, {beyond});
+    CHECK((e.tip_hand - syn::kTip).norm() < 0.003);
+    const auto far = std::find_if(e.alternatives.begin(), e.alternatives.end(), [&](const Alternative& a) {
+        return a.distance_from_hand > syn::kTip.norm() + 0.05;
+    });
+    REQUIRE(far != e.alternatives.end());
+    INFO("support " << far->support << " in view " << far->in_view << " at " << far->tip_hand.transpose());
+    CHECK(far->well_supported);
+    CHECK(far->shadowed);
+    CHECK_FALSE(far->outweighed);  // the distal margin's rule does not reach it
+    CHECK(std::any_of(e.warnings.begin(), e.warnings.end(),
+                      [](const std::string& w) { return w.find("by the same candidates") != std::string::npos; }));
+
+    SECTION("without the rule, the paper's most distal well-supported optimum is that point, which no view fixes") {
+        Config c;
+        c.shared_detections = 1.5;
+        CHECK_THROWS_WITH(estimate_tip(cam, obs, c, {beyond}), Catch::Contains("viewpoint change"));
+    }
+    SECTION("a share that is not positive is refused") {
+        Config c;
+        c.shared_detections = 0.0;
+        CHECK_THROWS_WITH(estimate_tip(cam, obs, c), Catch::Contains("shared_detections"));
+    }
 }

@@ -97,6 +97,7 @@ struct Config {
     double support_ratio = 0.5;            // ...and share of the best optimum's support
     double distal_margin = kDistalMargin;  // optima this close in distance from the hand [m]...
     double distal_posterior_ratio = 0.75;  // ...are out of the distal race below this share of the other's posterior
+    double shared_detections = 0.7;        // out of it too with this share of its detections explained alike by a better-supported optimum (> 1: off)
     double boundary_margin = 0.003;        // optimum this close to the prior edge [m]
     double hessian_step = 1e-4;            // finite-difference step [m]
 };
@@ -110,6 +111,7 @@ struct Alternative {
     double in_view = 1.0;         // fraction of frames it projects well inside the image
     bool well_supported = false;
     bool outweighed = false;      // a far more probable optimum lies within distal_margin of its distance
+    bool shadowed = false;        // a better-supported optimum explains most of its detections by the same candidates
     bool chosen = false;
 };
 
