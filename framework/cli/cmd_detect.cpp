@@ -33,6 +33,7 @@
 #include "tipflow/framework/component.hpp"
 #include "tipflow/framework/executor.hpp"
 #include "tipflow/framework/image.hpp"
+#include "tipflow/framework/pose.hpp"
 #include "tipflow/sequence_io/sequence_io.hpp"
 #include "tipflow/tip_voter/overlay.hpp"
 
@@ -222,6 +223,7 @@ struct DetectOptions {
   double prior_radius = 40.0, prior_sigma = 10.0, scale_exponent = 0.85;
   double border = 0.02;  // robust: of the frame's larger side
   bool fuse_edge_max = true;
+  bool hand_motion = true;  // robust: a start must move with the hand (--hand-motion)
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   bool end_profile = true;  // then follow the end in each frame's pixels (--end-profile)
   bool end_retry = true;    // an end whose outline no frame shows: re-detect from another optimum (--end-retry)
@@ -520,6 +522,140 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
   return pass2;
 }
 
+// tipflow, beyond the paper: the tip is held in the hand, so it moves as the
+// hand does, and the robot knows how the hand moved. A 3D point x of {H}
+// that lines up with candidates on something else, a person walking behind
+// the tool or a textured patch of background, is well supported and can be
+// the most distal optimum, but what lies at its projection does not move as
+// x would. Pass 1's recorded edges carry their measured motion and its
+// covariance (edge_motion, §3.1): in each frame pair, the edges near x's
+// projection (within the tool end's size) whose motion tells x's predicted
+// motion from standing still (3 sigma apart) are asked which of the two they
+// show. At least kAgreeingEdges of them moving as x would: x moves with the
+// hand in that pair; as many telling and none of them moving so: it does
+// not; otherwise (one edge, or some each way) the pair gives no verdict. An
+// optimum that moves with the hand in under kMovingShare of at least
+// kMotionPairs pairs with a verdict stands apart from it.
+//
+// Measured on pass 1's well-supported optima of 279 simulated sequences and
+// five cut from the shared sample: the 188 within 15 mm of the truth with
+// enough verdicts moved with the hand in 0.59 of them or more (the lowest
+// three thin screwdriver blades: 24 of 41, 40 of 61, 38 of 54 pairs);
+// optima on other parts or beside the tool in 0.50 or more; the person
+// walking behind in the sample's first 40 frames in 5 of 20 (the pairs in
+// which he crossed where the point would be), the two other optima on him in
+// 3 of 20 and 2 of 13, and a point beside a bottle where clutter candidates
+// of 79 frames line up (cbset bottle-91) in 1 of 5.
+constexpr int kAgreeingEdges = 2;
+constexpr int kMotionPairs = 5;
+constexpr double kMovingShare = 0.4;
+constexpr double kMotionSigmaPx = 1.5;   // the predicted motion's own uncertainty [px], as the gate's
+constexpr double kMotionChi2 = 9.0;      // 3 sigma, squared
+constexpr double kNearEnd = 0.03;        // edges this near x [of the frame's width], at least...
+constexpr double kNearEndRadii = 1.5;    // ...or within this many detected tip radii (a cup's rim)
+
+struct HandMotion {
+  int pairs = 0;     // frame pairs with a verdict
+  int agreeing = 0;  // of them, the pairs where x moves with the hand
+  double share() const { return pairs ? double(agreeing) / pairs : 0.0; }
+  bool apart() const { return pairs >= kMotionPairs && share() < kMovingShare; }
+  std::string text() const {
+    return std::to_string(agreeing) + " of the " + std::to_string(pairs) + " frame pairs that tell";
+  }
+};
+
+// x's HandMotion over pass 1's recording; the tool end's size is the median
+// radius of the candidates that x explains (within 3 sigma_t of it).
+HandMotion hand_motion(const sio::Sequence& seq, const Sink& pass1, const DetectOptions& o, const Eigen::Vector3d& x) {
+  HandMotion m;
+  if (!o.hand_motion || !pass1.recording) return m;
+  const est::Camera cam = camera_of(seq);
+  std::vector<double> radii;
+  for (const auto& [frame, cands] : pass1.candidates) {
+    if (frame >= seq.frames.size()) continue;
+    Eigen::Isometry3d T;
+    T.matrix() = seq.frames[frame].T_cam_hand;
+    if ((T * x).z() < est::kMinViewDepth) continue;
+    const Eigen::Vector2d q = est::predict(cam, T, x);
+    for (const auto& c : cands)
+      if (std::hypot(c.u - q.x(), c.v - q.y()) < 3.0 * o.estimate.sigma_t_px) {
+        if (c.scale > 0) radii.push_back(c.scale);
+        break;
+      }
+  }
+  double radius = 0.0;  // [of the sequence's width]
+  if (!radii.empty()) {
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    radius = kNearEndRadii * radii[radii.size() / 2] / seq.camera.width;
+  }
+  radius = std::max(radius, kNearEnd);
+  const Recording& rec = *pass1.recording;
+  for (std::size_t i = 1; i < rec.size(); ++i) {
+    const auto& [edges, pose] = rec[i];
+    const auto& prev = rec[i - 1].second;
+    if (!edges || !pose || !prev || edges->edges().empty()) continue;
+    Eigen::Matrix3d K;
+    for (int e = 0; e < 9; ++e) K(e / 3, e % 3) = edges->K()[e];
+    const Eigen::Vector3d now = hand_pose(*pose) * x, before = hand_pose(*prev) * x;
+    if (now.z() < est::kMinViewDepth || before.z() < est::kMinViewDepth) continue;
+    const Eigen::Vector2d p = (K * now).hnormalized(), delta = p - (K * before).hnormalized();
+    const double r = radius * static_cast<double>(edges->width());
+    int telling = 0, agreeing = 0;
+    for (const auto& e : edges->edges()) {
+      if (std::hypot(e.x() - p.x(), e.y() - p.y()) > r) continue;
+      const Eigen::Matrix2d S{{e.cov()[0] + kMotionSigmaPx * kMotionSigmaPx, e.cov()[1]},
+                              {e.cov()[1], e.cov()[2] + kMotionSigmaPx * kMotionSigmaPx}};
+      const Eigen::Matrix2d S_inv = S.inverse();
+      if (delta.dot(S_inv * delta) < kMotionChi2) continue;  // along this edge, x's motion looks like none
+      ++telling;
+      const Eigen::Vector2d d(e.dx(), e.dy()), off = d - delta;
+      const double to_x = off.dot(S_inv * off);
+      agreeing += to_x < kMotionChi2 && to_x < d.dot(S_inv * d);
+    }
+    // At least kAgreeingEdges moving as x would: it does; at least as many
+    // telling and none of them: it does not; otherwise no verdict.
+    if (agreeing >= kAgreeingEdges) ++m.pairs, ++m.agreeing;
+    else if (agreeing == 0 && telling >= kAgreeingEdges) ++m.pairs;
+  }
+  return m;
+}
+
+// A first estimate that stands apart from the hand is replaced by the most
+// distal of its other well-supported optima (those in view first; none that
+// the estimator put out of the race) that does not; with none, it stays.
+std::optional<est::Estimate> moving_start(const sio::Sequence& seq, const Sink& pass1, const DetectOptions& o,
+                                          std::optional<est::Estimate> start) {
+  if (!start) return start;
+  const HandMotion own = hand_motion(seq, pass1, o, start->tip_hand);
+  if (!own.apart()) return start;
+  std::vector<const est::Alternative*> others;
+  for (const auto& a : start->alternatives)
+    if (a.well_supported && !a.chosen && !a.outweighed && !a.shadowed) others.push_back(&a);
+  std::sort(others.begin(), others.end(), [](const est::Alternative* a, const est::Alternative* b) {
+    const bool ia = a->in_view >= est::kMinInView, ib = b->in_view >= est::kMinInView;
+    return ia != ib ? ia : a->distance_from_hand > b->distance_from_hand;
+  });
+  std::cerr << "tipflow detect: the first estimate [" << start->tip_hand.transpose()
+            << "] m does not move with the hand: the edges near it move as it would in " << own.text()
+            << " (under " << std::lround(100 * kMovingShare)
+            << " %): something else that lines up with the candidates, not held in the hand\n";
+  for (const est::Alternative* a : others) {
+    const HandMotion m = hand_motion(seq, pass1, o, a->tip_hand);
+    if (m.apart()) continue;
+    std::cerr << "tipflow detect: re-detection starts from the most distal well-supported optimum that does, ["
+              << a->tip_hand.transpose() << "] m (explaining " << a->support << " frames; moving with the hand in "
+              << m.text() << ")\n";
+    // What the passes after read of a start: its point, how much it stays in
+    // view (more_distal_start) and which optimum it is (the retries).
+    start->tip_hand = a->tip_hand;
+    start->in_view = a->in_view;
+    for (auto& b : start->alternatives) b.chosen = &b == a;
+    return start;
+  }
+  std::cerr << "tipflow detect: note: no other well-supported optimum moves with the hand; keeping it\n";
+  return start;
+}
+
 // A sharp tip is a poor disc: on a screwdriver the voter's five best answers
 // lie on the textured handle in most frames of pass 1, while the edge with the
 // most significant motion (the 2005 detector) is the blade's end. Both first
@@ -539,6 +675,12 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
                o.estimate);
   if (!edge_max) return voter;
   if (voter && !est::clearly_more_distal(*edge_max, *voter)) return voter;
+  if (const HandMotion m = voter ? hand_motion(seq, pass1, o, edge_max->tip_hand) : HandMotion{}; m.apart()) {
+    std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
+              << "] m is farther from the hand but does not move with it (as it would in " << m.text()
+              << "); re-detection starts from the voter's\n";
+    return voter;
+  }
   if (voter && !est::farther_along_same_tool(*edge_max, *voter)) {
     std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
               << "] m is farther from the hand but " << std::lround(est::angle_from_hand_deg(*edge_max, *voter))
@@ -620,6 +762,12 @@ void add_detect_options(po::options_description& desc) {
                    "clearly the more distal tip, out along the same tool (within ") +
        std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg of the voter's, seen from the hand) (on or off)")
           .c_str())(
+      "hand-motion", po::value<std::string>()->default_value("on"),
+      "robust, with --passes > 1: re-detect only from a first estimate that moves with the hand: the edges near "
+      "it (pass 1's, with their measured motion) move as it would, held in the hand, in at least 40 % of the "
+      "frame pairs that tell (when 5 or more do); one that does not (a person walking behind, background "
+      "candidates lined up) gives way to the most distal well-supported optimum that does, and is no start for "
+      "--fuse-edge-max or --end-retry either (on or off)")(
       "small-frames", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction and --end-centring, frames under 640 px wide and detected at "
       "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
@@ -673,6 +821,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.motion_px = vm["motion-px"].as<double>();
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   o.fuse_edge_max = on_off(vm, "fuse-edge-max");
+  o.hand_motion = on_off(vm, "hand-motion");
   o.small_frames_look = on_off(vm, "small-frames");
   o.end.centre = on_off(vm, "end-centring");
   o.end.fit = on_off(vm, "end-fit");
@@ -857,6 +1006,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
                o.robust && o.passes > 1);
   if (!o.robust || o.passes < 2) return passes_from(o, vm, seq, tag, pass1, std::nullopt);
   auto start = estimate(seq, pass1, std::nullopt, o.estimate);
+  start = moving_start(seq, pass1, o, std::move(start));
   if (o.detector == "tip_voter" && o.fuse_edge_max) start = more_distal_start(o, vm, seq, pass1, start, tag);
   Sink first = passes_from(o, vm, seq, tag, pass1, start ? std::optional(start->tip_hand) : std::nullopt);
   if (!o.end_retry || !o.end_profile || !start || !end_unseen(first)) return first;
@@ -867,7 +1017,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   std::vector<Rejected> rejected = {{start->tip_hand, first.end_axis}};
   std::vector<est::Alternative> others;
   for (const auto& a : start->alternatives)
-    if (a.well_supported && !a.chosen) others.push_back(a);
+    if (a.well_supported && !a.chosen && !hand_motion(seq, pass1, o, a.tip_hand).apart()) others.push_back(a);
   std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) {
     return a.distance_from_hand > b.distance_from_hand;
   });

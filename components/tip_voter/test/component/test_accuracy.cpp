@@ -3,6 +3,8 @@
 // behind, the tool turned as an exploring robot turns it.
 #include <catch2/catch.hpp>
 
+#include <numeric>
+
 #include "perception_eval.hpp"
 #include "perception_run.hpp"
 #include <opencv2/imgproc.hpp>
@@ -212,6 +214,77 @@ TEST_CASE("tipflow detect on a fast exploration (60 frames in 15 s) searches wid
   CAPTURE(d.score.first_hit_rate(), d.score.median_scale_ratio);
   CHECK(d.score.first_hit_rate() >= 0.8);
   CHECK(estimate_error(d.seq, d.csv, dir / "fast.yaml") < 0.010);
+}
+
+namespace {
+
+// The shared sample's frames `order` (indices into it), as a sequence of
+// their own in dir/name: poses, truth and images as they were, the times
+// re-spaced as the sample's own, increasing.
+std::filesystem::path sample_part(const std::filesystem::path& dir, const std::string& name,
+                                  const std::vector<std::size_t>& order) {
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const sio::Sequence sample = sio::read_sequence(TIPFLOW_SAMPLE_DIR, ro);
+  const auto seq = dir / name;
+  sio::SequenceWriter w(seq, sample.camera);
+  const double dt = (sample.frames.back().t - sample.frames.front().t) / (sample.frames.size() - 1);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    REQUIRE(order[k] < sample.frames.size());
+    sio::Frame f = sample.frames[order[k]];
+    f.t = sample.frames.front().t + dt * static_cast<double>(k);
+    w.add(f, sample.load_image(order[k]));
+  }
+  w.finish(sample.truth);
+  return seq;
+}
+
+// `tipflow detect` on seq with `args` into dir/name.csv, then the 3D error
+// [m] of the estimate from those detections (dir/name.yaml).
+Again detect_and_estimate(const std::filesystem::path& seq, const std::filesystem::path& dir, const std::string& name,
+                          const std::string& args = "") {
+  const auto csv = dir / (name + ".csv");
+  Again a{tipflow_cli("detect " + seq.string() + " " + args + " --out " + csv.string() + " --progress off")};
+  INFO(a.detect.output);
+  REQUIRE(a.detect.exit_code == 0);
+  a.error = estimate_error(seq, csv, dir / (name + ".yaml"));
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("tipflow detect on the shared sample's first 40 frames: a person walking behind does not move with the hand") {
+  // Pass 1's most distal well-supported optimum lines up with candidates on
+  // a person walking behind, top left (14 frames, 0.29 m from the hand
+  // origin; the brush's tip explains 20): followed, the estimate was 179 mm
+  // off. The edges near it move as it would in 5 of the 20 frame pairs that
+  // tell.
+  const auto dir = temp_dir("accuracy_walker");
+  std::vector<std::size_t> first(40);
+  std::iota(first.begin(), first.end(), std::size_t{0});
+  const auto seq = sample_part(dir, "first40", first);
+  const Again with = detect_and_estimate(seq, dir, "d");
+  INFO(with.detect.output);
+  CHECK(with.detect.output.find("does not move with the hand") != std::string::npos);
+  const Again without = detect_and_estimate(seq, dir, "n", "--hand-motion off");
+  CHECK(without.detect.output.find("move with") == std::string::npos);
+  CAPTURE(with.error, without.error);
+  CHECK(with.error < 0.010);
+  CHECK(without.error > 0.1);
+}
+
+TEST_CASE("tipflow detect on the shared sample in reverse order: edge-max's optimum along the first views' rays is the tip's") {
+  // Edge-max's pass 1 has the tip (35 frames) and a point 0.1 m farther out
+  // along the line of sight of the first half of the frames (31 frames, 27
+  // of them by the tip's own candidates); taken as the more distal tip, the
+  // estimate was 153 mm off (estimator: Config::shared_detections).
+  const auto dir = temp_dir("accuracy_reversed");
+  std::vector<std::size_t> back(60);
+  std::iota(back.rbegin(), back.rend(), std::size_t{0});
+  const Again a = detect_and_estimate(sample_part(dir, "reversed", back), dir, "d");
+  CAPTURE(a.error);
+  CHECK(a.error < 0.010);
 }
 
 TEST_CASE("tipflow detect at 320x240, 60 frames in 4 s like the shared sample: within 10 mm") {
