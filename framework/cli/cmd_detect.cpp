@@ -558,7 +558,10 @@ struct HandMotion {
   int pairs = 0;     // frame pairs with a verdict
   int agreeing = 0;  // of them, the pairs where x moves with the hand
   double share() const { return pairs ? double(agreeing) / pairs : 0.0; }
+  // Refused on evidence (enough pairs with a verdict, too few moving)...
   bool apart() const { return pairs >= kMotionPairs && share() < kMovingShare; }
+  // ...and a replacement taken only on evidence (some pair with a verdict).
+  bool moves() const { return pairs > 0 && share() >= kMovingShare; }
   std::string text() const {
     return std::to_string(agreeing) + " of the " + std::to_string(pairs) + " frame pairs that tell";
   }
@@ -618,42 +621,6 @@ HandMotion hand_motion(const sio::Sequence& seq, const Sink& pass1, const Detect
     else if (agreeing == 0 && telling >= kAgreeingEdges) ++m.pairs;
   }
   return m;
-}
-
-// A first estimate that stands apart from the hand is replaced by the most
-// distal of its other well-supported optima (those in view first; none that
-// the estimator put out of the race) that does not; with none, it stays.
-std::optional<est::Estimate> moving_start(const sio::Sequence& seq, const Sink& pass1, const DetectOptions& o,
-                                          std::optional<est::Estimate> start) {
-  if (!start) return start;
-  const HandMotion own = hand_motion(seq, pass1, o, start->tip_hand);
-  if (!own.apart()) return start;
-  std::vector<const est::Alternative*> others;
-  for (const auto& a : start->alternatives)
-    if (a.well_supported && !a.chosen && !a.outweighed && !a.shadowed) others.push_back(&a);
-  std::sort(others.begin(), others.end(), [](const est::Alternative* a, const est::Alternative* b) {
-    const bool ia = a->in_view >= est::kMinInView, ib = b->in_view >= est::kMinInView;
-    return ia != ib ? ia : a->distance_from_hand > b->distance_from_hand;
-  });
-  std::cerr << "tipflow detect: the first estimate [" << start->tip_hand.transpose()
-            << "] m does not move with the hand: the edges near it move as it would in " << own.text()
-            << " (under " << std::lround(100 * kMovingShare)
-            << " %): something else that lines up with the candidates, not held in the hand\n";
-  for (const est::Alternative* a : others) {
-    const HandMotion m = hand_motion(seq, pass1, o, a->tip_hand);
-    if (m.apart()) continue;
-    std::cerr << "tipflow detect: re-detection starts from the most distal well-supported optimum that does, ["
-              << a->tip_hand.transpose() << "] m (explaining " << a->support << " frames; moving with the hand in "
-              << m.text() << ")\n";
-    // What the passes after read of a start: its point, how much it stays in
-    // view (more_distal_start) and which optimum it is (the retries).
-    start->tip_hand = a->tip_hand;
-    start->in_view = a->in_view;
-    for (auto& b : start->alternatives) b.chosen = &b == a;
-    return start;
-  }
-  std::cerr << "tipflow detect: note: no other well-supported optimum moves with the hand; keeping it\n";
-  return start;
 }
 
 // A sharp tip is a poor disc: on a screwdriver the voter's five best answers
@@ -766,8 +733,9 @@ void add_detect_options(po::options_description& desc) {
       "robust, with --passes > 1: re-detect only from a first estimate that moves with the hand: the edges near "
       "it (pass 1's, with their measured motion) move as it would, held in the hand, in at least 40 % of the "
       "frame pairs that tell (when 5 or more do); one that does not (a person walking behind, background "
-      "candidates lined up) gives way to the most distal well-supported optimum that does, and is no start for "
-      "--fuse-edge-max or --end-retry either (on or off)")(
+      "candidates lined up) gives way to the most distal well-supported optimum that does, or with none to the "
+      "estimate without the candidates near those that do not, and is no start for --fuse-edge-max or "
+      "--end-retry either (on or off)")(
       "small-frames", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction and --end-centring, frames under 640 px wide and detected at "
       "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
@@ -986,6 +954,78 @@ void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, doub
   }
 }
 
+// The radius [px of the sequence] within which a refused start's
+// candidates are dropped: the re-detection's own.
+double refused_radius_px(const DetectOptions& o, const sio::Sequence& seq) {
+  return o.prior_radius * std::sqrt(static_cast<double>(seq.camera.width) / kPriorWidth);
+}
+
+// A first estimate that stands apart from the hand is replaced by the most
+// distal of its other well-supported optima (those in view first; none that
+// the estimator put out of the race) that moves with it. With none, pass 1's
+// candidates near it and near the optima that stand apart too are dropped,
+// and the rest estimated again, at most
+// kEndRetries times, until an estimate moves with the hand; those
+// candidates then stay out of `pass1` for the passes after. (On the shared
+// sample's first 30 frames the person walking behind is pass 1's only
+// well-supported optimum.) With none of that, the first estimate stays.
+std::optional<est::Estimate> moving_start(const sio::Sequence& seq, Sink& pass1, const DetectOptions& o,
+                                          std::optional<est::Estimate> start) {
+  if (!start) return start;
+  const HandMotion own = hand_motion(seq, pass1, o, start->tip_hand);
+  if (!own.apart()) return start;
+  std::vector<const est::Alternative*> others;
+  for (const auto& a : start->alternatives)
+    if (a.well_supported && !a.chosen && !a.outweighed && !a.shadowed) others.push_back(&a);
+  std::sort(others.begin(), others.end(), [](const est::Alternative* a, const est::Alternative* b) {
+    const bool ia = a->in_view >= est::kMinInView, ib = b->in_view >= est::kMinInView;
+    return ia != ib ? ia : a->distance_from_hand > b->distance_from_hand;
+  });
+  std::cerr << "tipflow detect: the first estimate [" << start->tip_hand.transpose()
+            << "] m does not move with the hand: the edges near it move as it would in " << own.text()
+            << " (under " << std::lround(100 * kMovingShare)
+            << " %): something else that lines up with the candidates, not held in the hand\n";
+  std::vector<Eigen::Vector3d> refused = {start->tip_hand};  // the start and the optima that stand apart too
+  for (const est::Alternative* a : others) {
+    const HandMotion m = hand_motion(seq, pass1, o, a->tip_hand);
+    if (m.apart()) refused.push_back(a->tip_hand);
+    if (!m.moves()) continue;
+    std::cerr << "tipflow detect: re-detection starts from the most distal well-supported optimum that does, ["
+              << a->tip_hand.transpose() << "] m (explaining " << a->support << " frames; moving with the hand in "
+              << m.text() << ")\n";
+    // What the passes after read of a start: its point, how much it stays in
+    // view (more_distal_start) and which optimum it is (the retries).
+    start->tip_hand = a->tip_hand;
+    start->in_view = a->in_view;
+    for (auto& b : start->alternatives) b.chosen = &b == a;
+    return start;
+  }
+  Sink kept = pass1;
+  for (const auto& r : refused) drop_near(kept, seq, r, refused_radius_px(o, seq));
+  for (int tries = 0; tries < kEndRetries; ++tries) {
+    if (tries) drop_near(kept, seq, refused.back(), refused_radius_px(o, seq));
+    auto again = estimate(seq, kept, std::nullopt, o.estimate, true);
+    if (!again) break;
+    const HandMotion m = hand_motion(seq, kept, o, again->tip_hand);
+    if (!m.moves()) {
+      refused.push_back(again->tip_hand);
+      continue;
+    }
+    std::cerr << "tipflow detect: no other well-supported optimum moves with the hand; estimated again without the "
+                 "candidates near those that stand apart"
+              << (tries ? " (and near " + std::to_string(tries) + " such estimate" + (tries > 1 ? "s" : "") +
+                              " that did not move with it either)"
+                        : std::string())
+              << ": [" << again->tip_hand.transpose() << "] m, moving with the hand in " << m.text()
+              << "; re-detection starts there\n";
+    pass1 = std::move(kept);
+    return again;
+  }
+  std::cerr << "tipflow detect: note: no other optimum moves with the hand, nor an estimate without its "
+               "candidates; keeping it\n";
+  return start;
+}
+
 // Every pass of one detection of the sequence (pass 1, the re-detection
 // passes, the move to the tool's end); `tag` marks the passes' labels.
 //
@@ -1001,7 +1041,7 @@ void drop_near(Sink& s, const sio::Sequence& seq, const Eigen::Vector3d& p, doub
 // frames, and the next start the tool's, shown in more.
 Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                    const std::string& tag) {
-  const Sink pass1 =
+  Sink pass1 =  // less the candidates of a start refused by moving_start
       run_pass(o, vm, seq, (o.robust ? "pass 1" : "detect") + tag, std::nullopt, keeps_edges(o, 1), nullptr,
                o.robust && o.passes > 1);
   if (!o.robust || o.passes < 2) return passes_from(o, vm, seq, tag, pass1, std::nullopt);
@@ -1013,7 +1053,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   // The candidates kept behind the re-detected ones are pass 1's less those
   // near every rejected start: within the re-detection's radius, in the
   // sequence's own pixels.
-  const double drop_px = o.prior_radius * std::sqrt(static_cast<double>(seq.camera.width) / kPriorWidth);
+  const double drop_px = refused_radius_px(o, seq);
   std::vector<Rejected> rejected = {{start->tip_hand, first.end_axis}};
   std::vector<est::Alternative> others;
   for (const auto& a : start->alternatives)

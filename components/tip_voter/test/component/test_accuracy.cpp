@@ -274,6 +274,22 @@ TEST_CASE("tipflow detect on the shared sample's first 40 frames: a person walki
   CHECK(without.error > 0.1);
 }
 
+TEST_CASE("tipflow detect on the shared sample's first 30 frames: the person is every optimum, estimated again without him") {
+  // Pass 1's three well-supported optima all lie on the person walking
+  // behind (the brush's tip explains 11 frames, but no search start found
+  // it); none moves with the hand. Without the candidates near them the
+  // estimate is the brush's tip (174 mm off before).
+  const auto dir = temp_dir("accuracy_walker30");
+  std::vector<std::size_t> first(30);
+  std::iota(first.begin(), first.end(), std::size_t{0});
+  const Again a = detect_and_estimate(sample_part(dir, "first30", first), dir, "d");
+  INFO(a.detect.output);
+  CHECK(a.detect.output.find("estimated again without the candidates near those that stand apart") !=
+        std::string::npos);
+  CAPTURE(a.error);
+  CHECK(a.error < 0.010);
+}
+
 TEST_CASE("tipflow detect on the shared sample in reverse order: edge-max's optimum along the first views' rays is the tip's") {
   // Edge-max's pass 1 has the tip (35 frames) and a point 0.1 m farther out
   // along the line of sight of the first half of the frames (31 frames, 27
