@@ -964,11 +964,12 @@ double refused_radius_px(const DetectOptions& o, const sio::Sequence& seq) {
 // distal of its other well-supported optima (those in view first; none that
 // the estimator put out of the race) that moves with it. With none, pass 1's
 // candidates near it and near the optima that stand apart too are dropped,
-// and the rest estimated again, at most
-// kEndRetries times, until an estimate moves with the hand; those
-// candidates then stay out of `pass1` for the passes after. (On the shared
-// sample's first 30 frames the person walking behind is pass 1's only
-// well-supported optimum.) With none of that, the first estimate stays.
+// and the rest estimated again (up to kEndRetries times, each without the
+// last estimate's candidates too) until an estimate moves with the hand;
+// those candidates then stay out of `pass1` for the passes after. On the
+// shared sample's first 30 frames every well-supported optimum of pass 1
+// lies on the person walking behind. With none of that, the first estimate
+// stays.
 std::optional<est::Estimate> moving_start(const sio::Sequence& seq, Sink& pass1, const DetectOptions& o,
                                           std::optional<est::Estimate> start) {
   if (!start) return start;
