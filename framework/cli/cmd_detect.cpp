@@ -533,22 +533,29 @@ Sink merge(Sink pass2, const Sink& pass1, int top_k, double radius) {
 // motion from standing still (3 sigma apart) are asked which of the two they
 // show. At least kAgreeingEdges of them moving as x would: x moves with the
 // hand in that pair; as many telling and none of them moving so: it does
-// not; otherwise (one edge, or some each way) the pair gives no verdict. An
-// optimum that moves with the hand in under kMovingShare of at least
-// kMotionPairs pairs with a verdict stands apart from it.
+// not; otherwise (one edge, or some each way) the pair gives no verdict.
+// The verdicts are weighed as evidence: a point held in the hand moves in a
+// share kHeldShare of its pairs, anything else in kOtherShare, and the log
+// likelihood ratio of the two over x's pairs decides. A start is refused
+// when it is below -kEvidence (e^2, about 7 to 1 against its being held,
+// over at least kMotionPairs pairs), and a point is put in its place only
+// where the ratio leans the other way (above 0: a point with no verdict at
+// all does not).
 //
 // Measured on pass 1's well-supported optima of 279 simulated sequences and
-// five cut from the shared sample: the 188 within 15 mm of the truth with
-// enough verdicts moved with the hand in 0.59 of them or more (the lowest
-// three thin screwdriver blades: 24 of 41, 40 of 61, 38 of 54 pairs);
-// optima on other parts or beside the tool in 0.50 or more; the person
-// walking behind in the sample's first 40 frames in 5 of 20 (the pairs in
-// which he crossed where the point would be), the two other optima on him in
-// 3 of 20 and 2 of 13, and a point beside a bottle where clutter candidates
-// of 79 frames line up (cbset bottle-91) in 1 of 5.
+// 23 subsets cut from the shared sample, each pair's verdict as above: the
+// 193 within 15 mm of the truth with 5 or more verdicts moved with the hand
+// in a median share of 1.00 (10th percentile 0.88; the lowest, thin
+// screwdriver blades, 24 of 41); the 20 on the person walking behind, in
+// the sample's subsets, in a median of 0.28 (at most 6 of 11), and a point
+// beside a bottle where clutter candidates of 79 frames line up (cbset
+// bottle-91) in 1 of 5. Every optimum within 15 mm of the truth has a log
+// ratio of +1.2 or more (1 of 1 pairs); the person's, -0.7 to -24.5.
 constexpr int kAgreeingEdges = 2;
 constexpr int kMotionPairs = 5;
-constexpr double kMovingShare = 0.4;
+constexpr double kHeldShare = 0.85;
+constexpr double kOtherShare = 0.25;
+constexpr double kEvidence = 2.0;
 constexpr double kMotionSigmaPx = 1.5;   // the predicted motion's own uncertainty [px], as the gate's
 constexpr double kMotionChi2 = 9.0;      // 3 sigma, squared
 constexpr double kNearEnd = 0.03;        // edges this near x [of the frame's width], at least...
@@ -557,11 +564,15 @@ constexpr double kNearEndRadii = 1.5;    // ...or within this many detected tip 
 struct HandMotion {
   int pairs = 0;     // frame pairs with a verdict
   int agreeing = 0;  // of them, the pairs where x moves with the hand
-  double share() const { return pairs ? double(agreeing) / pairs : 0.0; }
-  // Refused on evidence (enough pairs with a verdict, too few moving)...
-  bool apart() const { return pairs >= kMotionPairs && share() < kMovingShare; }
-  // ...and a replacement taken only on evidence (some pair with a verdict).
-  bool moves() const { return pairs > 0 && share() >= kMovingShare; }
+  // log P(verdicts | held in the hand) / P(verdicts | something else)
+  double log_ratio() const {
+    return agreeing * std::log(kHeldShare / kOtherShare) +
+           (pairs - agreeing) * std::log((1.0 - kHeldShare) / (1.0 - kOtherShare));
+  }
+  // Refused on evidence that it does not move with the hand...
+  bool apart() const { return pairs >= kMotionPairs && log_ratio() < -kEvidence; }
+  // ...and a replacement taken only where the evidence leans to its being held.
+  bool moves() const { return log_ratio() > 0.0; }
   std::string text() const {
     return std::to_string(agreeing) + " of the " + std::to_string(pairs) + " frame pairs that tell";
   }
@@ -730,12 +741,12 @@ void add_detect_options(po::options_description& desc) {
        std::to_string(std::lround(est::kSameToolAngleDeg)) + " deg of the voter's, seen from the hand) (on or off)")
           .c_str())(
       "hand-motion", po::value<std::string>()->default_value("on"),
-      "robust, with --passes > 1: re-detect only from a first estimate that moves with the hand: the edges near "
-      "it (pass 1's, with their measured motion) move as it would, held in the hand, in at least 40 % of the "
-      "frame pairs that tell (when 5 or more do); one that does not (a person walking behind, background "
-      "candidates lined up) gives way to the most distal well-supported optimum that does, or with none to the "
-      "estimate without the candidates near those that do not, and is no start for --fuse-edge-max or "
-      "--end-retry either (on or off)")(
+      "robust, with --passes > 1: re-detect only from a first estimate that moves with the hand: in each frame "
+      "pair, do the edges near it (pass 1's, with their measured motion) move as it would, held in the hand, or "
+      "stand still? One that, over 5 or more pairs with a verdict, is 7 to 1 or more against being held (a "
+      "person walking behind, background candidates lined up) gives way to the most distal well-supported "
+      "optimum whose evidence leans to being held, or with none to the estimate without the candidates near "
+      "those that do not, and is no start for --fuse-edge-max or --end-retry either (on or off)")(
       "small-frames", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction and --end-centring, frames under 640 px wide and detected at "
       "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
@@ -962,8 +973,8 @@ double refused_radius_px(const DetectOptions& o, const sio::Sequence& seq) {
 
 // A first estimate that stands apart from the hand is replaced by the most
 // distal of its other well-supported optima (those in view first; none that
-// the estimator put out of the race) that moves with it. With none, pass 1's
-// candidates near it and near the optima that stand apart too are dropped,
+// the estimator put out of the race) that shows it moves with it (moves()).
+// With none, pass 1's candidates near it and near those optima are dropped,
 // and the rest estimated again (up to kEndRetries times, each without the
 // last estimate's candidates too) until an estimate moves with the hand;
 // those candidates then stay out of `pass1` for the passes after. On the
@@ -984,13 +995,15 @@ std::optional<est::Estimate> moving_start(const sio::Sequence& seq, Sink& pass1,
   });
   std::cerr << "tipflow detect: the first estimate [" << start->tip_hand.transpose()
             << "] m does not move with the hand: the edges near it move as it would in " << own.text()
-            << " (under " << std::lround(100 * kMovingShare)
-            << " %): something else that lines up with the candidates, not held in the hand\n";
-  std::vector<Eigen::Vector3d> refused = {start->tip_hand};  // the start and the optima that stand apart too
+            << " (" << std::lround(std::exp(-own.log_ratio()))
+            << " to 1 against its being held): something else that lines up with the candidates\n";
+  std::vector<Eigen::Vector3d> refused = {start->tip_hand};  // the start and the optima that do not show they move
   for (const est::Alternative* a : others) {
     const HandMotion m = hand_motion(seq, pass1, o, a->tip_hand);
-    if (m.apart()) refused.push_back(a->tip_hand);
-    if (!m.moves()) continue;
+    if (!m.moves()) {
+      refused.push_back(a->tip_hand);
+      continue;
+    }
     std::cerr << "tipflow detect: re-detection starts from the most distal well-supported optimum that does, ["
               << a->tip_hand.transpose() << "] m (explaining " << a->support << " frames; moving with the hand in "
               << m.text() << ")\n";
@@ -1012,8 +1025,8 @@ std::optional<est::Estimate> moving_start(const sio::Sequence& seq, Sink& pass1,
       refused.push_back(again->tip_hand);
       continue;
     }
-    std::cerr << "tipflow detect: no other well-supported optimum moves with the hand; estimated again without the "
-                 "candidates near those that stand apart"
+    std::cerr << "tipflow detect: no other well-supported optimum shows it moves with the hand; estimated again "
+                 "without the candidates near those"
               << (tries ? " (and near " + std::to_string(tries) + " such estimate" + (tries > 1 ? "s" : "") +
                               " that did not move with it either)"
                         : std::string())

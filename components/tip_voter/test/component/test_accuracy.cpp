@@ -284,7 +284,7 @@ TEST_CASE("tipflow detect on the shared sample's first 30 frames: the person is 
   std::iota(first.begin(), first.end(), std::size_t{0});
   const Again a = detect_and_estimate(sample_part(dir, "first30", first), dir, "d");
   INFO(a.detect.output);
-  CHECK(a.detect.output.find("estimated again without the candidates near those that stand apart") !=
+  CHECK(a.detect.output.find("estimated again without the candidates near those") !=
         std::string::npos);
   CAPTURE(a.error);
   CHECK(a.error < 0.010);
