@@ -556,7 +556,8 @@ constexpr int kMotionPairs = 5;
 constexpr double kHeldShare = 0.85;
 constexpr double kOtherShare = 0.25;
 constexpr double kEvidence = 2.0;
-constexpr double kMotionSigmaPx = 1.5;   // the predicted motion's own uncertainty [px], as the gate's
+// The predicted motion's own uncertainty [px^2]: the kinematic gate's.
+const double kMotionVariance = std::pow(tipflow::edge_motion::Params{}.gate_sigma_px, 2);
 constexpr double kMotionChi2 = 9.0;      // 3 sigma, squared
 constexpr double kNearEnd = 0.03;        // edges this near x [of the frame's width], at least...
 constexpr double kNearEndRadii = 1.5;    // ...or within this many detected tip radii (a cup's rim)
@@ -613,12 +614,12 @@ HandMotion hand_motion(const sio::Sequence& seq, const Sink& pass1, const Detect
     const Eigen::Vector3d now = hand_pose(*pose) * x, before = hand_pose(*prev) * x;
     if (now.z() < est::kMinViewDepth || before.z() < est::kMinViewDepth) continue;
     const Eigen::Vector2d p = (K * now).hnormalized(), delta = p - (K * before).hnormalized();
-    const double r = radius * static_cast<double>(edges->width());
+    const double r = radius * static_cast<double>(edges->width()), r2 = r * r;
     int telling = 0, agreeing = 0;
     for (const auto& e : edges->edges()) {
-      if (std::hypot(e.x() - p.x(), e.y() - p.y()) > r) continue;
-      const Eigen::Matrix2d S{{e.cov()[0] + kMotionSigmaPx * kMotionSigmaPx, e.cov()[1]},
-                              {e.cov()[1], e.cov()[2] + kMotionSigmaPx * kMotionSigmaPx}};
+      const double ex = e.x() - p.x(), ey = e.y() - p.y();
+      if (ex * ex + ey * ey > r2) continue;
+      const Eigen::Matrix2d S{{e.cov()[0] + kMotionVariance, e.cov()[1]}, {e.cov()[1], e.cov()[2] + kMotionVariance}};
       const Eigen::Matrix2d S_inv = S.inverse();
       if (delta.dot(S_inv * delta) < kMotionChi2) continue;  // along this edge, x's motion looks like none
       ++telling;

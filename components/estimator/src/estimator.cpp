@@ -117,7 +117,10 @@ std::vector<Alternative> rank_alternatives(const CostModel& model, const Camera&
             int shared = 0;
             for (std::size_t f = 0; f < explained[i].size(); ++f)
                 shared += explained[i][f] >= 0 && explained[i][f] == explained[j][f];
-            if (shared >= config.shared_detections * a.support) a.shadowed = true;
+            if (shared >= config.shared_detections * a.support) {
+                a.shadowed = true;
+                break;
+            }
         }
     }
     int chosen = -1;
