@@ -78,6 +78,12 @@ struct Sink {
   bool end_rejected = false;
   // The unit axis the end was moved along, in {H} (zero: a rim, or no end).
   Eigen::Vector3d end_axis = Eigen::Vector3d::Zero();
+  // The end was moved to a rim that lies on the edges at this share of its
+  // points (-1: not a rim).
+  double rim_on_edges = -1.0;
+  // Of the frames read for the axis the end was moved along, how many agreed
+  // on it (-1: no axis).
+  int axis_frames = -1, axis_read = 0;
 };
 
 std::mutex g_sinks_m;
@@ -227,6 +233,7 @@ struct DetectOptions {
   est::EndOptions end;   // the move to the tool's end (--end-correction, --end-centring, --end-fit, --end-rim)
   bool end_profile = true;  // then follow the end in each frame's pixels (--end-profile)
   bool end_retry = true;    // an end whose outline no frame shows: re-detect from another optimum (--end-retry)
+  bool end_relook = true;   // few frames agree on the axis: re-detect from the end it gave (--end-relook)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
   double upscale = 1.0;   // frames enlarged by this before max_width (the second look at small frames)
@@ -457,9 +464,9 @@ int follow_end_in_images(const sio::Sequence& seq, const est::Camera& cam, const
 // fit the tool's axis to the final pass's edges (or, with `rim`, the end's
 // rim when they show no axis: estimator/rim.hpp), and move every frame's
 // candidates by the projection of the 3D shift to the end. The candidates are
-// left alone, with a note, when that cannot be done (false).
-bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const est::EndOptions& options,
-                         bool profile, Sink& s) {
+// left alone, with a note, when that cannot be done (nullopt).
+std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e,
+                                                     const est::EndOptions& options, bool profile, Sink& s) {
   const est::Camera cam = camera_of(seq);
   std::vector<est::EdgeFrame> frames;
   for (const auto& [frame, cands] : s.candidates) {
@@ -475,7 +482,7 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   const auto end = est::correct_end(cam, frames, e, options, &why);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
-    return false;
+    return std::nullopt;
   }
   std::map<std::uint64_t, Eigen::Vector2d> shift;
   for (const auto& [frame, cands] : s.candidates) {
@@ -487,7 +494,7 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
     } catch (const est::EstimatorError&) {
       std::cerr << "tipflow detect: note: no tool-end correction: the end is behind the camera in frame " << frame
                 << "\n";
-      return false;
+      return std::nullopt;
     }
   }
   if (profile && end->end) {
@@ -504,7 +511,9 @@ bool correct_to_tool_end(const sio::Sequence& seq, const est::Estimate& e, const
   s.at_tool_end = true;
   if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
   if (end->end) s.end_axis = end_axis(*end->end).normalized();
-  return true;
+  if (end->rim) s.rim_on_edges = end->rim->on_edges;
+  if (end->end) s.axis_frames = end->end->frames, s.axis_read = static_cast<int>(frames.size());
+  return end;
 }
 
 // Pass 2's candidates first, then pass 1's that are not near one of them.
@@ -730,6 +739,10 @@ void add_detect_options(po::options_description& desc) {
       "robust, multiscale, with --end-correction and an axis: then follow the end in each frame's own pixels: "
       "the strongest grey-level step along the projected axis near the end, and the tool's two sides just behind "
       "it (estimator/end_profile.hpp; on or off)")(
+      "end-relook", po::value<std::string>()->default_value("on"),
+      "robust, multiscale, with --end-correction: where fewer than half the frames agree on the tool's axis that "
+      "the end was moved along (a disc centre on a bottle's broad body), run the re-detection passes again from "
+      "that end, and keep their end when 1.5 times as many frames, and 10 more, agree on its axis (on or off)")(
       "end-retry", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-profile: when the end's outline shows in under 10 % of the frames (what "
       "runs on out of view, as a forearm, has no end), re-detect from the first estimate's next most distal "
@@ -808,6 +821,7 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.end.rim = on_off(vm, "end-rim");
   o.end_profile = on_off(vm, "end-profile");
   o.end_retry = on_off(vm, "end-retry");
+  o.end_relook = on_off(vm, "end-relook");
   if (!(o.end.factor >= 0) || o.end.factor > 3) throw std::invalid_argument("--end-correction must be in [0, 3]");
   if (o.prior_radius < 0 || o.prior_sigma < 0) throw std::invalid_argument("--prior-radius and --prior-sigma must be >= 0");
   if (o.passes < 1) throw std::invalid_argument("--passes must be at least 1");
@@ -879,6 +893,49 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
   return width > 0 ? std::min(width, w) : w;
 }
 
+// tipflow, beyond the paper: the axis that carries the voter's disc centre
+// to the tool's end is read from the edges about that centre, and where the
+// centre lies on the tool's broad part (a bottle's shoulder, or its body at
+// 320x240) the edges there run every way: few frames agree on one
+// direction, the axis comes out tilted, and the longer the move along it
+// the farther the end lands beside the tool (a bottle: the axis 17 deg off,
+// the move 81 mm, the end 26 mm beside the mouth). Where fewer than half the
+// frames agreed on the axis, the re-detection passes are run once more from
+// the end it gave: near the tool's real end the voter finds that end's own
+// disc, and the axis read about it shows in more frames. That look is kept
+// when its axis is agreed on by clearly more frames (kClearerAxis times as
+// many, and kClearerAxisFrames more); measured in
+// docs/results-perception.md (eighteenth session).
+constexpr double kClearerAxis = 1.5;
+constexpr int kClearerAxisFrames = 10;
+
+bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && 2 * s.axis_frames < s.axis_read; }
+
+void look_from_end(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
+                   const std::string& tag, const Sink& pass1, const est::EndCorrection& first, Sink& result) {
+  std::cerr << "tipflow detect: only " << result.axis_frames << " of " << result.axis_read
+            << " frames agreed on the tool's axis; re-detecting from the end it gave, [" << first.to.transpose()
+            << "] m\n";
+  Sink again;  // passes 2.. from the end (o.passes > 1)
+  std::optional<Eigen::Vector3d> tip = first.to;
+  for (int pass = 2; pass <= o.passes; ++pass) {
+    again = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + " from the end" + tag, tip,
+                           keeps_edges(o, o.passes), &pass1),
+                  pass1, o.top_k, 10.0);
+    const auto next = estimate(seq, again, tip, o.estimate);
+    if (!next) return;
+    tip = next->tip_hand;
+  }
+  const auto e = estimate(seq, again, tip, o.estimate);
+  if (!e || !correct_to_tool_end(seq, *e, o.end, o.end_profile, again)) return;
+  const bool clearer = again.axis_frames >= kClearerAxis * result.axis_frames &&
+                       again.axis_frames >= result.axis_frames + kClearerAxisFrames;
+  std::cerr << "tipflow detect: from the end, " << again.axis_frames << " of " << again.axis_read
+            << " frames agree on the axis, against " << result.axis_frames << ": "
+            << (clearer ? "taking that look's end" : "not clearly more; keeping the first end") << "\n";
+  if (clearer) result = std::move(again);
+}
+
 // The re-detection passes (2, 3, ...) from `start`, pass 1's estimate or
 // another of its optima, then the move to the tool's end.
 Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
@@ -902,9 +959,12 @@ Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio:
                    pass1, o.top_k, 10.0);
   }
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip, o.estimate))
-      correct_to_tool_end(seq, *last, o.end, o.end_profile, result);
-    else std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
+    if (const auto last = estimate(seq, result, tip, o.estimate)) {
+      const auto first = correct_to_tool_end(seq, *last, o.end, o.end_profile, result);
+      if (first && o.end_relook && o.passes > 1 && weak_axis(result)) look_from_end(o, vm, seq, tag, pass1, *first, result);
+    } else {
+      std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
+    }
   }
   return result;
 }
@@ -939,9 +999,12 @@ struct Rejected {
 
 // The end was read in the frames' pixels, and too few of them showed its
 // outline. A rim, or an end not read, is neither unseen nor seen: a first
-// end that is a rim (a cup's) starts no retry, and a retry is taken only
-// when its end was read and seen (a retry that reached a rim is not: on a
-// marker the fist fitted as a rim 86 mm across, 93 mm from the nib).
+// end that is a rim (a cup's) starts no retry, and a retry is taken when its
+// end was read and seen. A retry that reached a rim is taken only where no
+// retry's end was seen: on a marker the fist fitted as a rim 86 mm across,
+// 93 mm from the nib, and the next retry found the nib; on two 320x240 cups
+// (fr26 cup-144, fr29 cup-153) every start but the rim's ran on out of view,
+// and the rim was the cup's (298.7 and 52.7 mm -> 0.6 and 1.1 mm).
 bool end_read(const Sink& s) { return s.outline_ends >= 0 && s.profiled_frames > 0; }
 bool end_unseen(const Sink& s) { return end_read(s) && s.outline_ends < kMinOutlineEnds * s.profiled_frames; }
 bool end_seen(const Sink& s) { return s.at_tool_end && end_read(s) && !end_unseen(s); }
@@ -1083,12 +1146,15 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   // next message. A seen retry is in `rejected` too: the next start must lie
   // elsewhere, on candidates other than its.
   const auto verdict = [](const Sink& s) {
+    if (s.rim_on_edges >= 0) return std::string("no frame (a rim's end has none to show): kept in case no other "
+                                                "start's end shows its outline");
     return outline_shown(s) + (end_seen(s) ? ": seen, but in few enough frames that another start may show more"
                                            : ": something that runs on out of view, not a tool's end");
   };
   std::string last = verdict(first);
   std::optional<Sink> best;  // of the retries whose end shows, the one shown in the most frames
-  int tries = 0, best_try = 0;
+  std::optional<Sink> rim;   // of the retries that reached a rim, the one most on the edges
+  int tries = 0, best_try = 0, rim_try = 0;
   while (tries < kEndRetries) {
     Sink kept = pass1;
     for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
@@ -1121,6 +1187,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     }
     rejected.push_back({*next, again.end_axis});
     last = verdict(again);
+    if (again.rim_on_edges >= 0 && (!rim || again.rim_on_edges > rim->rim_on_edges)) rim = again, rim_try = tries;
     if (!end_seen(again)) continue;
     const double share = shown_share(again);
     if (!best || share > shown_share(*best)) best = std::move(again), best_try = tries;
@@ -1130,6 +1197,15 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     std::cerr << "tipflow detect: the end of retry " << best_try << " shows its outline in " << outline_shown(*best)
               << (tries > 1 ? ", the most frames of the retries" : "") << "; writing its detections\n";
     return std::move(*best);
+  }
+  // No retry reached an end that shows its outline, but one reached a rim:
+  // a broad end (a cup's), which is a tool's end, where the first start's
+  // runs on out of view.
+  if (rim) {
+    std::cerr << "tipflow detect: no retry's end shows its outline, but retry " << rim_try
+              << " reached a rim, on the edges at " << std::lround(100 * rim->rim_on_edges)
+              << " % of its points; writing its detections\n";
+    return std::move(*rim);
   }
   std::cerr << "tipflow detect: note: " << (tries ? "no other start's end shows its outline"
                                                   : "no other optimum to re-detect from")
@@ -1236,10 +1312,11 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // The first look's end showed no outline in any of its optima: it found
   // no tool's end to compare with, and the enlarged frames' does show one.
   if (result.end_rejected) {
-    if (!end_seen(enlarged)) return keep_first("the enlarged frames' end shows no outline either");
+    const bool rim = enlarged.rim_on_edges >= 0;  // a broad end's rim, which has no outline's end to show
+    if (!end_seen(enlarged) && !rim) return keep_first("the enlarged frames' end shows no outline either");
     std::ostringstream why;
     why << "the first look's end showed no outline; the enlarged frames' estimate [" << after->tip_hand.transpose()
-        << "] m does, in " << outline_shown(enlarged);
+        << "] m " << (rim ? "is a rim's" : "does, in " + outline_shown(enlarged));
     return take(why.str());
   }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();

@@ -475,3 +475,27 @@ TEST_CASE("tipflow detect and estimate with the robot's body: the forearm leavin
   CHECK(bad.exit_code != 0);
   CHECK(bad.output.find("none.yaml") != std::string::npos);
 }
+
+TEST_CASE("tipflow detect at 320x240 on a bottle whose disc centre lies on its body: re-detected from the end, the axis agrees") {
+  // The voter's disc sits on the bottle's broad body, 77 mm short of the
+  // mouth; the edges there run every way and 12 of 59 frames agree on the
+  // axis, which comes out 17 deg off: moved 81 mm along it, the end lands
+  // 26 mm beside the mouth. Re-detected from that end, 30 frames agree.
+  const Noted b = detect_noting("accuracy_relook", "bottle", sim_spec("bottle", 145, 60, 4.0, 320, 240),
+                                "taking that look's end");
+  const double without = detect_and_estimate_again(b.d, b.dir, "off", "--end-relook off").error;
+  CAPTURE(b.error, without);
+  CHECK(b.error < 0.005);
+  CHECK(without > 0.015);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup whose only end is a retry's rim: the rim, not a start that runs out of view") {
+  // Pass 1's most distal optima lie on the forearm and beyond, and their
+  // ends show no outline in either look; the enlarged look's second retry
+  // reaches the cup's rim. Kept instead of the first start's detections,
+  // which put the tip 0.3 m off.
+  const Noted cup = detect_noting("accuracy_rim_retry", "cup", sim_spec("cup", 144, 60, 4.0, 320, 240),
+                                  "reached a rim, on the edges at");
+  CAPTURE(cup.error);
+  CHECK(cup.error < 0.005);
+}
