@@ -412,21 +412,32 @@ TEST_CASE("images read in place stay readable after their writer's process has g
       else late_changed.push_back(l);
     }
     CHECK(writer_gone);
+    // Depth 1 is KEEP_LAST 1: on a loaded machine the writer can replace an
+    // image the reader has not yet taken (the run says how many; measured:
+    // 1 of 20 while two detection jobs shared the two cores). None may go
+    // unreported, and every one taken is checked.
+    const std::string& log = run.log();
+    std::size_t lost = 0;
+    std::smatch m;
+    if (std::regex_search(log, m, std::regex(R"(took (\d+) messages; (\d+) others in between never reached it)")))
+      lost = std::stoul(m[2]);
+    const std::size_t taken = arrived.size();
+    const std::string all = std::to_string(taken);
+    INFO("taken " << taken << ", reported never taken " << lost);
+    REQUIRE(taken + lost == 20);
     // Each image was intact when it arrived: what the reader took it is.
-    REQUIRE(arrived.size() == 20);
     for (const auto& l : arrived) CHECK(l.compare(l.size() - 3, 3, " ok") == 0);
-    CHECK(late_ok.size() + late_changed.size() == 20);
+    CHECK(late_ok.size() + late_changed.size() == taken);
     // The newest is as written, after its writer's process has gone.
     CHECK(std::find(late_ok.begin(), late_ok.end(), "late 19 ok") != late_ok.end());
     INFO("keep " << c.keep << ", read_in_place " << in_place);
-    const std::string& log = run.log();
     const std::string key = "; the writer reused ";  // the end-of-run line, not the warning at the switch
     const auto at = log.find(key);
     if (in_place && c.keep == 3) {
       // Within the pool: every image in place and intact, the last three
       // still so through the reader's own mapping after the writer's process,
       // and with it Fast DDS's mapping of its pool here, has gone.
-      CHECK(log.find("handed 20 of 20 images to its components in place") != std::string::npos);
+      CHECK(log.find("handed " + all + " of " + all + " images to its components in place") != std::string::npos);
       CHECK(late_changed.empty());
       CHECK(at == std::string::npos);
     } else if (in_place) {
@@ -436,10 +447,10 @@ TEST_CASE("images read in place stay readable after their writer's process has g
       // the checker's, and the images after the switch are intact.
       CHECK(log.find("its images are copied out from now on") != std::string::npos);
       CHECK(!late_changed.empty());
-      CHECK(late_changed.size() < 20);
+      CHECK(late_changed.size() < taken);
       REQUIRE(at != std::string::npos);
       CHECK(std::stoul(log.substr(at + key.size())) == late_changed.size());
-      const std::string handed = "handed " + std::to_string(late_changed.size()) + " of 20 images";
+      const std::string handed = "handed " + std::to_string(late_changed.size()) + " of " + all + " images";
       CHECK(log.find(handed) != std::string::npos);
     } else {
       // Copied out, a kept image is the component's own.
