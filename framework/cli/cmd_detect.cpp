@@ -745,10 +745,11 @@ void add_detect_options(po::options_description& desc) {
       "that end, and keep their end when 1.5 times as many frames, and 10 more, agree on its axis (on or off)")(
       "end-retry", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-profile: when the end's outline shows in under 10 % of the frames (what "
-      "runs on out of view, as a forearm, has no end), re-detect from the first estimate's next most distal "
+      "runs on out of view, as a forearm, has no end), or the images show no tool's end there at all (neither an "
+      "axis nor a rim), re-detect from the first estimate's next most distal "
       "well-supported optimum (or, with none, the estimate of pass 1's candidates less the rejected point's), at "
       "most twice, and keep the one whose end shows in the most frames (a first shown in 90 % of them ends the "
-      "retries), dropping the rejected points' candidates (on or off)")(
+      "retries; with none seen, a retry that reached a rim), dropping the rejected points' candidates (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
                    "clearly the more distal tip, out along the same tool (within ") +
@@ -1127,7 +1128,9 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   start = moving_start(seq, pass1, o, std::move(start));
   if (o.detector == "tip_voter" && o.fuse_edge_max) start = more_distal_start(o, vm, seq, pass1, start, tag);
   Sink first = passes_from(o, vm, seq, tag, pass1, start ? std::optional(start->tip_hand) : std::nullopt);
-  if (!o.end_retry || !o.end_profile || !start || !end_unseen(first)) return first;
+  // The retries: from a start whose end shows no outline, or where the
+  // images showed no tool's end at all (neither an axis nor a rim).
+  if (!o.end_retry || !o.end_profile || !start || !(end_unseen(first) || !first.at_tool_end)) return first;
   // The candidates kept behind the re-detected ones are pass 1's less those
   // near every rejected start: within the re-detection's radius, in the
   // sequence's own pixels.
@@ -1146,6 +1149,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   // next message. A seen retry is in `rejected` too: the next start must lie
   // elsewhere, on candidates other than its.
   const auto verdict = [](const Sink& s) {
+    if (!s.at_tool_end) return std::string("no frame: the images show neither an axis nor a rim there, no tool's end");
     if (s.rim_on_edges >= 0) return std::string("no frame (a rim's end has none to show): kept in case no other "
                                                 "start's end shows its outline");
     return outline_shown(s) + (end_seen(s) ? ": seen, but in few enough frames that another start may show more"

@@ -499,3 +499,15 @@ TEST_CASE("tipflow detect at 320x240 on a cup whose only end is a retry's rim: t
   CAPTURE(cup.error);
   CHECK(cup.error < 0.005);
 }
+
+TEST_CASE("tipflow detect at 320x240 on a cup whose first start shows no tool's end at all: the retries reach the rim") {
+  // The voter's first estimate lies 0.17 m from the hand on the wrist's
+  // side, where its strongest disc takes in the fist; the images there show
+  // neither an axis along a tool nor a rim. That start is retried like one
+  // whose end shows no outline, and a retry reaches the cup's rim (0.24 m
+  // off before).
+  const Noted cup = detect_noting("accuracy_no_end", "cup", sim_spec("cup", 157, 60, 4.0, 320, 240),
+                                  "the images show neither an axis nor a rim there");
+  CAPTURE(cup.error);
+  CHECK(cup.error < 0.005);
+}
