@@ -919,16 +919,22 @@ void look_from_end(const DetectOptions& o, const po::variables_map& vm, const si
             << "] m\n";
   Sink again;  // passes 2.. from the end (o.passes > 1)
   std::optional<Eigen::Vector3d> tip = first.to;
+  std::optional<est::Estimate> last;
   for (int pass = 2; pass <= o.passes; ++pass) {
     again = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + " from the end" + tag, tip,
                            keeps_edges(o, o.passes), &pass1),
                   pass1, o.top_k, 10.0);
-    const auto next = estimate(seq, again, tip, o.estimate);
-    if (!next) return;
-    tip = next->tip_hand;
+    last = estimate(seq, again, tip, o.estimate, true);
+    if (!last) {
+      std::cerr << "tipflow detect: note: no estimate from the end's re-detection; keeping the first end\n";
+      return;
+    }
+    tip = last->tip_hand;
   }
-  const auto e = estimate(seq, again, tip, o.estimate);
-  if (!e || !correct_to_tool_end(seq, *e, o.end, o.end_profile, again)) return;
+  if (!correct_to_tool_end(seq, *last, o.end, o.end_profile, again)) {
+    std::cerr << "tipflow detect: note: the end's re-detection found no tool's end; keeping the first end\n";
+    return;
+  }
   const bool clearer = again.axis_frames >= kClearerAxis * result.axis_frames &&
                        again.axis_frames >= result.axis_frames + kClearerAxisFrames;
   std::cerr << "tipflow detect: from the end, " << again.axis_frames << " of " << again.axis_read
