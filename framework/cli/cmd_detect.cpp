@@ -1123,7 +1123,10 @@ std::optional<est::Estimate> moving_start(const sio::Sequence& seq, Sink& pass1,
 // rejected points'), their passes run on those candidates, and of those
 // whose end does show, the one shown in the most frames is kept: a start
 // beside the tool (on the fist's side) can reach an end that shows in some
-// frames, and the next start the tool's, shown in more.
+// frames, and the next start the tool's, shown in more. A start where the
+// images show no tool's end at all (neither an axis nor a rim: the voter's
+// disc on the fist, seen from the wrist's side) is retried alike, and where
+// no retry's end shows but one reached a rim, that rim (a cup's) is kept.
 Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                    const std::string& tag) {
   Sink pass1 =  // less the candidates of a start refused by moving_start
