@@ -68,6 +68,8 @@ struct Sink {
   double width = 0.0, height = 0.0;  // the sequence's own pixels
   std::shared_ptr<Recording> recording;  // set: the collector records into it
   bool at_tool_end = false;  // the candidates were moved to the tool's end (correct_to_tool_end)
+  // The move to the tool's end was made and found none: no axis, no rim.
+  bool end_declined = false;
   // Of the frames that move used, how many showed both of the tool's sides
   // near its end (centre_across); -1: not known (a rim, or no centring).
   int sides_seen = -1, end_frames = 0;
@@ -482,6 +484,7 @@ std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, 
   const auto end = est::correct_end(cam, frames, e, options, &why);
   if (!end) {
     std::cerr << "tipflow detect: note: no tool-end correction: " << why << "\n";
+    s.end_declined = true;
     return std::nullopt;
   }
   std::map<std::uint64_t, Eigen::Vector2d> shift;
@@ -1138,8 +1141,9 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   if (o.detector == "tip_voter" && o.fuse_edge_max) start = more_distal_start(o, vm, seq, pass1, start, tag);
   Sink first = passes_from(o, vm, seq, tag, pass1, start ? std::optional(start->tip_hand) : std::nullopt);
   // The retries: from a start whose end shows no outline, or where the
-  // images showed no tool's end at all (neither an axis nor a rim).
-  if (!o.end_retry || !o.end_profile || !start || !(end_unseen(first) || !first.at_tool_end)) return first;
+  // images showed no tool's end at all (neither an axis nor a rim). Not
+  // where no move to the end was made (edge-max, --end-correction 0).
+  if (!o.end_retry || !o.end_profile || !start || !(end_unseen(first) || first.end_declined)) return first;
   // The candidates kept behind the re-detected ones are pass 1's less those
   // near every rejected start: within the re-detection's radius, in the
   // sequence's own pixels.
@@ -1158,7 +1162,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   // next message. A seen retry is in `rejected` too: the next start must lie
   // elsewhere, on candidates other than its.
   const auto verdict = [](const Sink& s) {
-    if (!s.at_tool_end) return std::string("no frame: the images show neither an axis nor a rim there, no tool's end");
+    if (s.end_declined) return std::string("no frame: the images show neither an axis nor a rim there, no tool's end");
     if (s.rim_on_edges >= 0) return std::string("no frame (a rim's end has none to show): kept in case no other "
                                                 "start's end shows its outline");
     return outline_shown(s) + (end_seen(s) ? ": seen, but in few enough frames that another start may show more"

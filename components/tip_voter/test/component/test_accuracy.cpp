@@ -148,8 +148,18 @@ TEST_CASE("robust detect then estimate on the shared sample: the tip within 10 m
   const CliResult n = tipflow_cli("detect " + sample.string() + " --end-correction 0 --out " +
                                   (dir / "n.csv").string() + " --progress off");
   REQUIRE(n.exit_code == 0);
-  // Without the move to the tool's end there is no end to compare a second look at.
+  // Without the move to the tool's end there is no end to compare a second look at,
+  // nor one that shows no outline or was not found: no retry from another optimum.
   CHECK(n.output.find("looking again") == std::string::npos);
+  CHECK(n.output.find("re-detecting from") == std::string::npos);
+  CHECK(n.output.find("keeping the first detections") == std::string::npos);
+  // Nor with edge-max, which makes no such move either.
+  const CliResult em = tipflow_cli("detect " + sample.string() + " --detector edge-max --out " +
+                                   (dir / "em.csv").string() + " --progress off");
+  INFO(em.output);
+  REQUIRE(em.exit_code == 0);
+  CHECK(em.output.find("re-detecting from") == std::string::npos);
+  CHECK(em.output.find("keeping the first detections") == std::string::npos);
   const double without = estimate_error(sample, dir / "n.csv", dir / "n.yaml");
   CAPTURE(with, without);
   CHECK(with < 0.010);
