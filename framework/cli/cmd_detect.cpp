@@ -83,9 +83,9 @@ struct Sink {
   // The end was moved to a rim that lies on the edges at this share of its
   // points (-1: not a rim).
   double rim_on_edges = -1.0;
-  // Of the frames read for the axis the end was moved along, how many agreed
-  // on it (-1: no axis).
-  int axis_frames = -1, axis_read = 0;
+  // Of those end_frames, how many agreed on the axis the end was moved
+  // along (-1: no axis).
+  int axis_frames = -1;
 };
 
 std::mutex g_sinks_m;
@@ -512,10 +512,13 @@ std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, 
       }
   std::cerr << "tipflow detect: tool end: " << end->note << "\n";
   s.at_tool_end = true;
-  if (end->end && options.centre) s.sides_seen = end->end->centred_frames, s.end_frames = static_cast<int>(frames.size());
-  if (end->end) s.end_axis = end_axis(*end->end).normalized();
+  if (end->end) {
+    s.end_frames = static_cast<int>(frames.size());
+    if (options.centre) s.sides_seen = end->end->centred_frames;
+    s.end_axis = end_axis(*end->end).normalized();
+    s.axis_frames = end->end->frames;
+  }
   if (end->rim) s.rim_on_edges = end->rim->on_edges;
-  if (end->end) s.axis_frames = end->end->frames, s.axis_read = static_cast<int>(frames.size());
   return end;
 }
 
@@ -913,70 +916,79 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
 constexpr double kClearerAxis = 1.5;
 constexpr int kClearerAxisFrames = 10;
 
-bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && 2 * s.axis_frames < s.axis_read; }
+bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && 2 * s.axis_frames < s.end_frames; }
+
+// Passes 2..o.passes from `start` (robust only): each re-detects near the
+// tip that the previous pass's candidates estimate, and pass 1's unprompted
+// candidates stay behind them for the estimator. `result` is the last
+// pass's candidates and `tip` the point it searched near; without a start
+// (or in paper mode) pass 1's own, and no tip. An estimate between passes
+// that fails stops them there, with a note (`complete` false).
+struct Redetection {
+  Sink result;
+  std::optional<Eigen::Vector3d> tip;
+  bool complete = true;
+};
+Redetection redetect(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
+                     const std::string& tag, const Sink& pass1, const std::optional<Eigen::Vector3d>& start) {
+  Redetection r{pass1, std::nullopt, true};
+  for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
+    if (pass == 2) {
+      if (!start) break;
+      r.tip = start;
+    } else if (const auto next = estimate(seq, r.result, r.tip, o.estimate)) {
+      r.tip = next->tip_hand;
+    } else {
+      r.complete = false;
+      break;
+    }
+    std::cerr << "tipflow detect: estimate tip_hand = [" << r.tip->transpose() << "] m; pass " << pass
+              << " re-detects near it\n";
+    r.result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + tag, r.tip, keeps_edges(o, pass), &pass1),
+                     pass1, o.top_k, 10.0);
+  }
+  return r;
+}
 
 void look_from_end(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                    const std::string& tag, const Sink& pass1, const est::EndCorrection& first, Sink& result) {
-  std::cerr << "tipflow detect: only " << result.axis_frames << " of " << result.axis_read
+  std::cerr << "tipflow detect: only " << result.axis_frames << " of " << result.end_frames
             << " frames agreed on the tool's axis; re-detecting from the end it gave, [" << first.to.transpose()
             << "] m\n";
-  Sink again;  // passes 2.. from the end (o.passes > 1)
-  std::optional<Eigen::Vector3d> tip = first.to;
-  std::optional<est::Estimate> last;
-  for (int pass = 2; pass <= o.passes; ++pass) {
-    again = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + " from the end" + tag, tip,
-                           keeps_edges(o, o.passes), &pass1),
-                  pass1, o.top_k, 10.0);
-    last = estimate(seq, again, tip, o.estimate, true);
-    if (!last) {
-      std::cerr << "tipflow detect: note: no estimate from the end's re-detection; keeping the first end\n";
-      return;
-    }
-    tip = last->tip_hand;
+  Redetection again = redetect(o, vm, seq, " from the end" + tag, pass1, first.to);
+  const auto last = again.complete ? estimate(seq, again.result, again.tip, o.estimate, true) : std::nullopt;
+  if (!last) {
+    std::cerr << "tipflow detect: note: no estimate from the end's re-detection; keeping the first end\n";
+    return;
   }
-  if (!correct_to_tool_end(seq, *last, o.end, o.end_profile, again)) {
+  Sink& end = again.result;
+  if (!correct_to_tool_end(seq, *last, o.end, o.end_profile, end)) {
     std::cerr << "tipflow detect: note: the end's re-detection found no tool's end; keeping the first end\n";
     return;
   }
-  const bool clearer = again.axis_frames >= kClearerAxis * result.axis_frames &&
-                       again.axis_frames >= result.axis_frames + kClearerAxisFrames;
-  std::cerr << "tipflow detect: from the end, " << again.axis_frames << " of " << again.axis_read
+  const bool clearer = end.axis_frames >= kClearerAxis * result.axis_frames &&
+                       end.axis_frames >= result.axis_frames + kClearerAxisFrames;
+  std::cerr << "tipflow detect: from the end, " << end.axis_frames << " of " << end.end_frames
             << " frames agree on the axis, against " << result.axis_frames << ": "
             << (clearer ? "taking that look's end" : "not clearly more; keeping the first end") << "\n";
-  if (clearer) result = std::move(again);
+  if (clearer) result = std::move(end);
 }
 
 // The re-detection passes (2, 3, ...) from `start`, pass 1's estimate or
 // another of its optima, then the move to the tool's end.
 Sink passes_from(const DetectOptions& o, const po::variables_map& vm, const sio::Sequence& seq,
                  const std::string& tag, const Sink& pass1, const std::optional<Eigen::Vector3d>& start) {
-  Sink result = pass1;
-  std::optional<Eigen::Vector3d> tip;
-  // Each further pass re-detects near the tip that the previous pass's candidates
-  // estimate; pass 1's unprompted candidates stay behind them for the estimator.
-  for (int pass = 2; o.robust && pass <= o.passes; ++pass) {
-    if (pass == 2) {
-      if (!start) break;
-      tip = start;
-    } else if (const auto next = estimate(seq, result, tip, o.estimate)) {
-      tip = next->tip_hand;
-    } else {
-      break;
-    }
-    std::cerr << "tipflow detect: estimate tip_hand = [" << tip->transpose() << "] m; pass " << pass
-              << " re-detects near it\n";
-    result = merge(run_pass(o, vm, seq, "pass " + std::to_string(pass) + tag, tip, keeps_edges(o, pass), &pass1),
-                   pass1, o.top_k, 10.0);
-  }
+  Redetection r = redetect(o, vm, seq, tag, pass1, start);
+  Sink& result = r.result;
   if (corrects_tool_end(o)) {
-    if (const auto last = estimate(seq, result, tip, o.estimate)) {
+    if (const auto last = estimate(seq, result, r.tip, o.estimate)) {
       const auto first = correct_to_tool_end(seq, *last, o.end, o.end_profile, result);
       if (first && o.end_relook && o.passes > 1 && weak_axis(result)) look_from_end(o, vm, seq, tag, pass1, *first, result);
     } else {
       std::cerr << "tipflow detect: note: no tool-end correction: no estimate\n";
     }
   }
-  return result;
+  return std::move(result);
 }
 
 // An end whose outline shows in fewer than this share of the frames read is
@@ -1204,7 +1216,10 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     }
     rejected.push_back({*next, again.end_axis});
     last = verdict(again);
-    if (again.rim_on_edges >= 0 && (!rim || again.rim_on_edges > rim->rim_on_edges)) rim = again, rim_try = tries;
+    if (again.rim_on_edges >= 0) {  // a rim's end is never read, so never seen
+      if (!rim || again.rim_on_edges > rim->rim_on_edges) rim = std::move(again), rim_try = tries;
+      continue;
+    }
     if (!end_seen(again)) continue;
     const double share = shown_share(again);
     if (!best || share > shown_share(*best)) best = std::move(again), best_try = tries;
