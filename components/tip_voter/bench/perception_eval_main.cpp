@@ -2,6 +2,7 @@
 // detections CSV against a sequence's truth.
 //   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200] [--duration 15]
 //                                    [--size 640x480] [--background video|procedural|none]
+//                                    [--hand-frame grip|random|x,y,z,rx,ry,rz]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
 #include <cstdio>
 #include <cstdlib>
@@ -23,11 +24,39 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
+constexpr const char* kUsage =
+    "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH]\n"
+    "                                    [--background video|procedural|none] [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
+    "       tipflow_perception_eval score SEQ_DIR FILE.csv\n"
+    "  make: simulated sequences DIR/TOOL-SEED (frames, poses, truth) in tipflow-sequence/1\n"
+    "    --hand-frame  the hand frame the poses and truth are given in: grip (default: the tool along z\n"
+    "                  through the origin), random (drawn from each seed: origin 0.04-0.12 m from the grip,\n"
+    "                  random orientation; the images are the same), or x,y,z [m],rx,ry,rz [deg, fixed-axis\n"
+    "                  X then Y then Z] of {H} in the tool's frame\n"
+    "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
+
+Eigen::Isometry3d hand_frame_from(const std::string& v) {
+  const auto x = split(v);
+  if (x.size() != 6) throw std::invalid_argument("--hand-frame is grip, random or x,y,z,rx,ry,rz (6 numbers), not " + v);
+  double n[6];
+  for (int i = 0; i < 6; ++i) n[i] = std::stod(x[static_cast<std::size_t>(i)]);
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(n[5] * kDeg, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(n[4] * kDeg, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(n[3] * kDeg, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(n[0], n[1], n[2]);
+  return T;
+}
+
 int make(int argc, char** argv) {
   const std::string dir = argv[2];
+  std::string hand_frame = "grip";
   std::vector<std::string> tools{"bottle", "cup", "brush", "screwdriver"};
   std::vector<std::string> seeds{"1", "2"};
   pe::SimSequenceSpec spec;
+  if ((argc - 3) % 2 != 0) throw std::invalid_argument(std::string("option ") + argv[argc - 1] + " has no value");
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--tools") tools = split(v);
@@ -35,6 +64,7 @@ int make(int argc, char** argv) {
     else if (k == "--frames") spec.frames = std::stoi(v);
     else if (k == "--background") spec.background = v;
     else if (k == "--duration") spec.duration_s = std::stod(v);
+    else if (k == "--hand-frame") hand_frame = v;
     else if (k == "--size") {
       const auto x = v.find('x');
       if (x == std::string::npos) throw std::invalid_argument("--size is WxH, e.g. 320x240");
@@ -46,6 +76,8 @@ int make(int argc, char** argv) {
     for (const auto& seed : seeds) {
       spec.tool = tool;
       spec.seed = std::stoull(seed);
+      if (hand_frame == "random") spec.T_grip_hand = pe::random_hand_frame(spec.seed);
+      else if (hand_frame != "grip") spec.T_grip_hand = hand_frame_from(hand_frame);
       const std::string out = dir + "/" + tool + "-" + seed;
       pe::write_sim_sequence(out, spec);
       std::cout << out << "\n";
@@ -58,6 +90,10 @@ int make(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     const std::string cmd = argc > 1 ? argv[1] : "";
+    if (cmd == "-h" || cmd == "--help" || (argc > 2 && (std::string(argv[2]) == "-h" || std::string(argv[2]) == "--help"))) {
+      std::cout << kUsage;
+      return 0;
+    }
     if (cmd == "make" && argc >= 3) return make(argc, argv);
     if (cmd == "score" && argc == 4) {
       const pe::Score s = pe::score_detections(argv[2], argv[3]);
@@ -65,8 +101,7 @@ int main(int argc, char** argv) {
                   s.top5_hit_rate(), s.median_scale_ratio);
       return 0;
     }
-    std::cerr << "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH] [--background video]\n"
-                 "       tipflow_perception_eval score SEQ_DIR FILE.csv\n";
+    std::cerr << kUsage;
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "tipflow_perception_eval: error: " << e.what() << "\n";

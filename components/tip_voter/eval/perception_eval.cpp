@@ -37,6 +37,23 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+Eigen::Isometry3d random_hand_frame(std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 104729 + 3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Vector3d origin;
+  do {
+    origin = Eigen::Vector3d(-0.12 + 0.24 * u(rng), -0.12 + 0.24 * u(rng), -0.08 + 0.10 * u(rng));
+  } while (origin.norm() < 0.04 || origin.norm() > 0.12);
+  // A unit quaternion of four normal deviates is a uniformly random rotation.
+  Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+  q.normalize();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.toRotationMatrix();
+  T.translation() = origin;
+  return T;
+}
+
 void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec& spec) {
   if (spec.frames < 2 || spec.duration_s <= 0) throw std::invalid_argument("perception_eval: need >= 2 frames and a duration");
   cam::RenderConfig rc;
@@ -61,7 +78,7 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
     const cam::RenderOutput out = renderer.render(in);
     sio::Frame f;
     f.t = t;
-    f.T_cam_hand = in.T_cam_hand.matrix();
+    f.T_cam_hand = (in.T_cam_hand * spec.T_grip_hand).matrix();
     if (out.tip_visible) {
       f.truth_tip_px = out.tip_px;
       f.truth_tip_radius_px = out.tip_radius_px;
@@ -70,7 +87,7 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
   }
   const cam::ToolModel& tool = cam::tool(spec.tool);
   sio::Truth truth;
-  truth.tip_hand = tool.tip_hand;
+  truth.tip_hand = spec.T_grip_hand.inverse() * tool.tip_hand;
   truth.tip_radius = tool.tip_radius;
   writer.finish(truth);
 }

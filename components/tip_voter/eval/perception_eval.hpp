@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include <Eigen/Geometry>
+
 namespace tipflow::perception_eval {
 
 struct SimSequenceSpec {
@@ -18,7 +20,23 @@ struct SimSequenceSpec {
   int width = 640;
   int height = 480;
   std::string background = "video";  // video (people walking), procedural or none
+  // The hand frame {H} the sequence records, given in the frame the tool is
+  // rendered in ({G}: the tool along z_G from the origin, the fist about it).
+  // Identity: the tool's axis runs through {H}'s origin, as this simulator
+  // holds every tool; the independent renderer's sample holds its brush
+  // about 0.1 m beside its hand frame's origin. The images do not change
+  // with it, only the poses and the truth: a pipeline that reads the same
+  // images the same way in any hand frame gives the same tip.
+  Eigen::Isometry3d T_grip_hand = Eigen::Isometry3d::Identity();
 };
+
+// A hand frame like another robot's or renderer's, drawn from `seed`: its
+// origin 0.04-0.12 m from the grip's, anywhere from 0.08 m behind the grip
+// (towards the wrist) to 0.02 m out along the tool, and a uniformly random
+// orientation. The tool's tip then lies off every axis of {H}, and its axis
+// passes beside the origin (the sample's: 0.1 m beside it, 27 deg from the
+// ray to the tip).
+Eigen::Isometry3d random_hand_frame(std::uint64_t seed);
 
 // Writes SEQ_DIR (frames + sequence.yaml with truth). The exploration is
 // hand_sweep_pose with a seed-dependent distance (0.45-0.65 m), phase and
