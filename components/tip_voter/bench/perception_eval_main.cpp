@@ -2,7 +2,7 @@
 // detections CSV against a sequence's truth.
 //   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200] [--duration 15]
 //                                    [--size 640x480] [--background video|procedural|none]
-//                                    [--hand-frame grip|random|x,y,z,rx,ry,rz]
+//                                    [--hand-frame grip|random|x,y,z,rx,ry,rz] [--turn-about grip|hand]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
 #include <cstdio>
 #include <cstdlib>
@@ -27,12 +27,16 @@ std::vector<std::string> split(const std::string& s) {
 constexpr const char* kUsage =
     "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH]\n"
     "                                    [--background video|procedural|none] [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
+    "                                    [--turn-about grip|hand]\n"
     "       tipflow_perception_eval score SEQ_DIR FILE.csv\n"
     "  make: simulated sequences DIR/TOOL-SEED (frames, poses, truth) in tipflow-sequence/1\n"
     "    --hand-frame  the hand frame the poses and truth are given in: grip (default: the tool along z\n"
     "                  through the origin), random (drawn from each seed: origin 0.04-0.12 m from the grip,\n"
     "                  random orientation; the images are the same), or x,y,z [m],rx,ry,rz [deg, fixed-axis\n"
     "                  X then Y then Z] of {H} in the tool's frame\n"
+    "    --turn-about  the point the exploration turns about: grip (default; the images do not depend on\n"
+    "                  --hand-frame) or hand ({H}'s origin, beside the tool, as the shared sample's renderer;\n"
+    "                  with --hand-frame random, {H} then keeps the grip's orientation)\n"
     "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
 
 Eigen::Isometry3d hand_frame_from(const std::string& v) {
@@ -65,6 +69,10 @@ int make(int argc, char** argv) {
     else if (k == "--background") spec.background = v;
     else if (k == "--duration") spec.duration_s = std::stod(v);
     else if (k == "--hand-frame") hand_frame = v;
+    else if (k == "--turn-about") {
+      if (v != "grip" && v != "hand") throw std::invalid_argument("--turn-about is grip or hand, not " + v);
+      spec.turn_about_hand = v == "hand";
+    }
     else if (k == "--size") {
       const auto x = v.find('x');
       if (x == std::string::npos) throw std::invalid_argument("--size is WxH, e.g. 320x240");
@@ -76,8 +84,15 @@ int make(int argc, char** argv) {
     for (const auto& seed : seeds) {
       spec.tool = tool;
       spec.seed = std::stoull(seed);
-      if (hand_frame == "random") spec.T_grip_hand = pe::random_hand_frame(spec.seed);
-      else if (hand_frame != "grip") spec.T_grip_hand = hand_frame_from(hand_frame);
+      if (hand_frame == "random") {
+        spec.T_grip_hand = pe::random_hand_frame(spec.seed);
+        // Turned about {H}'s origin, a random orientation of {H} would point
+        // the tool anywhere (at the camera, behind the fist): the random
+        // frame keeps only its origin then, and the tool points as usual.
+        if (spec.turn_about_hand) spec.T_grip_hand.linear().setIdentity();
+      } else if (hand_frame != "grip") {
+        spec.T_grip_hand = hand_frame_from(hand_frame);
+      }
       const std::string out = dir + "/" + tool + "-" + seed;
       pe::write_sim_sequence(out, spec);
       std::cout << out << "\n";

@@ -73,7 +73,10 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
   for (int i = 0; i < spec.frames; ++i) {
     const double t = spec.duration_s * i / spec.frames;
     cam::RenderInput in;
-    in.T_cam_hand = cam::hand_sweep_pose(t + phase, sweep);
+    // The renderer draws the tool and the fist about the grip frame: its
+    // pose, and the recorded hand frame's.
+    const Eigen::Isometry3d swept = cam::hand_sweep_pose(t + phase, sweep);
+    in.T_cam_hand = spec.turn_about_hand ? swept * spec.T_grip_hand.inverse() : swept;
     in.t = t + phase;
     const cam::RenderOutput out = renderer.render(in);
     sio::Frame f;

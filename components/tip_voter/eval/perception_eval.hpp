@@ -28,6 +28,10 @@ struct SimSequenceSpec {
   // with it, only the poses and the truth: a pipeline that reads the same
   // images the same way in any hand frame gives the same tip.
   Eigen::Isometry3d T_grip_hand = Eigen::Isometry3d::Identity();
+  // Whose origin the exploration turns about: false, the grip's (the images
+  // do not depend on T_grip_hand); true, {H}'s, as the sample's renderer
+  // turns its hand about a point 0.1 m beside the brush (the images change).
+  bool turn_about_hand = false;
 };
 
 // A hand frame like another robot's or renderer's, drawn from `seed`: its

@@ -521,3 +521,49 @@ TEST_CASE("tipflow detect at 320x240 on a cup whose first start shows no tool's 
   CAPTURE(cup.error);
   CHECK(cup.error < 0.005);
 }
+
+TEST_CASE("simulated sequences in another hand frame: the same images, poses and truth that agree, the brush's tip found in both") {
+  // tipflow_perception_eval make --hand-frame random: the poses and the truth
+  // are given in a hand frame whose origin lies beside the tool's axis, as
+  // the independent renderer's sample holds its brush. The images must not
+  // change, and the truth must project onto every frame's truth pixel.
+  namespace sio = tipflow::sequence_io;
+  const auto dir = temp_dir("accuracy_hand_frame");
+  pe::SimSequenceSpec grip = sim_spec("brush", 166, 60, 4.0, 320, 240);
+  pe::SimSequenceSpec other = grip;
+  other.T_grip_hand = pe::random_hand_frame(166);
+  const Eigen::Vector3d offset = other.T_grip_hand.translation();
+  CHECK(offset.norm() >= 0.04);
+  CHECK(offset.norm() <= 0.12);
+  const Noted g = detect_noting("accuracy_hand_frame_grip", "grip", grip, "detections:");
+  const Noted h = detect_noting("accuracy_hand_frame_other", "other", other, "detections:");
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const sio::Sequence a = sio::read_sequence(g.d.seq, ro), b = sio::read_sequence(h.d.seq, ro);
+  REQUIRE(a.frames.size() == b.frames.size());
+  REQUIRE(b.truth.tip_hand.has_value());
+  // The tool's axis no longer runs through {H}'s origin: 7 deg from the ray
+  // to the tip at least (the sample's: 27 deg).
+  const Eigen::Vector3d axis = other.T_grip_hand.linear().transpose() * Eigen::Vector3d::UnitZ();
+  CHECK(axis.dot(b.truth.tip_hand->normalized()) < std::cos(7.0 * M_PI / 180.0));
+  const Eigen::Matrix3d K = b.camera.K;
+  int projected = 0;
+  for (std::size_t i = 0; i < b.frames.size(); ++i) {
+    const auto& f = b.frames[i];
+    CHECK(f.image == a.frames[i].image);
+    if (!f.truth_tip_px) continue;
+    const Eigen::Vector3d p = (f.T_cam_hand * b.truth.tip_hand->homogeneous()).head<3>();
+    const Eigen::Vector2d px((K * p).head<2>() / p.z());
+    CHECK((px - *f.truth_tip_px).norm() < 0.01);
+    ++projected;
+  }
+  CHECK(projected > 40);
+  for (const std::size_t i : {std::size_t{0}, std::size_t{30}, b.frames.size() - 1}) {
+    cv::Mat d;
+    cv::absdiff(a.load_image(i), b.load_image(i), d);
+    CHECK(cv::norm(d, cv::NORM_INF) == 0.0);
+  }
+  CAPTURE(g.error, h.error);
+  CHECK(g.error < 0.01);
+  CHECK(h.error < 0.01);
+}
