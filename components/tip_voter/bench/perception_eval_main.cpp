@@ -4,6 +4,8 @@
 //                                    [--size 640x480] [--background video|procedural|none]
 //                                    [--hand-frame grip|random|x,y,z,rx,ry,rz] [--turn-about grip|hand]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -39,11 +41,22 @@ constexpr const char* kUsage =
     "                  with --hand-frame random, {H} then keeps the grip's orientation)\n"
     "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
 
+// `v`, the value of `option`, as a whole number (what std::from_chars reads
+// and nothing after it); otherwise an error that names the option.
+template <typename T>
+T parse(const std::string& option, const std::string& v) {
+  T out{};
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), out);
+  if (ec != std::errc{} || end != v.data() + v.size() || v.empty())
+    throw std::invalid_argument(option + ": '" + v + "' is not a number");
+  return out;
+}
+
 Eigen::Isometry3d hand_frame_from(const std::string& v) {
   const auto x = split(v);
   if (x.size() != 6) throw std::invalid_argument("--hand-frame is grip, random or x,y,z,rx,ry,rz (6 numbers), not " + v);
   double n[6];
-  for (int i = 0; i < 6; ++i) n[i] = std::stod(x[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 6; ++i) n[i] = parse<double>("--hand-frame", x[static_cast<std::size_t>(i)]);
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(n[5] * kDeg, Eigen::Vector3d::UnitZ()) *
@@ -65,9 +78,9 @@ int make(int argc, char** argv) {
     const std::string k = argv[i], v = argv[i + 1];
     if (k == "--tools") tools = split(v);
     else if (k == "--seeds") seeds = split(v);
-    else if (k == "--frames") spec.frames = std::stoi(v);
+    else if (k == "--frames") spec.frames = parse<int>(k, v);
     else if (k == "--background") spec.background = v;
-    else if (k == "--duration") spec.duration_s = std::stod(v);
+    else if (k == "--duration") spec.duration_s = parse<double>(k, v);
     else if (k == "--hand-frame") hand_frame = v;
     else if (k == "--turn-about") {
       if (v != "grip" && v != "hand") throw std::invalid_argument("--turn-about is grip or hand, not " + v);
@@ -76,14 +89,14 @@ int make(int argc, char** argv) {
     else if (k == "--size") {
       const auto x = v.find('x');
       if (x == std::string::npos) throw std::invalid_argument("--size is WxH, e.g. 320x240");
-      spec.width = std::stoi(v.substr(0, x));
-      spec.height = std::stoi(v.substr(x + 1));
+      spec.width = parse<int>(k, v.substr(0, x));
+      spec.height = parse<int>(k, v.substr(x + 1));
     } else throw std::invalid_argument("unknown option " + k);
   }
   for (const auto& tool : tools)
     for (const auto& seed : seeds) {
       spec.tool = tool;
-      spec.seed = std::stoull(seed);
+      spec.seed = parse<std::uint64_t>("--seeds", seed);
       if (hand_frame == "random") {
         spec.T_grip_hand = pe::random_hand_frame(spec.seed);
         // Turned about {H}'s origin, a random orientation of {H} would point
