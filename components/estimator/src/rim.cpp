@@ -34,6 +34,10 @@ constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i
 constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
 constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
+// [m] A rim wider than this is the fist's, not a held tool's: the simulated
+// cups' rims are 40 mm in radius, the fits on fists 70-99 mm.
+constexpr double kFistRimRadius = 0.06;
+constexpr double kFistRetryAxisAngleDeg = 45.0;  // the narrower windows' bound then: any axis's
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -386,40 +390,42 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
                                          const Estimate& estimate, const EndOptions& options, std::string* why) {
   const double factor = options.factor;
   std::string end_why;
-  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit,
-                          options.axis_radii)) {
+  const auto along = [&](ToolEnd&& found) {
     EndCorrection c;
-    c.from = end->disc_centre;
-    c.to = end->end;
+    c.from = found.disc_centre;
+    c.to = found.end;
     std::ostringstream note;
-    note << "disc centre [" << c.from.transpose() << "] m + [" << end->across.transpose() << "] m across the tool ("
-         << end->centred_frames << " frames show both sides) + " << end->shift << " m along its axis ["
-         << end->axis.transpose() << "] (" << end->frames << " frames agree; "
-         << (end->extent_frames > 0 ? std::to_string(end->extent_frames) + " show where the outline ends"
+    note << "disc centre [" << c.from.transpose() << "] m + [" << found.across.transpose() << "] m across the tool ("
+         << found.centred_frames << " frames show both sides) + " << found.shift << " m along its axis ["
+         << found.axis.transpose() << "] (" << found.frames << " frames agree; "
+         << (found.extent_frames > 0 ? std::to_string(found.extent_frames) + " show where the outline ends"
                                     : std::string("the radius, no outline's end seen"))
          << ")";
-    if (end->fit) {
-      const bool rounded = end->fit->dome_radius > 0;
-      note << " -> [" << end->median_end.transpose() << "] m; fitted to every frame ("
-           << end->fit->along_frames << " show the outline's end, " << end->fit->across_frames
+    if (found.fit) {
+      const bool rounded = found.fit->dome_radius > 0;
+      note << " -> [" << found.median_end.transpose() << "] m; fitted to every frame ("
+           << found.fit->along_frames << " show the outline's end, " << found.fit->across_frames
            << " both sides"
-           << (end->fit->width > 0 ? "; the tool " + std::to_string(static_cast<int>(std::lround(end->fit->width * 1000))) + " mm wide there" : std::string())
+           << (found.fit->width > 0 ? "; the tool " + std::to_string(static_cast<int>(std::lround(found.fit->width * 1000))) + " mm wide there" : std::string())
            << "): "
            << (rounded ? "a rounded end of radius " : "an end face of radius ")
-           << (rounded ? end->fit->dome_radius : end->fit->face_radius) * 1000 << " mm, the axis tilted "
-           << end->fit->tilt_deg << " deg toward the line of sight";
+           << (rounded ? found.fit->dome_radius : found.fit->face_radius) * 1000 << " mm, the axis tilted "
+           << found.fit->tilt_deg << " deg toward the line of sight";
     }
     note << " -> [" << c.to.transpose() << "] m";
-    if (end->window_radius != estimate.tip_radius)
-      note << "; the axis seen through a window of " << std::lround(end->window_radius * 1000)
+    if (found.window_radius != estimate.tip_radius)
+      note << "; the axis seen through a window of " << std::lround(found.window_radius * 1000)
            << " mm radius: the voter's disc of " << std::lround(estimate.tip_radius * 1000)
            << " mm showed none along the tool";
-    if (options.centre && !end->centre_note.empty()) note << "; no move across the tool: " << end->centre_note;
-    if (options.fit && !end->fit && !end->fit_note.empty()) note << "; no fit to every frame: " << end->fit_note;
+    if (options.centre && !found.centre_note.empty()) note << "; no move across the tool: " << found.centre_note;
+    if (options.fit && !found.fit && !found.fit_note.empty()) note << "; no fit to every frame: " << found.fit_note;
     c.note = note.str();
-    c.end = std::move(end);
+    c.end = std::move(found);
     return c;
-  }
+  };
+  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit,
+                          options.axis_radii))
+    return along(std::move(*end));
   // Without an axis along the tool, a broad end may still show its rim;
   // unless tool_end declined for want of something to move (its own first
   // checks: a radius, a distance from the hand, a factor).
@@ -448,6 +454,29 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     const double radius = radii[i];
     if (fit && (!r || fit->cost < r->cost)) r = std::move(fit);
     if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());
+  }
+  // A rim as wide as a fist is the fist's: the voter's disc took it in
+  // with a thin tool's end, and no narrower window's axis lay within 15 deg
+  // of the ray from the hand. That ray is the tool's only where the tool
+  // points from {H}'s origin; with a hand frame whose origin lies 4-10 cm
+  // beside a 13.5 cm marker, the marker's axis lies 17-42 deg from it, and
+  // the rim fit then takes an 80-86 mm circle about the fist. The narrower
+  // windows are asked once more (a disc that wide has no wider ones), their
+  // axis held only to the 45 deg bound that every axis is (tipflow's robust
+  // mode, beyond the paper;
+  // docs/results-perception.md, nineteenth session).
+  if (r && r->radius > kFistRimRadius) {
+    std::string loose_why;
+    if (auto end = tool_end(camera, frames, estimate, factor, &loose_why, options.centre, options.fit,
+                            options.axis_radii, kFistRetryAxisAngleDeg)) {
+      auto c = along(std::move(*end));
+      c.note = end_why + "; the rim found, a circle of radius " +
+               std::to_string(static_cast<int>(std::lround(r->radius * 1000))) +
+               " mm, is as wide as a fist: the narrower windows' axis taken up to " +
+               std::to_string(static_cast<int>(kFistRetryAxisAngleDeg)) + " deg from the ray from the hand: " +
+               c.note;
+      return c;
+    }
   }
   if (!r) {
     if (why) *why = end_why + "; no rim either: " + rim_why;

@@ -18,7 +18,6 @@ constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direct
 constexpr double kDepthWeight = 0.005;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
 constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
 constexpr int kAxisRetries = 3;         // halvings of the window's radius when the axis fails
-constexpr double kRetryAxisAngle = 15.0;  // [deg] a retry's axis from that ray, at most
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
 constexpr double kMaxCentreShift = 1.5; // [tip radii] a larger move across the axis is not believed
@@ -636,7 +635,7 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
                                 double factor, std::string* why, bool centre, bool fit,
-                                const std::vector<double>& wider_radii) {
+                                const std::vector<double>& wider_radii, double retry_angle_deg) {
   const Eigen::Vector3d c = e.tip_hand;
   if (!(e.tip_radius > 0)) {
     say(why, "the estimate has no tip radius (a detector without scale)");
@@ -669,7 +668,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     std::sort(retries.begin() + static_cast<std::ptrdiff_t>(narrower), retries.end());
     for (const double r : retries) {
       auto f = fit_axis(camera, frames, c, r, nullptr);
-      if (f && f->axis.dot(from_hand) >= std::cos(kRetryAxisAngle * M_PI / 180.0)) {
+      if (f && f->axis.dot(from_hand) >= std::cos(retry_angle_deg * M_PI / 180.0)) {
         axis_fit = std::move(f), radius = r;
         break;
       }

@@ -567,3 +567,17 @@ TEST_CASE("simulated sequences in another hand frame: the same images, poses and
   CHECK(g.error < 0.01);
   CHECK(h.error < 0.01);
 }
+
+TEST_CASE("tipflow detect at 320x240 on a marker in a hand frame beside it: the rim as wide as a fist sends it back to the nib's axis") {
+  // The hand frame's origin lies 4.9 cm beside the marker's grip, so the
+  // marker's own axis is 17-21 deg from the ray from that origin through
+  // the voter's disc (the fist and the nib together). The narrower windows
+  // see that axis but their 15 deg bound refused it, and the rim fit took an
+  // 80 mm circle about the fist: 139 mm off. A rim that wide is the fist's;
+  // the narrower windows are asked again under the 45 deg bound.
+  pe::SimSequenceSpec spec = sim_spec("marker", 164, 60, 4.0, 320, 240);
+  spec.T_grip_hand = pe::random_hand_frame(164);
+  const Noted m = detect_noting("accuracy_fist_rim", "marker", spec, "is as wide as a fist");
+  CAPTURE(m.error);
+  CHECK(m.error < 0.01);
+}

@@ -90,7 +90,11 @@ struct EndOptions {
 // to the centre of the end's rim (fit_rim, from each positive radius of
 // `rim_radii`, keeping the best fit; from the estimate's tip_radius when there
 // is none). `note` says which, with the figures. Nullopt, with the reasons in
-// `why`, when neither applies.
+// `why`, when neither applies. A rim wider than 60 mm is the fist's (the
+// voter's disc took it in with a thin tool's end): tool_end is then asked
+// again with its narrower windows' axis held to 45 degrees from the ray
+// from the hand instead of 15, and its end replaces the rim when it finds
+// one (a hand frame whose origin lies beside the tool; nineteenth session).
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]

@@ -102,7 +102,8 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 //
 // Then, when none of those shows it either, through the wider windows of
 // `wider_radii` [m], smallest first, each larger than the radius, under the
-// same 15 degree rule. The voter's radius can be no guide the other way too:
+// same 15 degree rule (`retry_angle_deg`; correct_end asks again with 45
+// when the rim it falls back on is the fist's, see rim.hpp). The voter's radius can be no guide the other way too:
 // a live voter without the re-detection passes' scale weighting puts a
 // bottle's mouth at r_min (2.5 mm), and a window that small holds only the
 // mouth's rim, which runs across the tool; at 10 mm the neck's sides show
@@ -122,9 +123,13 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // unless it declines or moves the end more than two tip radii: a
 // refinement, not a new answer (fit_note says which). `axis` stays the one
 // the frames' lines gave; a tilted one is fit->axis.
+// The narrower and wider windows' axis is taken within this of the ray from
+// the hand through the disc centre [deg].
+inline constexpr double kRetryAxisAngleDeg = 15.0;
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true,
-                                const std::vector<double>& wider_radii = {});
+                                const std::vector<double>& wider_radii = {},
+                                double retry_angle_deg = kRetryAxisAngleDeg);
 
 // The tool's end from every frame at once. The median move above treats the
 // outline's end as one point in {H}, so two things it cannot see turn into
