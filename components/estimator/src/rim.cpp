@@ -35,7 +35,8 @@ constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep *
 constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 // [m] A rim wider than this is the fist's, not a held tool's: the simulated
-// cups' rims are 40 mm in radius, the fits on fists 70-99 mm.
+// cups' rims are 40 mm in radius, and of 148 rims fitted on 410 sequences
+// the 6 wider than 60 mm (70-99 mm) were none of them a cup's own.
 constexpr double kFistRimRadius = 0.06;
 constexpr double kFistRetryAxisAngleDeg = 45.0;  // the narrower windows' bound then: any axis's
 
@@ -462,9 +463,8 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // beside a 13.5 cm marker, the marker's axis lies 17-42 deg from it, and
   // the rim fit then takes an 80-86 mm circle about the fist. The narrower
   // windows are asked once more (a disc that wide has no wider ones), their
-  // axis held only to the 45 deg bound that every axis is (tipflow's robust
-  // mode, beyond the paper;
-  // docs/results-perception.md, nineteenth session).
+  // axis held only to the 45 deg bound that every axis is. Tipflow's robust
+  // mode, beyond the paper (docs/results-perception.md, nineteenth session).
   if (r && r->radius > kFistRimRadius) {
     std::string loose_why;
     if (auto end = tool_end(camera, frames, estimate, factor, &loose_why, options.centre, options.fit,

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <numbers>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -41,8 +42,8 @@ constexpr const char* kUsage =
     "                  with --hand-frame random, {H} then keeps the grip's orientation)\n"
     "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
 
-// `v`, the value of `option`, as a whole number (what std::from_chars reads
-// and nothing after it); otherwise an error that names the option.
+// `v`, the value of `option`, read as a T by std::from_chars, all of it;
+// otherwise an error that names the option.
 template <typename T>
 T parse(const std::string& option, const std::string& v) {
   T out{};
@@ -57,7 +58,7 @@ Eigen::Isometry3d hand_frame_from(const std::string& v) {
   if (x.size() != 6) throw std::invalid_argument("--hand-frame is grip, random or x,y,z,rx,ry,rz (6 numbers), not " + v);
   double n[6];
   for (int i = 0; i < 6; ++i) n[i] = parse<double>("--hand-frame", x[static_cast<std::size_t>(i)]);
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  constexpr double kDeg = std::numbers::pi / 180.0;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = (Eigen::AngleAxisd(n[5] * kDeg, Eigen::Vector3d::UnitZ()) *
                 Eigen::AngleAxisd(n[4] * kDeg, Eigen::Vector3d::UnitY()) *

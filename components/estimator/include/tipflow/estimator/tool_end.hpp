@@ -103,11 +103,11 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // Then, when none of those shows it either, through the wider windows of
 // `wider_radii` [m], smallest first, each larger than the radius, under the
 // same 15 degree rule (`retry_angle_deg`; correct_end asks again with 45
-// when the rim it falls back on is the fist's, see rim.hpp). The voter's radius can be no guide the other way too:
-// a live voter without the re-detection passes' scale weighting puts a
-// bottle's mouth at r_min (2.5 mm), and a window that small holds only the
-// mouth's rim, which runs across the tool; at 10 mm the neck's sides show
-// the axis (the live demo's bottle: 11.9 -> 2.9 mm; twelfth session).
+// when the rim it falls back on is the fist's, see rim.hpp). The voter's
+// radius can be no guide the other way too: a live voter without the
+// re-detection passes' scale weighting puts a bottle's mouth at r_min
+// (2.5 mm), and a window that small holds only the mouth's rim, which runs
+// across the tool; at 10 mm the neck's sides show the axis (the live demo's bottle: 11.9 -> 2.9 mm; twelfth session).
 //
 // The move along the axis is `factor` times the outline's extent beyond the
 // centre (outline_extent), at most twice factor * radius; factor * radius when
