@@ -38,7 +38,6 @@ constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 // cups' rims are 40 mm in radius, and of 148 rims fitted on 410 sequences
 // the 6 wider than 60 mm (70-99 mm) were none of them a cup's own.
 constexpr double kFistRimRadius = 0.06;
-constexpr double kFistRetryAxisAngleDeg = 45.0;  // the narrower windows' bound then: any axis's
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -468,12 +467,12 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   if (r && r->radius > kFistRimRadius) {
     std::string loose_why;
     if (auto end = tool_end(camera, frames, estimate, factor, &loose_why, options.centre, options.fit,
-                            options.axis_radii, kFistRetryAxisAngleDeg)) {
+                            options.axis_radii, kMaxAxisAngleDeg)) {
       auto c = along(std::move(*end));
       c.note = end_why + "; the rim found, a circle of radius " +
                std::to_string(static_cast<int>(std::lround(r->radius * 1000))) +
                " mm, is as wide as a fist: the narrower windows' axis taken up to " +
-               std::to_string(static_cast<int>(kFistRetryAxisAngleDeg)) + " deg from the ray from the hand: " +
+               std::to_string(static_cast<int>(kMaxAxisAngleDeg)) + " deg from the ray from the hand: " +
                c.note;
       return c;
     }

@@ -16,7 +16,6 @@ namespace {
 constexpr double kAxisTolerance = 0.2;  // |sin| of the angle to a frame's line (11.5 deg)
 constexpr double kMinCoherence = 0.2;   // below: an end seen head-on, no direction in this frame
 constexpr double kDepthWeight = 0.005;  // per frame, against at most kAxisTolerance^2 = 0.04 of data cost
-constexpr double kMaxAxisAngle = 45.0;  // [deg] from the ray from the hand through the disc centre
 constexpr int kAxisRetries = 3;         // halvings of the window's radius when the axis fails
 constexpr double kCentreRidge = 0.05;   // of the frames' summed information, on the move across the axis
 constexpr double kCentreHuber = 1.5;    // [px] residual beyond which a frame's midline counts linearly
@@ -651,7 +650,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   const Eigen::Vector3d from_hand = c.normalized();
   auto axis_fit = fit_axis(camera, frames, c, radius, why);
   const auto across_tool = [&] {
-    return axis_fit && axis_fit->axis.dot(from_hand) < std::cos(kMaxAxisAngle * M_PI / 180.0);
+    return axis_fit && axis_fit->axis.dot(from_hand) < std::cos(kMaxAxisAngleDeg * M_PI / 180.0);
   };
   if (!axis_fit || across_tool()) {
     // The voter's disc may have taken in more than the tool's end (a thin

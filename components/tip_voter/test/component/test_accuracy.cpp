@@ -528,7 +528,6 @@ TEST_CASE("simulated sequences in another hand frame: the same images, poses and
   // the independent renderer's sample holds its brush. The images must not
   // change, and the truth must project onto every frame's truth pixel.
   namespace sio = tipflow::sequence_io;
-  const auto dir = temp_dir("accuracy_hand_frame");
   pe::SimSequenceSpec grip = sim_spec("brush", 166, 60, 4.0, 320, 240);
   pe::SimSequenceSpec other = grip;
   other.T_grip_hand = pe::random_hand_frame(166);

@@ -107,7 +107,8 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // radius can be no guide the other way too: a live voter without the
 // re-detection passes' scale weighting puts a bottle's mouth at r_min
 // (2.5 mm), and a window that small holds only the mouth's rim, which runs
-// across the tool; at 10 mm the neck's sides show the axis (the live demo's bottle: 11.9 -> 2.9 mm; twelfth session).
+// across the tool; at 10 mm the neck's sides show the axis (the live
+// demo's bottle: 11.9 -> 2.9 mm; twelfth session).
 //
 // The move along the axis is `factor` times the outline's extent beyond the
 // centre (outline_extent), at most twice factor * radius; factor * radius when
@@ -123,8 +124,10 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // unless it declines or moves the end more than two tip radii: a
 // refinement, not a new answer (fit_note says which). `axis` stays the one
 // the frames' lines gave; a tilted one is fit->axis.
-// The narrower and wider windows' axis is taken within this of the ray from
-// the hand through the disc centre [deg].
+// An axis more than this from the ray from the hand through the disc centre
+// runs across the tool [deg]; the narrower and wider windows' axis is taken
+// only within kRetryAxisAngleDeg of it.
+inline constexpr double kMaxAxisAngleDeg = 45.0;
 inline constexpr double kRetryAxisAngleDeg = 15.0;
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true,
