@@ -414,17 +414,23 @@ TEST_CASE("images read in place stay readable after their writer's process has g
     CHECK(writer_gone);
     // Depth 1 is KEEP_LAST 1: on a loaded machine the writer can replace an
     // image the reader has not yet taken (the run says how many; measured:
-    // 1 of 20 while two detection jobs shared the two cores). None may go
-    // unreported, and every one taken is checked.
+    // 1 of 20 while two detection jobs shared the two cores). Or the reader
+    // takes it but the checker's depth-1 queue replaces it before the
+    // checker runs (the summary's "dropped"; measured: 1 of 20 with the test
+    // suite beside two detection jobs). None may go unreported, and every
+    // one taken is checked.
     const std::string& log = run.log();
-    std::size_t lost = 0;
+    std::size_t lost = 0, dropped = 0;
     std::smatch m;
     if (std::regex_search(log, m, std::regex(R"(took (\d+) messages; (\d+) others in between never reached it)")))
       lost = std::stoul(m[2]);
+    if (std::regex_search(log, m, std::regex(R"(near +pattern_image_check +\d+ runs, \d+ published, (\d+) dropped)")))
+      dropped = std::stoul(m[1]);
     const std::size_t taken = arrived.size();
-    const std::string all = std::to_string(taken);
-    INFO("taken " << taken << ", reported never taken " << lost);
-    REQUIRE(taken + lost == 20);
+    // What the reader took and handed on: the checker's, and those its queue dropped.
+    const std::string all = std::to_string(taken + dropped);
+    INFO("taken " << taken << ", reported never taken " << lost << ", dropped from the checker's queue " << dropped);
+    REQUIRE(taken + lost + dropped == 20);
     // Each image was intact when it arrived: what the reader took it is.
     for (const auto& l : arrived) CHECK(l.compare(l.size() - 3, 3, " ok") == 0);
     CHECK(late_ok.size() + late_changed.size() == taken);
