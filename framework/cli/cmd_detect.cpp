@@ -83,6 +83,7 @@ struct Sink {
   // The end was moved to a rim that lies on the edges at this share of its
   // points (-1: not a rim).
   double rim_on_edges = -1.0;
+  double rim_radius = 0.0;  // [m] that rim's (0: not a rim)
   // Of those end_frames, how many agreed on the axis the end was moved
   // along (-1: no axis).
   int axis_frames = -1;
@@ -518,7 +519,10 @@ std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, 
     s.end_axis = end_axis(*end->end).normalized();
     s.axis_frames = end->end->frames;
   }
-  if (end->rim) s.rim_on_edges = end->rim->on_edges;
+  if (end->rim) {
+    s.rim_on_edges = end->rim->on_edges;
+    s.rim_radius = end->rim->radius;
+  }
   return end;
 }
 
@@ -773,8 +777,10 @@ void add_detect_options(po::options_description& desc) {
       "full size, where the tool's end was found but fewer than half the frames show both its sides: detect "
       "again on them enlarged 1.5 times (at most to 640 px), and keep those detections when they found a tool's "
       "end and their estimate lies 5-50 mm farther from the hand, within 30 deg: a thin tool's end that the "
-      "small frames lose; or within 5 mm as far, when their end's outline shows in 15 % more of the frames (on or "
-      "off)")(
+      "small frames lose; or within 5 mm as far, when their end's outline shows in 15 % more of the frames. "
+      "Before those rules, what the ends are: a rim over 60 mm in radius is the fist's, no tool's end (where it "
+      "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
+      "axis); a rim no wider beats an axis that fewer than half the frames agree on, in either look (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -1265,6 +1271,12 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 // its own end was read and seen, without the distance and angle rules.
 // Everywhere else the enlarged frames gained nothing or lost a few mm, and
 // once a cup 90 mm (docs/results-perception.md, twelfth session).
+// The distance and angle are read from {H}'s origin, which is the grip
+// only where the hand frame is the simulation's. What the two ends are is
+// read from the images first (twentieth session): a rim as wide as a fist
+// is no tool's end in either look, and a first look that ended on one is
+// treated as one that found no end; between a cup-sized rim and an axis
+// that fewer than half the frames agree on, the rim is the end.
 constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
@@ -1283,6 +1295,11 @@ double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
   if (seq.camera.width >= kPriorWidth) return 1.0;
   return std::min(kSmallFramesUpscale, kPriorWidth / seq.camera.width);
 }
+
+// The end was moved to a rim as wide as a fist (the fist's), or to one no
+// wider (a broad end's: a cup's).
+bool fist_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius > est::kFistRimRadius; }
+bool tool_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius <= est::kFistRimRadius; }
 
 void keep_first(const std::string& why) {
   std::cerr << "tipflow detect: " << why << "; keeping the first look's detections\n";
@@ -1341,16 +1358,51 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     std::cerr << "tipflow detect: " << why << "; writing its detections\n";
     result = std::move(enlarged);
   };
-  // The first look's end showed no outline in any of its optima: it found
-  // no tool's end to compare with, and the enlarged frames' does show one.
-  if (result.end_rejected) {
-    const bool rim = enlarged.rim_on_edges >= 0;  // a broad end's rim, which has no outline's end to show
+  // What the two ends are, told from the images alone: a rim as wide as a
+  // fist is the fist's (est::kFistRimRadius), no tool's end; a rim no wider
+  // is a broad end's; an axis that fewer than half the frames agree on
+  // (weak_axis) may be a rim's tangent or the fist's edges.
+  const auto mm = [](double m) { return std::to_string(std::lround(m * 1000)); };
+  if (fist_rim(enlarged))
+    return keep_first("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) +
+                      " mm in radius, as wide as a fist: no tool's end");
+  // The first look's end showed no outline in any of its optima, or is the
+  // fist's rim: it found no tool's end to compare with, and the enlarged
+  // frames' does show one.
+  if (result.end_rejected || fist_rim(result)) {
+    const bool rim = tool_rim(enlarged);  // a broad end's rim, which has no outline's end to show
     if (!end_seen(enlarged) && !rim) return keep_first("the enlarged frames' end shows no outline either");
+    // Against the fist's rim, the enlarged look's end must rest on an axis
+    // that most frames agree on: a cup 70 mm off in a hand frame beside it
+    // went to an axis 25 of 59 frames agreed on, 124 mm off.
+    if (!result.end_rejected && weak_axis(enlarged))
+      return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, as wide as a "
+                        "fist, but the enlarged frames' end rests on an axis that only " +
+                        std::to_string(enlarged.axis_frames) + " of " + std::to_string(enlarged.end_frames) +
+                        " frames agree on");
     std::ostringstream why;
-    why << "the first look's end showed no outline; the enlarged frames' estimate [" << after->tip_hand.transpose()
-        << "] m " << (rim ? "is a rim's" : "does, in " + outline_shown(enlarged));
+    why << (result.end_rejected ? "the first look's end showed no outline"
+                                : "the first look's end is a rim " + mm(result.rim_radius) +
+                                      " mm in radius, as wide as a fist")
+        << "; the enlarged frames' estimate [" << after->tip_hand.transpose() << "] m "
+        << (rim ? "is a rim's" : "does show one, in " + outline_shown(enlarged));
     return take(why.str());
   }
+  // A broad end's rim against an axis that fewer than half the frames agree
+  // on: the rim is the end, whichever look found it. On cups in hand frames
+  // whose origin lies beside the tool, the enlarged look's weak axis (10-18
+  // of 59 frames) was a rim's tangent 46-59 mm from a first look's rim that
+  // was 0.8-8.9 mm from the truth (docs/results-perception.md, twentieth
+  // session); the distance and angle rules below, read from {H}'s origin,
+  // took it.
+  if (tool_rim(result) && weak_axis(enlarged))
+    return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, the enlarged "
+                      "frames' an axis that only " + std::to_string(enlarged.axis_frames) + " of " +
+                      std::to_string(enlarged.end_frames) + " frames agree on");
+  if (weak_axis(result) && tool_rim(enlarged))
+    return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's "
+                "an axis that only " + std::to_string(result.axis_frames) + " of " +
+                std::to_string(result.end_frames) + " frames agree on");
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);
   std::ostringstream what;

@@ -34,10 +34,6 @@ constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i
 constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
 constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
-// [m] A rim wider than this is the fist's, not a held tool's: the simulated
-// cups' rims are 40 mm in radius, and of 148 rims fitted on 410 sequences
-// the 6 wider than 60 mm (70-99 mm) were none of them a cup's own.
-constexpr double kFistRimRadius = 0.06;
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -464,7 +460,7 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // windows are asked once more (a disc that wide has no wider ones), their
   // axis held only to the 45 deg bound that every axis is. Tipflow's robust
   // mode, beyond the paper (docs/results-perception.md, nineteenth session).
-  if (r && r->radius > kFistRimRadius) {
+  if (r && fist_wide(*r)) {
     std::string loose_why;
     if (auto end = tool_end(camera, frames, estimate, factor, &loose_why, options.centre, options.fit,
                             options.axis_radii, kMaxAxisAngleDeg)) {

@@ -580,3 +580,29 @@ TEST_CASE("tipflow detect at 320x240 on a marker in a hand frame beside it: the 
   CAPTURE(m.error);
   CHECK(m.error < 0.01);
 }
+
+TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside it: a rim beats the enlarged look's weak axis") {
+  // Turned about {H}'s origin 4-12 cm beside the grip, as the shared
+  // sample's renderer turns its hand. The first look fits the cup's own rim
+  // (38 mm, 1.2 mm from the truth); the enlarged look's end rests on an axis
+  // that 13 of 59 frames agree on, a tangent of the rim 49 mm away, and the
+  // rules read from {H}'s origin (5 mm farther, 14 deg) took it.
+  pe::SimSequenceSpec spec = sim_spec("cup", 165, 60, 4.0, 320, 240);
+  spec.T_grip_hand = pe::random_hand_frame(165);
+  spec.T_grip_hand.linear().setIdentity();
+  spec.turn_about_hand = true;
+  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", spec, "frames agree on; keeping the first look");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.01);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a marker in a hand frame beside it: a first look at the fist's rim is no end") {
+  // The first look's only end is a rim 78 mm in radius about the fist; the
+  // enlarged look finds the nib (its outline in 57 of 59 frames), 61 deg
+  // from the first seen from {H}'s origin, and that angle kept the fist.
+  pe::SimSequenceSpec spec = sim_spec("marker", 174, 60, 4.0, 320, 240);
+  spec.T_grip_hand = pe::random_hand_frame(174);
+  const Noted m = detect_noting("accuracy_first_fist_rim", "marker", spec, "as wide as a fist; the enlarged frames'");
+  CAPTURE(m.error);
+  CHECK(m.error < 0.01);
+}

@@ -39,6 +39,12 @@ struct Rim {
   Eigen::Vector3d top() const { return centre + tube * normal; }
 };
 
+// [m] A rim wider than this is the fist's, not a held tool's: the simulated
+// cups' rims are 40 mm in radius, and of 148 rims fitted on 410 sequences
+// the 6 wider than 60 mm (70-99 mm) were none of them a cup's own.
+inline constexpr double kFistRimRadius = 0.06;
+inline bool fist_wide(const Rim& r) { return r.radius > kFistRimRadius; }
+
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
 // radius `radius` [m]): a circle whose centre lies within 1.5 radii of c,
 // whose normal is within 45 degrees of the ray from the hand through c and
