@@ -87,6 +87,9 @@ struct Sink {
   // Of those end_frames, how many agreed on the axis the end was moved
   // along (-1: no axis).
   int axis_frames = -1;
+  // The median distance between the tool's two sides near that axis's end
+  // [m] (0: not seen in enough frames).
+  double end_sides_width = 0.0;
 };
 
 std::mutex g_sinks_m;
@@ -518,6 +521,7 @@ std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, 
     if (options.centre) s.sides_seen = end->end->centred_frames;
     s.end_axis = end_axis(*end->end).normalized();
     s.axis_frames = end->end->frames;
+    s.end_sides_width = end->end->sides_width;
   }
   if (end->rim) {
     s.rim_on_edges = end->rim->on_edges;
@@ -780,7 +784,8 @@ void add_detect_options(po::options_description& desc) {
       "small frames lose; or within 5 mm as far, when their end's outline shows in 15 % more of the frames. "
       "Before those rules, what the ends are: a rim over 60 mm in radius is the fist's, no tool's end (where it "
       "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
-      "axis); a rim no wider beats an axis that fewer than half the frames agree on, in either look (on or off)")(
+      "axis); a rim no wider beats an axis that fewer than half the frames agree on, or whose sides near its end lie "
+      "over 40 mm apart (the fist's and the end's), in either look (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -1276,7 +1281,8 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 // read from the images first (twentieth session): a rim as wide as a fist
 // is no tool's end in either look, and a first look that ended on one is
 // treated as one that found no end; between a cup-sized rim and an axis
-// that fewer than half the frames agree on, the rim is the end.
+// that fewer than half the frames agree on, or whose sides near its end
+// are the fist's and the end's, the rim is the end.
 constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
@@ -1388,21 +1394,28 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
         << (rim ? "is a rim's" : "does show one, in " + outline_shown(enlarged));
     return take(why.str());
   }
-  // A broad end's rim against an axis that fewer than half the frames agree
-  // on: the rim is the end, whichever look found it. On cups in hand frames
-  // whose origin lies beside the tool, the enlarged look's weak axis (10-18
-  // of 59 frames) was a rim's tangent 46-59 mm from a first look's rim that
-  // was 0.8-8.9 mm from the truth (docs/results-perception.md, twentieth
-  // session); the distance and angle rules below, read from {H}'s origin,
-  // took it.
-  if (tool_rim(result) && weak_axis(enlarged))
+  // The rim is the end, whichever look found it, against an axis that
+  // fewer than half the frames agree on, or whose two sides near its end
+  // lie as far apart as the fist and a tool's end (est::kMaxEndWidth). On
+  // cups in hand frames whose origin lies beside the tool, the enlarged
+  // look's axis there (10-31 of 59 frames agreeing, sides 119-144 mm
+  // apart) was a tangent of the rim 46-59 mm from a first look's rim 0.8-8.9
+  // mm from the truth (docs/results-perception.md, twentieth session); the
+  // distance and angle rules below, read from {H}'s origin, took it.
+  const auto doubtful_axis = [&](const Sink& s) {
+    if (weak_axis(s))
+      return "an axis that only " + std::to_string(s.axis_frames) + " of " + std::to_string(s.end_frames) +
+             " frames agree on";
+    if (s.axis_frames >= 0 && est::fist_wide(s.end_sides_width))
+      return "an axis whose sides near its end lie " + mm(s.end_sides_width) + " mm apart, the fist's and the end's";
+    return std::string();
+  };
+  if (const std::string axis = doubtful_axis(enlarged); tool_rim(result) && !axis.empty())
     return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, the enlarged "
-                      "frames' an axis that only " + std::to_string(enlarged.axis_frames) + " of " +
-                      std::to_string(enlarged.end_frames) + " frames agree on");
-  if (weak_axis(result) && tool_rim(enlarged))
-    return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's "
-                "an axis that only " + std::to_string(result.axis_frames) + " of " +
-                std::to_string(result.end_frames) + " frames agree on");
+                      "frames' " + axis);
+  if (const std::string axis = doubtful_axis(result); tool_rim(enlarged) && !axis.empty())
+    return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's " +
+                axis);
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);
   std::ostringstream what;

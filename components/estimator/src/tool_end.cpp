@@ -36,12 +36,6 @@ constexpr double kMaxFitCost = 10.0;
 constexpr double kPointFace = 0.1;       // fit_end: a face under this of the tool's width is a point
 constexpr double kFlatFace = 0.4;        // fit_end: a face over this of it is the flat end; between, neither
 constexpr double kFaceOfWidth = 0.6;     // fit_end's face radius at most this of the tool's width near its end
-// [m] Two sides near the end farther apart than this are not one tool's end
-// but its end and the fist holding it (docs/results-perception.md,
-// fourteenth session): no move across the tool, no fit to every frame.
-constexpr double kMaxEndWidth = 0.040;
-// Sides `width` apart [m] near the end are the fist's and the end's.
-bool fist_wide(double width) { return width > kMaxEndWidth; }
 constexpr std::size_t kMinWidthFrames = 5;  // frames showing both sides, for the tool's width to count
 
 // One frame's line through the disc centre's projection.
@@ -693,6 +687,7 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // rule out the fit below, which would size the end face from them. The
     // move along the axis still finds the outline's end.
     too_wide = fist_wide(width);
+    t.sides_width = width;
     if (d) t.across = *d;
     else t.centre_note = centre_why;
   }

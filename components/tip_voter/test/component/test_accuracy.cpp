@@ -606,3 +606,17 @@ TEST_CASE("tipflow detect at 320x240 on a marker in a hand frame beside it: a fi
   CAPTURE(m.error);
   CHECK(m.error < 0.01);
 }
+
+TEST_CASE("tipflow detect at 320x240 on a cup in a hand frame like the shared sample's: a rim beats an axis whose sides are the fist's") {
+  // {H} as the independent renderer's: the grip 9 cm beside its origin and
+  // 3 cm out from it, the hand turned about that origin. The first look
+  // fits the cup's own rim (38 mm, on the edges at 62 % of its points); the
+  // enlarged look's axis, which 31 of 59 frames agree on, has sides 119 mm
+  // apart near its end, and it lay 48.5 mm off.
+  pe::SimSequenceSpec spec = sim_spec("cup", 180, 60, 4.0, 320, 240);
+  spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, 0.004, -0.034);
+  spec.turn_about_hand = true;
+  const Noted c = detect_noting("accuracy_rim_fist_sides", "cup", spec, "the fist's and the end's; keeping the first");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.01);
+}

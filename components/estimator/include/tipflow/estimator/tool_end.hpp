@@ -45,6 +45,13 @@ struct EndFit {
   int across_frames = 0;                             // frames that showed both sides
 };
 
+// [m] Two sides near the end farther apart than this are not one tool's end
+// but its end and the fist holding it (docs/results-perception.md,
+// fourteenth session): no move across the tool, no fit to every frame.
+inline constexpr double kMaxEndWidth = 0.040;
+// Sides `width` apart [m] near the end are the fist's and the end's.
+inline bool fist_wide(double width) { return width > kMaxEndWidth; }
+
 struct ToolEnd {
   Eigen::Vector3d disc_centre = Eigen::Vector3d::Zero();  // the estimate it started from, {H} [m]
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();        // unit, pointing out of the tool, {H}
@@ -55,6 +62,7 @@ struct ToolEnd {
   int extent_frames = 0;                                  // frames that showed the outline's end (0: radius used)
   int frames = 0;                                         // frames whose line agrees with the axis
   int centred_frames = 0;                                 // frames that showed both sides (centre_across)
+  double sides_width = 0.0;  // [m] their median distance apart there (0: fewer than 5 frames showed them)
   std::string centre_note;                                // why there is no move across, when there is none
   Eigen::Vector3d median_end = Eigen::Vector3d::Zero();   // disc_centre + across + shift * axis
   std::optional<EndFit> fit;                              // fit_end's answer, when it was taken
