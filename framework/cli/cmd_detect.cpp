@@ -1380,7 +1380,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     if (!end_seen(enlarged) && !rim) return keep_first("the enlarged frames' end shows no outline either");
     // Against the fist's rim, the enlarged look's end must rest on an axis
     // that most frames agree on: a cup 70 mm off in a hand frame beside it
-    // went to an axis 25 of 59 frames agreed on, 124 mm off.
+    // went to an axis 23 of 59 frames agreed on, 124 mm off.
     if (!result.end_rejected && weak_axis(enlarged))
       return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, as wide as a "
                         "fist, but the enlarged frames' end rests on an axis that only " +
@@ -1398,10 +1398,11 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // fewer than half the frames agree on, or whose two sides near its end
   // lie as far apart as the fist and a tool's end (est::kMaxEndWidth). On
   // cups in hand frames whose origin lies beside the tool, the enlarged
-  // look's axis there (10-31 of 59 frames agreeing, sides 119-144 mm
-  // apart) was a tangent of the rim 46-59 mm from a first look's rim 0.8-8.9
-  // mm from the truth (docs/results-perception.md, twentieth session); the
-  // distance and angle rules below, read from {H}'s origin, took it.
+  // look's axis there (10-31 of 59 frames agreeing; where measured, its
+  // sides 119-144 mm apart) was a tangent of the rim 49-66 mm from a first
+  // look's rim 0.8-8.9 mm from the truth (docs/results-perception.md,
+  // twentieth session); the distance and angle rules below, read from {H}'s
+  // origin, took it.
   const auto doubtful_axis = [&](const Sink& s) {
     if (weak_axis(s))
       return "an axis that only " + std::to_string(s.axis_frames) + " of " + std::to_string(s.end_frames) +
