@@ -3,6 +3,7 @@
 //   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200] [--duration 15]
 //                                    [--size 640x480] [--background video|procedural|none]
 //                                    [--hand-frame grip|random|x,y,z,rx,ry,rz] [--turn-about grip|hand]
+//                                    [--poses hand|grip]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
 #include <charconv>
 #include <cstdint>
@@ -30,7 +31,7 @@ std::vector<std::string> split(const std::string& s) {
 constexpr const char* kUsage =
     "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH]\n"
     "                                    [--background video|procedural|none] [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
-    "                                    [--turn-about grip|hand]\n"
+    "                                    [--turn-about grip|hand] [--poses hand|grip]\n"
     "       tipflow_perception_eval score SEQ_DIR FILE.csv\n"
     "  make: simulated sequences DIR/TOOL-SEED (frames, poses, truth) in tipflow-sequence/1\n"
     "    --hand-frame  the hand frame the poses and truth are given in: grip (default: the tool along z\n"
@@ -40,6 +41,11 @@ constexpr const char* kUsage =
     "    --turn-about  the point the exploration turns about: grip (default; the images do not depend on\n"
     "                  --hand-frame) or hand ({H}'s origin, beside the tool, as the shared sample's renderer;\n"
     "                  with --hand-frame random, {H} then keeps the grip's orientation)\n"
+    "    --poses       the frame the poses and truth are written in: hand (default, --hand-frame's) or grip\n"
+    "                  (the images as --hand-frame and --turn-about make them, the poses in the grip frame:\n"
+    "                  what differs from hand is only what reads {H}'s origin). The shared sample's grip,\n"
+    "                  9 cm beside {H}'s origin and 3.4 cm behind it: --hand-frame -0.088,-0.004,0.034,0,0,0\n"
+    "                  --turn-about hand\n"
     "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
 
 // `v`, the value of `option`, read as a T by std::from_chars, all of it;
@@ -86,6 +92,10 @@ int make(int argc, char** argv) {
     else if (k == "--turn-about") {
       if (v != "grip" && v != "hand") throw std::invalid_argument("--turn-about is grip or hand, not " + v);
       spec.turn_about_hand = v == "hand";
+    }
+    else if (k == "--poses") {
+      if (v != "grip" && v != "hand") throw std::invalid_argument("--poses is hand or grip, not " + v);
+      spec.poses_in_grip = v == "grip";
     }
     else if (k == "--size") {
       const auto x = v.find('x');

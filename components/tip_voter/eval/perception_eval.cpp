@@ -70,6 +70,8 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
   const double phase = 3.0 * static_cast<double>(spec.seed % 5);
   sio::CameraInfo camera{spec.width, spec.height, rc.K};
   sio::SequenceWriter writer(dir, camera);
+  // The frame the poses and the truth are written in, given in {G}.
+  const Eigen::Isometry3d recorded = spec.poses_in_grip ? Eigen::Isometry3d::Identity() : spec.T_grip_hand;
   for (int i = 0; i < spec.frames; ++i) {
     const double t = spec.duration_s * i / spec.frames;
     cam::RenderInput in;
@@ -81,7 +83,7 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
     const cam::RenderOutput out = renderer.render(in);
     sio::Frame f;
     f.t = t;
-    f.T_cam_hand = (in.T_cam_hand * spec.T_grip_hand).matrix();
+    f.T_cam_hand = (in.T_cam_hand * recorded).matrix();
     if (out.tip_visible) {
       f.truth_tip_px = out.tip_px;
       f.truth_tip_radius_px = out.tip_radius_px;
@@ -90,7 +92,7 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
   }
   const cam::ToolModel& tool = cam::tool(spec.tool);
   sio::Truth truth;
-  truth.tip_hand = spec.T_grip_hand.inverse() * tool.tip_hand;
+  truth.tip_hand = recorded.inverse() * tool.tip_hand;
   truth.tip_radius = tool.tip_radius;
   writer.finish(truth);
 }

@@ -32,6 +32,12 @@ struct SimSequenceSpec {
   // do not depend on T_grip_hand); true, {H}'s, as the sample's renderer
   // turns its hand about a point 0.1 m beside the brush (the images change).
   bool turn_about_hand = false;
+  // Write the poses and the truth in the grip frame {G} whatever
+  // T_grip_hand is: with turn_about_hand, the images of a hand turned about
+  // {H}'s origin beside the tool, recorded as this simulator's own hand
+  // frame records them. What then differs from the same images recorded in
+  // {H} is only what a pipeline reads from the hand frame's origin.
+  bool poses_in_grip = false;
 };
 
 // A hand frame like another robot's or renderer's, drawn from `seed`: its

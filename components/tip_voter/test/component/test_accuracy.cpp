@@ -620,3 +620,42 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a hand frame like the shared sa
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
+
+TEST_CASE("simulated sequences turned about a hand frame beside the tool, their poses written in the grip frame") {
+  // tipflow_perception_eval make --poses grip: the images of a hand turned
+  // about {H}'s origin 9 cm beside the grip, as the shared sample's
+  // renderer turns its hand, with the poses and the truth of the grip frame.
+  namespace sio = tipflow::sequence_io;
+  pe::SimSequenceSpec hand = sim_spec("brush", 176, 6, 0.4, 320, 240);
+  hand.T_grip_hand.translation() = Eigen::Vector3d(-0.088, 0.004, -0.034);
+  hand.turn_about_hand = true;
+  pe::SimSequenceSpec grip = hand;
+  grip.poses_in_grip = true;
+  const auto dir = temp_dir("accuracy_poses_in_grip");
+  pe::write_sim_sequence(dir / "hand", hand);
+  pe::write_sim_sequence(dir / "grip", grip);
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const sio::Sequence a = sio::read_sequence(dir / "hand", ro), b = sio::read_sequence(dir / "grip", ro);
+  REQUIRE(a.frames.size() == b.frames.size());
+  REQUIRE(a.truth.tip_hand.has_value());
+  REQUIRE(b.truth.tip_hand.has_value());
+  // The grip frame's truth is the tool's own tip, on its axis; {H}'s is the
+  // same point seen from the origin beside it.
+  CHECK(b.truth.tip_hand->head<2>().norm() < 1e-9);
+  CHECK((hand.T_grip_hand * *a.truth.tip_hand - *b.truth.tip_hand).norm() < 1e-9);
+  int projected = 0;
+  for (std::size_t i = 0; i < b.frames.size(); ++i) {
+    const Eigen::Matrix4d expected = a.frames[i].T_cam_hand * hand.T_grip_hand.inverse().matrix();
+    CHECK((b.frames[i].T_cam_hand - expected).norm() < 1e-9);
+    cv::Mat d;
+    cv::absdiff(a.load_image(i), b.load_image(i), d);
+    CHECK(cv::norm(d, cv::NORM_INF) == 0.0);
+    if (!b.frames[i].truth_tip_px) continue;
+    const Eigen::Vector3d p = (b.frames[i].T_cam_hand * b.truth.tip_hand->homogeneous()).head<3>();
+    const Eigen::Vector2d px((b.camera.K * p).head<2>() / p.z());
+    CHECK((px - *b.frames[i].truth_tip_px).norm() < 0.01);
+    ++projected;
+  }
+  CHECK(projected == static_cast<int>(b.frames.size()));
+}
