@@ -747,8 +747,9 @@ void add_detect_options(po::options_description& desc) {
       "off)")(
       "end-rim", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
-      "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre "
-      "(on or off)")(
+      "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre; "
+      "and where the axis is doubtful (fewer than half the frames agree on it, or its sides near the end lie over "
+      "40 mm apart), take a rim no wider than 60 mm with 45 % of its points on edges instead (on or off)")(
       "end-profile", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction and an axis: then follow the end in each frame's own pixels: "
       "the strongest grey-level step along the projected axis near the end, and the tool's two sides just behind "

@@ -34,6 +34,10 @@ constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i
 constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
 constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
+// The share of a rim's points on edges for it to replace a doubtful axis
+// (fit_rim itself needs 30 %): the cups' own rims lay at 38-62 %, the
+// fist's and the other wrong circles at 30-39 % (twentieth session).
+constexpr double kRimOverAxis = 0.45;
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -419,9 +423,38 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     c.end = std::move(found);
     return c;
   };
-  if (auto end = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit,
-                          options.axis_radii))
-    return along(std::move(*end));
+  auto found = tool_end(camera, frames, estimate, factor, &end_why, options.centre, options.fit,
+                        options.axis_radii);
+  // An axis that fewer than half the frames agree on, or whose two sides
+  // near the end lie as far apart as the fist and a tool's end, may run
+  // across a broad end (a cup's rim seen from the side; a bottle's mouth):
+  // where the rim fit finds a circle no wider than a tool's with well over
+  // the share of its points on edges that it needs (kRimOverAxis), the rim
+  // is the end. Tipflow's robust mode, beyond the paper; measured in
+  // docs/results-perception.md, twentieth session.
+  const bool doubtful = found && (2 * found->frames < static_cast<int>(frames.size()) ||
+                                  fist_wide(found->sides_width));
+  if (found && doubtful && options.rim) {
+    std::string rim_why;
+    if (auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, &rim_why);
+        rim && !fist_wide(*rim) && rim->on_edges >= kRimOverAxis) {
+      std::ostringstream note;
+      note << "the axis from the images [" << found->axis.transpose() << "] is doubtful (" << found->frames << " of "
+           << frames.size() << " frames agree; the sides near the end " << std::lround(found->sides_width * 1000)
+           << " mm apart); the end's rim instead: a circle of radius " << rim->radius * 1000 << " mm about ["
+           << rim->normal.transpose() << "] lies on the edges at " << std::lround(100 * rim->on_edges)
+           << " % of its points over " << rim->frames << " frames, its lip a tube of radius " << rim->tube * 1000
+           << " mm; disc centre [" << estimate.tip_hand.transpose() << "] m -> its centre ["
+           << rim->centre.transpose() << "] m -> the lip's top [" << rim->top().transpose() << "] m";
+      EndCorrection c;
+      c.from = estimate.tip_hand;
+      c.to = rim->top();
+      c.note = note.str();
+      c.rim = std::move(rim);
+      return c;
+    }
+  }
+  if (found) return along(std::move(*found));
   // Without an axis along the tool, a broad end may still show its rim;
   // unless tool_end declined for want of something to move (its own first
   // checks: a radius, a distance from the hand, a factor).

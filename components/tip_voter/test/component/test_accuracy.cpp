@@ -371,16 +371,24 @@ TEST_CASE("tipflow detect on a bottle: the fit to every frame finds the mouth's 
   // The mouth is a disc 14.5 mm in radius: seen tilted, the outline reaches
   // past its centre by R |sin tilt|, which the one move in {H} turns into
   // depth along the line of sight (7.3 mm off without the fit).
-  const Noted fit =
-      detect_noting("accuracy_face", "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "fitted to every frame");
-  const double with = fit.error;
-  const Again off = detect_and_estimate_again(fit.d, fit.dir, "off", "--end-fit off");
+  // Its axis is agreed by fewer than half the frames, so by default the
+  // mouth's rim, fitted beside it, is the end (correct_end): the fit is
+  // measured with the rim off, and the default is as close.
+  const auto dir = temp_dir("accuracy_face");
+  std::string output;
+  const SimDetection d = detect_sim(dir, "bottle", sim_spec("bottle", 7, 100, 7.0, 320, 240), "--end-rim off", &output);
+  CHECK(output.find("fitted to every frame") != std::string::npos);
+  const double with = estimate_error(d.seq, d.csv, dir / "bottle.yaml");
+  const Again off = detect_and_estimate_again(d, dir, "off", "--end-rim off --end-fit off");
   INFO(off.detect.output);
   CHECK(off.detect.output.find("fitted to every frame") == std::string::npos);
   const double without = off.error;
-  CAPTURE(with, without);
+  const Again rim = detect_and_estimate_again(d, dir, "rim", "");
+  CHECK(rim.detect.output.find("is doubtful") != std::string::npos);
+  CAPTURE(with, without, rim.error);
   CHECK(with < 0.003);
   CHECK(without > 0.005);
+  CHECK(rim.error < 0.003);
 }
 
 TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the fist, a narrower window finds the axis") {
@@ -584,14 +592,16 @@ TEST_CASE("tipflow detect at 320x240 on a marker in a hand frame beside it: the 
 TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside it: a rim beats the enlarged look's weak axis") {
   // Turned about {H}'s origin 4-12 cm beside the grip, as the shared
   // sample's renderer turns its hand. The first look fits the cup's own rim
-  // (38 mm, 1.2 mm from the truth); the enlarged look's end rests on an axis
-  // that 13 of 59 frames agree on, a tangent of the rim 49 mm away, and the
-  // rules read from {H}'s origin (5 mm farther, 14 deg) took it.
+  // (38 mm, 1.2 mm from the truth); the enlarged look's end rested on an
+  // axis that 12-13 of 59 frames agree on, a tangent of the rim 49 mm away,
+  // and the rules read from {H}'s origin (5 mm farther, 14 deg) took it.
+  // The rim fitted beside that doubtful axis (correct_end) now puts the
+  // enlarged look on the rim too; a rim against such an axis would beat it.
   pe::SimSequenceSpec spec = sim_spec("cup", 165, 60, 4.0, 320, 240);
   spec.T_grip_hand = pe::random_hand_frame(165);
   spec.T_grip_hand.linear().setIdentity();
   spec.turn_about_hand = true;
-  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", spec, "frames agree on; keeping the first look");
+  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", spec, "is doubtful (12 of 59 frames agree");
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
@@ -612,11 +622,12 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a hand frame like the shared sa
   // 3 cm out from it, the hand turned about that origin. The first look
   // fits the cup's own rim (38 mm, on the edges at 62 % of its points); the
   // enlarged look's axis, which 31 of 59 frames agree on, has sides 119 mm
-  // apart near its end, and it lay 48.5 mm off.
+  // apart near its end, and it lay 48.5 mm off. The rim fitted beside that
+  // doubtful axis (correct_end) now puts the enlarged look on the rim too.
   pe::SimSequenceSpec spec = sim_spec("cup", 180, 60, 4.0, 320, 240);
   spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, 0.004, -0.034);
   spec.turn_about_hand = true;
-  const Noted c = detect_noting("accuracy_rim_fist_sides", "cup", spec, "the fist's and the end's; keeping the first");
+  const Noted c = detect_noting("accuracy_rim_fist_sides", "cup", spec, "the sides near the end 119 mm apart");
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
@@ -658,4 +669,28 @@ TEST_CASE("simulated sequences turned about a hand frame beside the tool, their 
     ++projected;
   }
   CHECK(projected == static_cast<int>(b.frames.size()));
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup held as the shared sample's renderer holds its brush: the rim over a doubtful axis") {
+  // {H}'s origin 8.8 cm beside the grip and 3.4 cm out along the tool, the
+  // hand turned about it. At the cup's mouth the ray from that origin lies
+  // 45 deg from the cup's axis, and an axis across the cup (19 of 59 frames
+  // agreeing, its "sides" 160 mm apart) passed the 45 deg test: 38.9 mm
+  // off. The rim, fitted beside that doubtful axis, is the cup's own.
+  pe::SimSequenceSpec spec = sim_spec("cup", 192, 60, 4.0, 320, 240);
+  spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, -0.004, 0.034);
+  spec.turn_about_hand = true;
+  const Noted c = detect_noting("accuracy_rim_over_axis_cup", "cup", spec, "is doubtful");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.01);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a bottle whose axis few frames agree on: the mouth's rim puts the end on it") {
+  // The axis the end was moved along leaned across the tool and the end
+  // came out 13.7 mm off, beside the mouth; its rim, fitted beside that
+  // axis, lies on the edges at over 45 % of its points.
+  const Noted b = detect_noting("accuracy_rim_over_axis_bottle", "bottle", sim_spec("bottle", 171, 60, 4.0, 320, 240),
+                                "is doubtful");
+  CAPTURE(b.error);
+  CHECK(b.error < 0.005);
 }

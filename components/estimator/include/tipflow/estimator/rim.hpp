@@ -84,7 +84,7 @@ struct EndOptions {
   double factor = 1.0;             // the move along the axis, times the outline's extent
   bool centre = true;              // first onto the tool's axis line (centre_across)
   bool fit = true;                 // then refine the end from every frame at once (fit_end)
-  bool rim = true;                 // with no axis along the tool, fit a broad end's rim
+  bool rim = true;                 // with no axis along the tool, or a doubtful one, fit a broad end's rim
   std::vector<double> rim_radii;   // [m] the rim's fits start from; none: the estimate's tip_radius
   // [m] wider windows the axis is looked for through when the voter's
   // disc, and narrower ones, show none along the tool (tool_end)
@@ -101,6 +101,12 @@ struct EndOptions {
 // again with its narrower windows' axis held to 45 degrees from the ray
 // from the hand instead of 15, and its end replaces the rim when it finds
 // one (a hand frame whose origin lies beside the tool; nineteenth session).
+// And where tool_end's axis is doubtful (fewer than half the frames agree
+// on it, or its sides near the end lie over 40 mm apart: kMaxEndWidth),
+// the rim is fitted too (from the tip_radius), and a rim no wider than a
+// tool's with at least 45 % of its points on edges replaces the axis's end:
+// the across-the-cup axis that passes the 45 degree test in a hand frame
+// beside a cup, and a bottle's mouth (twentieth session).
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
