@@ -928,7 +928,7 @@ int working_width(const sio::Sequence& seq, DetectOptions& o) {
 constexpr double kClearerAxis = 1.5;
 constexpr int kClearerAxisFrames = 10;
 
-bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && 2 * s.axis_frames < s.end_frames; }
+bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && est::weak_axis(s.axis_frames, s.end_frames); }
 
 // Passes 2..o.passes from `start` (robust only): each re-detects near the
 // tip that the previous pass's candidates estimate, and pass 1's unprompted

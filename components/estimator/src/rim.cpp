@@ -386,10 +386,34 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
   return detail::upper_median(radii);
 }
 
+namespace {
+// v as an Eigen stream writes it (the notes' format).
+std::string vector_text(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s << v.transpose();
+  return s.str();
+}
+}  // namespace
+
 std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                          const Estimate& estimate, const EndOptions& options, std::string* why) {
   const double factor = options.factor;
   std::string end_why;
+  // The move to rim r's top, its note led by `why` (what sent it there).
+  const auto to_rim = [&](Rim&& r, const std::string& why_rim) {
+    EndCorrection c;
+    c.from = estimate.tip_hand;
+    c.to = r.top();
+    std::ostringstream note;
+    note << why_rim << "; the end's rim instead: a circle of radius " << r.radius * 1000 << " mm about ["
+         << r.normal.transpose() << "] lies on the edges at " << static_cast<int>(std::lround(100 * r.on_edges))
+         << " % of its points over " << r.frames << " frames, its lip a tube of radius " << r.tube * 1000
+         << " mm; disc centre [" << c.from.transpose() << "] m -> its centre [" << r.centre.transpose()
+         << "] m -> the lip's top [" << c.to.transpose() << "] m";
+    c.note = note.str();
+    c.rim = std::move(r);
+    return c;
+  };
   const auto along = [&](ToolEnd&& found) {
     EndCorrection c;
     c.from = found.disc_centre;
@@ -432,27 +456,13 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // the share of its points on edges that it needs (kRimOverAxis), the rim
   // is the end. Tipflow's robust mode, beyond the paper; measured in
   // docs/results-perception.md, twentieth session.
-  const bool doubtful = found && (2 * found->frames < static_cast<int>(frames.size()) ||
-                                  fist_wide(found->sides_width));
-  if (found && doubtful && options.rim) {
-    std::string rim_why;
-    if (auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, &rim_why);
-        rim && !fist_wide(*rim) && rim->on_edges >= kRimOverAxis) {
-      std::ostringstream note;
-      note << "the axis from the images [" << found->axis.transpose() << "] is doubtful (" << found->frames << " of "
-           << frames.size() << " frames agree; the sides near the end " << std::lround(found->sides_width * 1000)
-           << " mm apart); the end's rim instead: a circle of radius " << rim->radius * 1000 << " mm about ["
-           << rim->normal.transpose() << "] lies on the edges at " << std::lround(100 * rim->on_edges)
-           << " % of its points over " << rim->frames << " frames, its lip a tube of radius " << rim->tube * 1000
-           << " mm; disc centre [" << estimate.tip_hand.transpose() << "] m -> its centre ["
-           << rim->centre.transpose() << "] m -> the lip's top [" << rim->top().transpose() << "] m";
-      EndCorrection c;
-      c.from = estimate.tip_hand;
-      c.to = rim->top();
-      c.note = note.str();
-      c.rim = std::move(rim);
-      return c;
-    }
+  if (found && options.rim && doubtful_axis(*found, static_cast<int>(frames.size()))) {
+    if (auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius);
+        rim && !fist_wide(*rim) && rim->on_edges >= kRimOverAxis)
+      return to_rim(std::move(*rim), "the axis from the images [" + vector_text(found->axis) + "] is doubtful (" +
+                                         std::to_string(found->frames) + " of " + std::to_string(frames.size()) +
+                                         " frames agree; the sides near the end " +
+                                         std::to_string(std::lround(found->sides_width * 1000)) + " mm apart)");
   }
   if (found) return along(std::move(*found));
   // Without an axis along the tool, a broad end may still show its rim;
@@ -510,18 +520,7 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;
   }
-  EndCorrection c;
-  c.from = estimate.tip_hand;
-  c.to = r->top();
-  std::ostringstream note;
-  note << end_why << "; the end's rim instead: a circle of radius " << r->radius * 1000 << " mm about [" << r->normal.transpose()
-       << "] lies on the edges at " << static_cast<int>(std::lround(100 * r->on_edges)) << " % of its points over "
-       << r->frames << " frames, its lip a tube of radius " << r->tube * 1000 << " mm; disc centre ["
-       << c.from.transpose() << "] m -> its centre [" << r->centre.transpose() << "] m -> the lip's top ["
-       << c.to.transpose() << "] m";
-  c.note = note.str();
-  c.rim = std::move(r);
-  return c;
+  return to_rim(std::move(*r), end_why);
 }
 
 }  // namespace tipflow::estimator

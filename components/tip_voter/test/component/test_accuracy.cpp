@@ -96,6 +96,21 @@ Noted detect_noting(const std::string& dir_name, const std::string& name, const 
   return n;
 }
 
+// How many of s's frames show the truth's tip, each checked to project
+// within 0.01 px of that frame's truth pixel.
+int truth_projects(const tipflow::sequence_io::Sequence& s) {
+  REQUIRE(s.truth.tip_hand.has_value());
+  int projected = 0;
+  for (const auto& f : s.frames) {
+    if (!f.truth_tip_px) continue;
+    const Eigen::Vector3d p = (f.T_cam_hand * s.truth.tip_hand->homogeneous()).head<3>();
+    const Eigen::Vector2d px((s.camera.K * p).head<2>() / p.z());
+    CHECK((px - *f.truth_tip_px).norm() < 0.01);
+    ++projected;
+  }
+  return projected;
+}
+
 pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int frames, double duration_s,
                              int width = 640, int height = 480) {
   pe::SimSequenceSpec spec;
@@ -553,18 +568,8 @@ TEST_CASE("simulated sequences in another hand frame: the same images, poses and
   // to the tip at least (the sample's: 27 deg).
   const Eigen::Vector3d axis = other.T_grip_hand.linear().transpose() * Eigen::Vector3d::UnitZ();
   CHECK(axis.dot(b.truth.tip_hand->normalized()) < std::cos(7.0 * M_PI / 180.0));
-  const Eigen::Matrix3d K = b.camera.K;
-  int projected = 0;
-  for (std::size_t i = 0; i < b.frames.size(); ++i) {
-    const auto& f = b.frames[i];
-    CHECK(f.image == a.frames[i].image);
-    if (!f.truth_tip_px) continue;
-    const Eigen::Vector3d p = (f.T_cam_hand * b.truth.tip_hand->homogeneous()).head<3>();
-    const Eigen::Vector2d px((K * p).head<2>() / p.z());
-    CHECK((px - *f.truth_tip_px).norm() < 0.01);
-    ++projected;
-  }
-  CHECK(projected > 40);
+  for (std::size_t i = 0; i < b.frames.size(); ++i) CHECK(b.frames[i].image == a.frames[i].image);
+  CHECK(truth_projects(b) > 40);
   for (const std::size_t i : {std::size_t{0}, std::size_t{30}, b.frames.size() - 1}) {
     cv::Mat d;
     cv::absdiff(a.load_image(i), b.load_image(i), d);
@@ -655,20 +660,14 @@ TEST_CASE("simulated sequences turned about a hand frame beside the tool, their 
   // same point seen from the origin beside it.
   CHECK(b.truth.tip_hand->head<2>().norm() < 1e-9);
   CHECK((hand.T_grip_hand * *a.truth.tip_hand - *b.truth.tip_hand).norm() < 1e-9);
-  int projected = 0;
   for (std::size_t i = 0; i < b.frames.size(); ++i) {
     const Eigen::Matrix4d expected = a.frames[i].T_cam_hand * hand.T_grip_hand.inverse().matrix();
     CHECK((b.frames[i].T_cam_hand - expected).norm() < 1e-9);
     cv::Mat d;
     cv::absdiff(a.load_image(i), b.load_image(i), d);
     CHECK(cv::norm(d, cv::NORM_INF) == 0.0);
-    if (!b.frames[i].truth_tip_px) continue;
-    const Eigen::Vector3d p = (b.frames[i].T_cam_hand * b.truth.tip_hand->homogeneous()).head<3>();
-    const Eigen::Vector2d px((b.camera.K * p).head<2>() / p.z());
-    CHECK((px - *b.frames[i].truth_tip_px).norm() < 0.01);
-    ++projected;
   }
-  CHECK(projected == static_cast<int>(b.frames.size()));
+  CHECK(truth_projects(b) == static_cast<int>(b.frames.size()));
 }
 
 TEST_CASE("tipflow detect at 320x240 on a cup held as the shared sample's renderer holds its brush: the rim over a doubtful axis") {

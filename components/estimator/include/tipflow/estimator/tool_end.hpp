@@ -70,6 +70,15 @@ struct ToolEnd {
   double width_seen = 0.0;  // [m] the tool's median width near its end as fit_end measured it, taken or not (0: unseen)
 };
 
+// An axis that fewer than half of the `frames` frames agree on.
+inline bool weak_axis(int agreeing, int frames) { return 2 * agreeing < frames; }
+// An end's axis that may run across a broad end instead (a cup's rim seen
+// from the side, a bottle's mouth, the fist): weak over `frames` frames, or
+// with its two sides near the end as far apart as the fist and the end.
+inline bool doubtful_axis(const ToolEnd& e, int frames) {
+  return weak_axis(e.frames, frames) || fist_wide(e.sides_width);
+}
+
 // The tool's axis from the images. Near the disc centre's projection the
 // moving edges run mostly along the tool (its two sides are longer than its
 // end), so each frame gives the axis's image direction there: the dominant
