@@ -27,8 +27,15 @@ constexpr double kWindow = 3.0;       // [radii in pixels] around the disc centr
 constexpr double kCoarse = 4.0;       // the first fits truncate this many times farther: a wider basin
 constexpr double kMaxTurn = 0.5;      // |sin| of the angle between an edge and the circle's image there
 constexpr double kSearch = 1.5;       // [radii] how far from the disc centre the rim's centre may lie
-constexpr double kTilt = 1.0;         // [rad, as a tangent] the rim's normal from the hand's ray at most (45 deg)
-constexpr double kStartTilt = 0.36;   // [tangent] the coarse starts' tilts about the ray (20 deg)
+// [tangent] the rim's normal from the hand's ray at most, in each of two
+// directions across it: 45 deg (RimNormal::near_ray), or 59.5 deg
+// (RimNormal::wide; the ray is the tool's only where the tool points from
+// {H}'s origin: held 8.8 cm beside it, as on the shared sample, a 12 cm
+// cup's axis lies 45 deg from the ray through its mouth).
+constexpr double kTilt = 1.0;
+constexpr double kWideTilt = 1.7;
+constexpr double kStartTilt = 0.36;     // [tangent] the coarse starts' tilts about the ray (20 deg)
+constexpr double kWideStartTilt = 1.0;  // [tangent] and, for RimNormal::wide, a second ring of them (45 deg)
 constexpr double kMaxTube = 0.08;     // [radii] a rolled lip's tube radius at most
 constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i / kTubeSteps, i = 1..kTubeSteps,
 constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
@@ -38,6 +45,11 @@ constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 // (fit_rim itself needs 30 %): the cups' own rims lay at 38-62 %, the
 // fist's and the other wrong circles at 30-39 % (twentieth session).
 constexpr double kRimOverAxis = 0.45;
+// Of the voter's radius: where the rim fitted from it does not replace a
+// doubtful axis, the rim is looked for from these too (the voter's disc
+// takes in the fist with a cup's end, 58-81 mm on a cup of 40 mm held
+// beside {H}'s origin, and fit_rim keeps within 0.6-1.4 of its start).
+constexpr std::array<double, 2> kSmallerRimStarts = {0.75, 0.6};
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -215,7 +227,9 @@ std::pair<double, double> rim_cost(const Camera& camera, const std::vector<EdgeF
 }
 
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
-                           double radius, std::string* why) {
+                           double radius, std::string* why, RimNormal normal_range) {
+  const bool wide = normal_range == RimNormal::wide;
+  const double tilt = wide ? kWideTilt : kTilt;
   auto say = [&](const std::string& s) {
     if (why) *why = s;
   };
@@ -251,8 +265,8 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
     r = radius * std::exp(x[5]);
   };
   const double box = kSearch * radius;
-  const std::vector<double> lo = {c.x() - box, c.y() - box, c.z() - box, -kTilt, -kTilt, std::log(kMinRadius)};
-  const std::vector<double> hi = {c.x() + box, c.y() + box, c.z() + box, kTilt, kTilt, std::log(kMaxRadius)};
+  const std::vector<double> lo = {c.x() - box, c.y() - box, c.z() - box, -tilt, -tilt, std::log(kMinRadius)};
+  const std::vector<double> hi = {c.x() + box, c.y() + box, c.z() + box, tilt, tilt, std::log(kMaxRadius)};
   // Nelder-Mead (NLopt) on the truncated cost, from x, on `on` frames, at
   // truncation scales `scales` in turn; returns the cost at the end.
   auto descend = [&](std::vector<double>& x, const std::vector<const FrameData*>& on,
@@ -294,9 +308,16 @@ std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& f
   // third of the frames, truncated wide, where the cost is not flat.
   const auto all = every(data, 1), few = every(data, 3);
   std::vector<std::pair<double, std::vector<double>>> starts;
-  const double a = kStartTilt, h = kStartTilt / std::sqrt(2.0);
-  for (const auto& [tx, ty] : std::vector<std::pair<double, double>>{
-           {0, 0}, {a, 0}, {-a, 0}, {0, a}, {0, -a}, {h, h}, {h, -h}, {-h, h}, {-h, -h}})
+  std::vector<std::pair<double, double>> tilts = {{0, 0}};
+  std::vector<double> rings = {kStartTilt};
+  if (wide) rings.push_back(kWideStartTilt);
+  for (const double a : rings) {
+    const double h = a / std::sqrt(2.0);
+    for (const auto& t : std::initializer_list<std::pair<double, double>>{
+             {a, 0}, {-a, 0}, {0, a}, {0, -a}, {h, h}, {h, -h}, {-h, h}, {-h, -h}})
+      tilts.push_back(t);
+  }
+  for (const auto& [tx, ty] : tilts)
     for (const double t : {0.0, 0.5, 1.0}) {
       const Eigen::Vector3d s0 = c + t * radius * n0;
       std::vector<double> x = {s0.x(), s0.y(), s0.z(), tx, ty, 0.0};
@@ -387,6 +408,30 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
 }
 
 namespace {
+// A rim that may replace a doubtful axis's end: no wider than a tool's, with
+// well over the share of its points on edges that fit_rim needs.
+bool replaces_axis(const std::optional<Rim>& r) { return r && !fist_wide(*r) && r->on_edges >= kRimOverAxis; }
+
+// The rim beside a doubtful axis, its normal looked for widely about the
+// ray from the hand (the axis the ray stands for is in doubt, and the
+// acceptance is strict): fitted from the voter's radius, and where that one
+// does not replace the axis, from kSmallerRimStarts of it (one thread
+// each), the best of those that do.
+std::optional<Rim> rim_beside_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
+                                   const Estimate& estimate) {
+  auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
+  if (replaces_axis(rim)) return rim;
+  std::vector<std::future<std::optional<Rim>>> fits;
+  for (const double f : kSmallerRimStarts)
+    fits.push_back(std::async(std::launch::async, [&, f] {
+      return fit_rim(camera, frames, estimate.tip_hand, f * estimate.tip_radius, nullptr, RimNormal::wide);
+    }));
+  std::optional<Rim> best;
+  for (auto& f : fits)
+    if (auto r = f.get(); replaces_axis(r) && (!best || r->cost < best->cost)) best = std::move(r);
+  return best;
+}
+
 // v as an Eigen stream writes it (the notes' format).
 std::string vector_text(const Eigen::Vector3d& v) {
   std::ostringstream s;
@@ -454,11 +499,12 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // across a broad end (a cup's rim seen from the side; a bottle's mouth):
   // where the rim fit finds a circle no wider than a tool's with well over
   // the share of its points on edges that it needs (kRimOverAxis), the rim
-  // is the end. Tipflow's robust mode, beyond the paper; measured in
-  // docs/results-perception.md, twentieth session.
+  // is the end; fitted from the voter's radius and, where that circle does
+  // not qualify, from smaller starts (rim_beside_axis). Tipflow's robust
+  // mode, beyond the paper; measured in docs/results-perception.md,
+  // twentieth and twenty-first sessions.
   if (found && options.rim && doubtful_axis(*found, static_cast<int>(frames.size()))) {
-    if (auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius);
-        rim && !fist_wide(*rim) && rim->on_edges >= kRimOverAxis)
+    if (auto rim = rim_beside_axis(camera, frames, estimate))
       return to_rim(std::move(*rim), "the axis from the images [" + vector_text(found->axis) + "] is doubtful (" +
                                          std::to_string(found->frames) + " of " + std::to_string(frames.size()) +
                                          " frames agree; the sides near the end " +

@@ -88,6 +88,32 @@ TEST_CASE("fit_rim takes the band when there is no rim, and finds nothing in clu
   if (small) CHECK((small->centre - kRim).norm() > 0.005);
 }
 
+TEST_CASE("fit_rim reaches a rim whose normal lies over 45 degrees from the ray from the hand only when asked to look widely") {
+  // A cup held beside {H}'s origin, as the shared sample's renderer holds
+  // its tools: its rim's normal (z) lies 52 deg from the ray through the
+  // rim's centre, beyond the 45 deg that the near-ray search allows.
+  const Camera cam = synthetic::camera();
+  const Eigen::Vector3d beside{0.13, 0.0, 0.10};
+  REQUIRE(std::acos(beside.normalized().dot(kAxis)) > 50.0 * M_PI / 180.0);
+  const auto poses = synthetic::turning_hand_poses(40, 15, beside);
+  const auto frames = circle_frames(cam, poses, {beside}, 0, 9);
+  const Eigen::Vector3d disc = beside + Eigen::Vector3d(-0.01, 0.008, -0.02);
+  std::string why;
+  const auto wide = fit_rim(cam, frames, disc, 1.1 * kR, &why, RimNormal::wide);
+  INFO(why);
+  REQUIRE(wide.has_value());
+  CAPTURE(wide->centre.transpose(), wide->normal.transpose(), wide->radius, wide->on_edges);
+  CHECK((wide->centre - beside).norm() < 0.002);
+  CHECK(std::abs(wide->normal.dot(kAxis)) > std::cos(5.0 * M_PI / 180.0));
+  CHECK(wide->on_edges > 0.8);
+  const auto near = fit_rim(cam, frames, disc, 1.1 * kR, &why, RimNormal::near_ray);
+  if (near) {
+    CAPTURE(near->normal.transpose(), near->on_edges);
+    CHECK(std::abs(near->normal.dot(kAxis)) < std::cos(5.0 * M_PI / 180.0));
+    CHECK(near->cost > wide->cost);
+  }
+}
+
 TEST_CASE("correct_end moves to the rim's centre only when the images show no axis along the tool, and when asked") {
   const Camera cam = synthetic::camera();
   const auto poses = synthetic::turning_hand_poses(40, 13, kRim);

@@ -123,6 +123,17 @@ pe::SimSequenceSpec sim_spec(const std::string& tool, std::uint64_t seed, int fr
   return spec;
 }
 
+// A 60-frame 320x240 sequence held as the shared sample's renderer holds its
+// brush: {H}'s origin 8.8 cm beside the grip and 3.4 cm out along the tool,
+// the hand turned about that origin (tipflow_perception_eval make
+// --hand-frame -0.088,-0.004,0.034,0,0,0 --turn-about hand).
+pe::SimSequenceSpec sample_geometry_spec(const std::string& tool, std::uint64_t seed) {
+  pe::SimSequenceSpec spec = sim_spec(tool, seed, 60, 4.0, 320, 240);
+  spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, -0.004, 0.034);
+  spec.turn_about_hand = true;
+  return spec;
+}
+
 }  // namespace
 
 TEST_CASE("robust multi-scale: first candidate hits >= 80 % of visible frames, median scale 0.7-1.4 (broad tips)") {
@@ -676,10 +687,7 @@ TEST_CASE("tipflow detect at 320x240 on a cup held as the shared sample's render
   // 45 deg from the cup's axis, and an axis across the cup (19 of 59 frames
   // agreeing, its "sides" 160 mm apart) passed the 45 deg test: 38.9 mm
   // off. The rim, fitted beside that doubtful axis, is the cup's own.
-  pe::SimSequenceSpec spec = sim_spec("cup", 192, 60, 4.0, 320, 240);
-  spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, -0.004, 0.034);
-  spec.turn_about_hand = true;
-  const Noted c = detect_noting("accuracy_rim_over_axis_cup", "cup", spec, "is doubtful");
+  const Noted c = detect_noting("accuracy_rim_over_axis_cup", "cup", sample_geometry_spec("cup", 192), "is doubtful");
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
@@ -692,4 +700,18 @@ TEST_CASE("tipflow detect at 320x240 on a bottle whose axis few frames agree on:
                                 "is doubtful");
   CAPTURE(b.error);
   CHECK(b.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup held as the shared sample's renderer holds it: a rim whose normal lies 45 deg from the ray") {
+  // As the cup-192 test above: at the mouth the ray from {H}'s origin lies
+  // 45 deg from the cup's axis, and an axis across the cup (26 of 59 frames
+  // agreeing, its "sides" 133 mm apart) is doubtful. The rim fitted beside
+  // it kept its normal within 45 deg of that ray, and its best circle lay on
+  // the edges at only 38 % of its points: the across-cup end stayed, 43.4 mm
+  // off. Looked for widely (RimNormal::wide), the cup's own rim lies on them
+  // at 54 %, its normal within 1 deg of the cup's axis.
+  const Noted c = detect_noting("accuracy_rim_wide_normal_cup", "cup", sample_geometry_spec("cup", 195),
+                                "is doubtful (26 of 59 frames agree");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
 }

@@ -47,9 +47,11 @@ inline bool fist_wide(const Rim& r) { return r.radius > kFistRimRadius; }
 
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
 // radius `radius` [m]): a circle whose centre lies within 1.5 radii of c,
-// whose normal is within 45 degrees of the ray from the hand through c and
-// whose radius is 0.6-1.4 times `radius`, minimising rim_cost by Nelder-Mead
-// (NLopt) from 27 starts, coarse to fine. The rim's edges need only cover
+// whose normal is within 45 degrees of the ray from the hand through c
+// (RimNormal::wide: 59.5, below) and whose radius is 0.6-1.4 times
+// `radius`, minimising rim_cost by Nelder-Mead (NLopt) from 27 starts
+// (normals along the ray and tilted 20 degrees about it; wide: 51, also
+// tilted 45 degrees), coarse to fine. The rim's edges need only cover
 // part of it (a cup's far lip hides behind the near one from below); a
 // printed band nearer the hand fits as well, so of the circles within 25 %
 // of the best cost the farthest from the hand is kept. Then its lip: with
@@ -60,8 +62,19 @@ inline bool fist_wide(const Rim& r) { return r.radius > kFistRimRadius; }
 // have strong edges or no circle has 30 % of its image points on edges (a
 // thin circle with 24-30 % is judged with its lip: a cup seen from below
 // shows only its rim's near half).
+//
+// How far from the ray the normal is looked for. The ray stands for the
+// tool's axis only where the tool points from {H}'s origin: held 8.8 cm
+// beside it, as on the shared sample, a 12 cm cup's axis lies 45 degrees
+// from the ray through its mouth. Wide is for where a strict acceptance
+// follows (correct_end over a doubtful axis): with a rim taken at 30 % on
+// edges, it found wrong circles as well as the cups' (twenty-first session).
+enum class RimNormal {
+  near_ray,  // each of two tangents across the ray at most 1 (45 degrees)
+  wide,      // at most 1.7 (59.5 degrees; 67 diagonally)
+};
 std::optional<Rim> fit_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
-                           double radius, std::string* why = nullptr);
+                           double radius, std::string* why = nullptr, RimNormal normal = RimNormal::near_ray);
 
 // What fit_rim minimises: over the frames and 32 points of the circle's
 // image, the squared distance to the nearest strong edge that runs along the
@@ -103,10 +116,12 @@ struct EndOptions {
 // one (a hand frame whose origin lies beside the tool; nineteenth session).
 // And where tool_end's axis is doubtful (fewer than half the frames agree
 // on it, or its sides near the end lie over 40 mm apart: kMaxEndWidth),
-// the rim is fitted too (from the tip_radius), and a rim no wider than a
-// tool's with at least 45 % of its points on edges replaces the axis's end:
-// the across-the-cup axis that passes the 45 degree test in a hand frame
-// beside a cup, and a bottle's mouth (twentieth session).
+// the rim is fitted too (from the tip_radius and, where that circle does
+// not qualify, from 0.75 and 0.6 of it: the voter's disc can take in the
+// fist with a cup's end), and a rim no wider than a tool's with at least
+// 45 % of its points on edges replaces the axis's end: the across-the-cup
+// axis that passes the 45 degree test in a hand frame beside a cup, and a
+// bottle's mouth (twentieth and twenty-first sessions).
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
