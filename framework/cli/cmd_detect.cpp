@@ -786,7 +786,9 @@ void add_detect_options(po::options_description& desc) {
       "Before those rules, what the ends are: a rim over 60 mm in radius is the fist's, no tool's end (where it "
       "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
       "axis); a rim no wider beats an axis that fewer than half the frames agree on, or whose sides near its end lie "
-      "over 40 mm apart (the fist's and the end's), in either look (on or off)")(
+      "over 40 mm apart (the fist's and the end's), in either look. Where most frames show both sides only because "
+      "they are the fist's (over 40 mm apart), the second look is made too, and its end kept when it rests on an "
+      "axis that most frames agree on, with sides no fist's and its outline in most frames (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -1283,7 +1285,10 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
 // is no tool's end in either look, and a first look that ended on one is
 // treated as one that found no end; between a cup-sized rim and an axis
 // that fewer than half the frames agree on, or whose sides near its end
-// are the fist's and the end's, the rim is the end.
+// are the fist's and the end's, the rim is the end. And "most frames show
+// both sides" does not rule the second look out where those sides lie as
+// far apart as the fist's (twenty-first session): the enlarged end is then
+// kept when it is a thin tool's, whatever its distance from {H}'s origin.
 constexpr double kSmallFramesUpscale = 1.5;
 constexpr double kSmallFramesMargin = 0.005;  // [m]
 constexpr double kSmallFramesReach = 0.05;    // [m]
@@ -1307,6 +1312,9 @@ double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
 // wider (a broad end's: a cup's).
 bool fist_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius > est::kFistRimRadius; }
 bool tool_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius <= est::kFistRimRadius; }
+// The end rests on an axis whose two sides near it lie as far apart as the
+// fist and a tool's end (est::kMaxEndWidth).
+bool fist_sides(const Sink& s) { return s.axis_frames >= 0 && est::fist_wide(s.end_sides_width); }
 
 void keep_first(const std::string& why) {
   std::cerr << "tipflow detect: " << why << "; keeping the first look's detections\n";
@@ -1323,8 +1331,13 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // Where most frames showed both sides of the tool near its end, its width
   // is resolved at this size: a bottle's mouth, a brush.
   // (Unless no frame showed that end's outline: then it is no tool's end,
-  // and the second look is made whatever the sides.)
-  if (!result.end_rejected && result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames) {
+  // and the second look is made whatever the sides. Or unless those sides
+  // lie as far apart as the fist and a tool's end: they are the fist's, and
+  // say nothing of the tool's end; see fist_sides_look below.)
+  const bool fist_sides_look = !result.end_rejected && result.sides_seen >= 0 &&
+                               2 * result.sides_seen >= result.end_frames && fist_sides(result);
+  if (!result.end_rejected && !fist_sides_look && result.sides_seen >= 0 &&
+      2 * result.sides_seen >= result.end_frames) {
     std::cerr << "tipflow detect: " << frames << ", but " << result.sides_seen << " of " << result.end_frames
               << " show both sides of the tool near its end: no second look at them enlarged\n";
     return;
@@ -1395,6 +1408,30 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
         << (rim ? "is a rim's" : "does show one, in " + outline_shown(enlarged));
     return take(why.str());
   }
+  // The second look was made only because the sides that most frames
+  // showed near the first look's end were the fist's: where the hand turns
+  // about an origin beside the tool, the voter takes the fist with a thin
+  // tool's shaft, and the enlarged frames found the blade's end (a
+  // screwdriver 232 mm off before, 5.0 mm after; twenty-first session). The
+  // first look's end is then no tool's end to compare with, and the
+  // distance and angle rules below, read from {H}'s origin, do not apply:
+  // the enlarged end is kept when it is one that a thin tool's would be, an
+  // axis that most frames agree on, whose sides are no fist's, and whose
+  // outline shows in most frames (a rim there was the forearm's, 291 mm off).
+  if (fist_sides_look) {
+    const std::string first_end = "the first look's end has sides " + mm(result.end_sides_width) +
+                                  " mm apart near it, the fist's and the end's";
+    if (!end_seen(enlarged) || tool_rim(enlarged) || weak_axis(enlarged) || fist_sides(enlarged) ||
+        2 * enlarged.outline_ends < enlarged.profiled_frames)
+      return keep_first(first_end + "; the enlarged frames' end is no thin tool's end either (an axis most frames "
+                        "agree on, its sides no fist's, its outline in most frames; it shows in " +
+                        outline_shown(enlarged) + ")");
+    std::ostringstream why;
+    why << first_end << "; the enlarged frames' estimate [" << after->tip_hand.transpose()
+        << "] m rests on an axis that " << enlarged.axis_frames << " of " << enlarged.end_frames
+        << " frames agree on, and its outline shows in " << outline_shown(enlarged);
+    return take(why.str());
+  }
   // The rim is the end, whichever look found it, against an axis that
   // fewer than half the frames agree on, or whose two sides near its end
   // lie as far apart as the fist and a tool's end (est::kMaxEndWidth). On
@@ -1408,7 +1445,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     if (weak_axis(s))
       return "an axis that only " + std::to_string(s.axis_frames) + " of " + std::to_string(s.end_frames) +
              " frames agree on";
-    if (s.axis_frames >= 0 && est::fist_wide(s.end_sides_width))
+    if (fist_sides(s))
       return "an axis whose sides near its end lie " + mm(s.end_sides_width) + " mm apart, the fist's and the end's";
     return std::string();
   };

@@ -45,9 +45,9 @@ constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 // (fit_rim itself needs 30 %): the cups' own rims lay at 38-62 %, the
 // fist's and the other wrong circles at 30-39 % (twentieth session).
 constexpr double kRimOverAxis = 0.45;
-// Of the voter's radius: where the rim fitted from it does not replace a
-// doubtful axis, the rim is looked for from these too (the voter's disc
-// takes in the fist with a cup's end, 58-81 mm on a cup of 40 mm held
+// Of the voter's radius: where the rim fitted from it beside a doubtful
+// axis is the fist's, the rim is looked for from these too (the voter's
+// disc takes in the fist with a cup's end, 58-81 mm on a cup of 40 mm held
 // beside {H}'s origin, and fit_rim keeps within 0.6-1.4 of its start).
 constexpr std::array<double, 2> kSmallerRimStarts = {0.75, 0.6};
 
@@ -414,13 +414,17 @@ bool replaces_axis(const std::optional<Rim>& r) { return r && !fist_wide(*r) && 
 
 // The rim beside a doubtful axis, its normal looked for widely about the
 // ray from the hand (the axis the ray stands for is in doubt, and the
-// acceptance is strict): fitted from the voter's radius, and where that one
-// does not replace the axis, from kSmallerRimStarts of it (one thread
-// each), the best of those that do.
+// acceptance is strict): fitted from the voter's radius, and where that
+// one is as wide as a fist, from kSmallerRimStarts of it (one thread
+// each), the best of those that replace the axis.
 std::optional<Rim> rim_beside_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
                                    const Estimate& estimate) {
   auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
   if (replaces_axis(rim)) return rim;
+  // Smaller starts only where the circle from the voter's radius is the
+  // fist's: the sign that the disc took the fist in. Elsewhere they found a
+  // 9 mm circle on a marker, its normal 68 deg from the ray.
+  if (!rim || !fist_wide(*rim)) return std::nullopt;
   std::vector<std::future<std::optional<Rim>>> fits;
   for (const double f : kSmallerRimStarts)
     fits.push_back(std::async(std::launch::async, [&, f] {

@@ -458,9 +458,13 @@ TEST_CASE("tipflow detect on a marker whose first estimate is the forearm: that 
   // out of the frame) is pass 1's most distal well-supported optimum, 25 cm
   // from the marker's nib; read in the frames' pixels its end shows no
   // outline, and re-detection from the next optimum finds the marker's.
+  // (Without the retry, the enlarged look now finds the nib too: the
+  // forearm's "sides" near its end are as far apart as a fist's, which no
+  // longer rules that look out; so both are off for the forearm's end.)
   const Noted m = detect_noting("accuracy_forearm", "marker", sim_spec("marker", 109, 60, 4.0, 480, 360),
                                 "something that runs on out of view");
-  const double without = detect_and_estimate_again(m.d, m.dir, "off", "--end-retry off").error;
+  const double without =
+      detect_and_estimate_again(m.d, m.dir, "off", "--end-retry off --small-frames off").error;
   CAPTURE(m.error, without);
   CHECK(m.error < 0.010);
   CHECK(without > 0.1);
@@ -714,4 +718,18 @@ TEST_CASE("tipflow detect at 320x240 on a cup held as the shared sample's render
                                 "is doubtful (26 of 59 frames agree");
   CAPTURE(c.error);
   CHECK(c.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a screwdriver held as the shared sample's renderer holds it: the fist's sides are no reason to skip the enlarged look") {
+  // The hand turns about {H}'s origin 8.8 cm beside the grip, so the fist
+  // sweeps across the image nearly as fast as the blade, and the voter's
+  // disc takes the fist with the shaft: the first look's end rests there,
+  // 232 mm off, its "sides" near it 97 mm apart in most frames. Most frames
+  // showing both sides used to rule the enlarged look out; sides as far
+  // apart as the fist's no longer do, and the enlarged frames find the
+  // blade's end (an axis 50 of 59 frames agree on, its outline in 40).
+  const Noted s = detect_noting("accuracy_fist_sides_enlarged", "screwdriver", sample_geometry_spec("screwdriver", 194),
+                                "the first look's end has sides 97 mm apart near it");
+  CAPTURE(s.error);
+  CHECK(s.error < 0.01);
 }

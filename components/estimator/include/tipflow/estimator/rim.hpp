@@ -116,9 +116,9 @@ struct EndOptions {
 // one (a hand frame whose origin lies beside the tool; nineteenth session).
 // And where tool_end's axis is doubtful (fewer than half the frames agree
 // on it, or its sides near the end lie over 40 mm apart: kMaxEndWidth),
-// the rim is fitted too (from the tip_radius and, where that circle does
-// not qualify, from 0.75 and 0.6 of it: the voter's disc can take in the
-// fist with a cup's end), and a rim no wider than a tool's with at least
+// the rim is fitted too (from the tip_radius and, where that circle is as
+// wide as a fist, from 0.75 and 0.6 of it: the voter's disc took in the
+// fist with a cup's end), its normal looked for widely, and a rim no wider than a tool's with at least
 // 45 % of its points on edges replaces the axis's end: the across-the-cup
 // axis that passes the 45 degree test in a hand frame beside a cup, and a
 // bottle's mouth (twentieth and twenty-first sessions).
