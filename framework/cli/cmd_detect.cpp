@@ -1334,14 +1334,18 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // and the second look is made whatever the sides. Or unless those sides
   // lie as far apart as the fist and a tool's end: they are the fist's, and
   // say nothing of the tool's end; see fist_sides_look below.)
-  const bool fist_sides_look = !result.end_rejected && result.sides_seen >= 0 &&
-                               2 * result.sides_seen >= result.end_frames && fist_sides(result);
-  if (!result.end_rejected && !fist_sides_look && result.sides_seen >= 0 &&
-      2 * result.sides_seen >= result.end_frames) {
+  const bool sides_resolved =
+      !result.end_rejected && result.sides_seen >= 0 && 2 * result.sides_seen >= result.end_frames;
+  const bool fist_sides_look = sides_resolved && fist_sides(result);
+  if (sides_resolved && !fist_sides_look) {
     std::cerr << "tipflow detect: " << frames << ", but " << result.sides_seen << " of " << result.end_frames
               << " show both sides of the tool near its end: no second look at them enlarged\n";
     return;
   }
+  if (fist_sides_look)
+    std::cerr << "tipflow detect: " << result.sides_seen << " of " << result.end_frames
+              << " frames show both sides near the end, but " << std::lround(result.end_sides_width * 1000)
+              << " mm apart: the fist's, not the tool's end's\n";
   // Both looks are compared at the tool's end: a first look's disc centre
   // lies short of it by the move alone.
   if (!result.at_tool_end) {
