@@ -408,6 +408,24 @@ double first_candidate_radius(const Camera& camera, const std::vector<Observatio
 }
 
 namespace {
+// fit_rim about c from each of `radii`, one thread each (the fits are
+// independent): each one's circle, or why there is none.
+std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& camera,
+                                                                 const std::vector<EdgeFrame>& frames,
+                                                                 const Eigen::Vector3d& c,
+                                                                 const std::vector<double>& radii, RimNormal normal) {
+  std::vector<std::future<std::pair<std::optional<Rim>, std::string>>> fits;
+  for (const double radius : radii)
+    fits.push_back(std::async(std::launch::async, [&, radius] {
+      std::string why;
+      auto fit = fit_rim(camera, frames, c, radius, &why, normal);
+      return std::make_pair(std::move(fit), why);
+    }));
+  std::vector<std::pair<std::optional<Rim>, std::string>> out;
+  for (auto& f : fits) out.push_back(f.get());
+  return out;
+}
+
 // A rim that may replace a doubtful axis's end: no wider than a tool's, with
 // well over the share of its points on edges that fit_rim needs.
 bool replaces_axis(const std::optional<Rim>& r) { return r && !fist_wide(*r) && r->on_edges >= kRimOverAxis; }
@@ -425,14 +443,11 @@ std::optional<Rim> rim_beside_axis(const Camera& camera, const std::vector<EdgeF
   // fist's: the sign that the disc took the fist in. Elsewhere they found a
   // 9 mm circle on a marker, its normal 68 deg from the ray.
   if (!rim || !fist_wide(*rim)) return std::nullopt;
-  std::vector<std::future<std::optional<Rim>>> fits;
-  for (const double f : kSmallerRimStarts)
-    fits.push_back(std::async(std::launch::async, [&, f] {
-      return fit_rim(camera, frames, estimate.tip_hand, f * estimate.tip_radius, nullptr, RimNormal::wide);
-    }));
+  std::vector<double> radii;
+  for (const double f : kSmallerRimStarts) radii.push_back(f * estimate.tip_radius);
   std::optional<Rim> best;
-  for (auto& f : fits)
-    if (auto r = f.get(); replaces_axis(r) && (!best || r->cost < best->cost)) best = std::move(r);
+  for (auto& [r, why] : fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::wide))
+    if (replaces_axis(r) && (!best || r->cost < best->cost)) best = std::move(r);
   return best;
 }
 
@@ -503,8 +518,8 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // across a broad end (a cup's rim seen from the side; a bottle's mouth):
   // where the rim fit finds a circle no wider than a tool's with well over
   // the share of its points on edges that it needs (kRimOverAxis), the rim
-  // is the end; fitted from the voter's radius and, where that circle does
-  // not qualify, from smaller starts (rim_beside_axis). Tipflow's robust
+  // is the end; fitted from the voter's radius and, where that circle is
+  // the fist's, from smaller starts (rim_beside_axis). Tipflow's robust
   // mode, beyond the paper; measured in docs/results-perception.md,
   // twentieth and twenty-first sessions.
   if (found && options.rim && doubtful_axis(*found, static_cast<int>(frames.size()))) {
@@ -528,18 +543,11 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   for (const double r : options.rim_radii)
     if (r > 0) radii.push_back(r);
   if (radii.empty()) radii.push_back(estimate.tip_radius);
-  // The fits are independent: one thread each.
-  std::vector<std::future<std::pair<std::optional<Rim>, std::string>>> fits;
-  for (const double radius : radii)
-    fits.push_back(std::async(std::launch::async, [&, radius] {
-      std::string w;
-      auto fit = fit_rim(camera, frames, estimate.tip_hand, radius, &w);
-      return std::make_pair(std::move(fit), w);
-    }));
+  auto fits = fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::near_ray);
   std::string rim_why;
   std::optional<Rim> r;
   for (std::size_t i = 0; i < radii.size(); ++i) {
-    auto [fit, w] = fits[i].get();
+    auto& [fit, w] = fits[i];
     const double radius = radii[i];
     if (fit && (!r || fit->cost < r->cost)) r = std::move(fit);
     if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());

@@ -118,10 +118,11 @@ struct EndOptions {
 // on it, or its sides near the end lie over 40 mm apart: kMaxEndWidth),
 // the rim is fitted too (from the tip_radius and, where that circle is as
 // wide as a fist, from 0.75 and 0.6 of it: the voter's disc took in the
-// fist with a cup's end), its normal looked for widely, and a rim no wider than a tool's with at least
-// 45 % of its points on edges replaces the axis's end: the across-the-cup
-// axis that passes the 45 degree test in a hand frame beside a cup, and a
-// bottle's mouth (twentieth and twenty-first sessions).
+// fist with a cup's end), its normal looked for widely, and a rim no wider
+// than a tool's with at least 45 % of its points on edges replaces the
+// axis's end: the across-the-cup axis that passes the 45 degree test in a
+// hand frame beside a cup, and a bottle's mouth (twentieth and twenty-first
+// sessions).
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
