@@ -32,6 +32,7 @@ constexpr const char* kUsage =
     "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH]\n"
     "                                    [--background video|procedural|none] [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
     "                                    [--turn-about grip|hand] [--poses hand|grip]\n"
+    "                                    [--poses-from SEQ_DIR [--replay-turn DEG]]\n"
     "       tipflow_perception_eval score SEQ_DIR FILE.csv\n"
     "  make: simulated sequences DIR/TOOL-SEED (frames, poses, truth) in tipflow-sequence/1\n"
     "    --hand-frame  the hand frame the poses and truth are given in: grip (default: the tool along z\n"
@@ -46,6 +47,14 @@ constexpr const char* kUsage =
     "                  what differs from hand is only what reads {H}'s origin). The shared sample's grip,\n"
     "                  9 cm beside {H}'s origin and 3.4 cm behind it: --hand-frame -0.088,-0.004,0.034,0,0,0\n"
     "                  --turn-about hand\n"
+    "    --poses-from  replay another sequence's hand motion: its T_cam_hand, times and camera (K, size)\n"
+    "                  for every frame, with --hand-frame placing the tool in its hand frame; the\n"
+    "                  shared sample's brush lies along +y of {H}, its grip about 0.1 m beside the\n"
+    "                  origin: --poses-from ../shared/samples/brush-320x240\n"
+    "                  --hand-frame -0.103,0.003,0.035,90,0,0\n"
+    "    --replay-turn the replayed motion turned about {H}'s mean place by a rotation drawn from the\n"
+    "                  seed, up to DEG about the line of sight (a third of it about the image axes);\n"
+    "                  an odd seed also replays it backwards (default 0)\n"
     "  score: first / top-5 hit rates and the scale ratio of FILE.csv against SEQ_DIR's truth\n";
 
 // `v`, the value of `option`, read as a T by std::from_chars, all of it;
@@ -97,6 +106,8 @@ int make(int argc, char** argv) {
       if (v != "grip" && v != "hand") throw std::invalid_argument("--poses is hand or grip, not " + v);
       spec.poses_in_grip = v == "grip";
     }
+    else if (k == "--poses-from") spec.poses_from = v;
+    else if (k == "--replay-turn") spec.replay_turn_deg = parse<double>(k, v);
     else if (k == "--size") {
       const auto x = v.find('x');
       if (x == std::string::npos) throw std::invalid_argument("--size is WxH, e.g. 320x240");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -54,31 +55,80 @@ Eigen::Isometry3d random_hand_frame(std::uint64_t seed) {
   return T;
 }
 
+// The replayed motion of SimSequenceSpec::poses_from: the source's poses
+// (turned and reversed as the spec asks) and times.
+struct Replay {
+  std::vector<Eigen::Isometry3d> T_cam_hand;
+  std::vector<double> t;
+  sio::CameraInfo camera;
+};
+
+Replay replay_of(const SimSequenceSpec& spec) {
+  sio::ReadOptions ro;
+  ro.check_images = false;
+  const sio::Sequence src = sio::read_sequence(spec.poses_from, ro);
+  if (src.frames.size() < 2) throw std::invalid_argument("perception_eval: " + spec.poses_from.string() + " has under 2 frames to replay");
+  Replay r;
+  r.camera = src.camera;
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
+  for (const auto& f : src.frames) {
+    Eigen::Isometry3d T;
+    T.matrix() = f.T_cam_hand;
+    r.T_cam_hand.push_back(T);
+    r.t.push_back(f.t);
+    pivot += T.translation();
+  }
+  pivot /= static_cast<double>(src.frames.size());
+  std::mt19937_64 rng(spec.seed * 6151 + 11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr double kDeg = std::numbers::pi / 180.0;
+  const double d = spec.replay_turn_deg * kDeg;
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(d * u(rng), Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(d / 3.0 * u(rng), Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(d / 3.0 * u(rng), Eigen::Vector3d::UnitY()))
+                                   .toRotationMatrix();
+  Eigen::Isometry3d about = Eigen::Isometry3d::Identity();  // the turn about the pivot, in {C}
+  about.linear() = turn;
+  about.translation() = pivot - turn * pivot;
+  for (auto& T : r.T_cam_hand) T = about * T;
+  if (spec.seed % 2 == 1) std::reverse(r.T_cam_hand.begin(), r.T_cam_hand.end());
+  return r;
+}
+
 void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec& spec) {
-  if (spec.frames < 2 || spec.duration_s <= 0) throw std::invalid_argument("perception_eval: need >= 2 frames and a duration");
+  const bool replayed = !spec.poses_from.empty();
+  const Replay replay = replayed ? replay_of(spec) : Replay{};
+  const int frames = replayed ? static_cast<int>(replay.t.size()) : spec.frames;
+  if (!replayed && (spec.frames < 2 || spec.duration_s <= 0))
+    throw std::invalid_argument("perception_eval: need >= 2 frames and a duration");
   cam::RenderConfig rc;
-  rc.width = spec.width;
-  rc.height = spec.height;
-  rc.K(0, 0) = rc.K(1, 1) = 525.0 * spec.width / 640.0;
-  rc.K(0, 2) = (spec.width - 1) / 2.0;
-  rc.K(1, 2) = (spec.height - 1) / 2.0;
+  rc.width = replayed ? replay.camera.width : spec.width;
+  rc.height = replayed ? replay.camera.height : spec.height;
+  if (replayed) {
+    rc.K = replay.camera.K;
+  } else {
+    rc.K(0, 0) = rc.K(1, 1) = 525.0 * spec.width / 640.0;
+    rc.K(0, 2) = (spec.width - 1) / 2.0;
+    rc.K(1, 2) = (spec.height - 1) / 2.0;
+  }
   rc.tool = spec.tool;
   rc.background = cam::parse_background_mode(spec.background);
   rc.seed = spec.seed;
   cam::SimRenderer renderer(rc);
   const cam::HandSweep sweep = sweep_for(spec.seed, spec.duration_s);
   const double phase = 3.0 * static_cast<double>(spec.seed % 5);
-  sio::CameraInfo camera{spec.width, spec.height, rc.K};
+  sio::CameraInfo camera{rc.width, rc.height, rc.K};
   sio::SequenceWriter writer(dir, camera);
   // The frame the poses and the truth are written in, given in {G}.
   const Eigen::Isometry3d recorded = spec.poses_in_grip ? Eigen::Isometry3d::Identity() : spec.T_grip_hand;
-  for (int i = 0; i < spec.frames; ++i) {
-    const double t = spec.duration_s * i / spec.frames;
+  for (int i = 0; i < frames; ++i) {
+    const double t = replayed ? replay.t[static_cast<std::size_t>(i)] : spec.duration_s * i / spec.frames;
     cam::RenderInput in;
     // The renderer draws the tool and the fist about the grip frame: its
-    // pose, and the recorded hand frame's.
-    const Eigen::Isometry3d swept = cam::hand_sweep_pose(t + phase, sweep);
-    in.T_cam_hand = spec.turn_about_hand ? swept * spec.T_grip_hand.inverse() : swept;
+    // pose, and the recorded hand frame's. A replayed pose is {H}'s.
+    const Eigen::Isometry3d swept =
+        replayed ? replay.T_cam_hand[static_cast<std::size_t>(i)] : cam::hand_sweep_pose(t + phase, sweep);
+    in.T_cam_hand = replayed || spec.turn_about_hand ? swept * spec.T_grip_hand.inverse() : swept;
     in.t = t + phase;
     const cam::RenderOutput out = renderer.render(in);
     sio::Frame f;

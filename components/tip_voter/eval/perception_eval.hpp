@@ -38,6 +38,17 @@ struct SimSequenceSpec {
   // frame records them. What then differs from the same images recorded in
   // {H} is only what a pipeline reads from the hand frame's origin.
   bool poses_in_grip = false;
+  // Replayed motion: each frame's T_cam_hand, time, and the camera (K and
+  // size) of another sequence, as the shared sample's renderer moved its
+  // hand, instead of the simulator's own sweep. T_grip_hand then places the
+  // tool in that sequence's hand frame, as turn_about_hand does; `frames`,
+  // `duration_s`, `width` and `height` are the replayed sequence's.
+  std::filesystem::path poses_from;
+  // With poses_from: the whole replayed motion turned by a rotation drawn
+  // from the seed, about the mean position of {H}'s origin in the camera:
+  // up to this angle about the line of sight, a third of it about each of
+  // the image's axes [deg]; and an odd seed replays the motion backwards.
+  double replay_turn_deg = 0.0;
 };
 
 // A hand frame like another robot's or renderer's, drawn from `seed`: its

@@ -3,6 +3,7 @@
 // behind, the tool turned as an exploring robot turns it.
 #include <catch2/catch.hpp>
 
+#include <numbers>
 #include <numeric>
 
 #include "perception_eval.hpp"
@@ -131,6 +132,21 @@ pe::SimSequenceSpec sample_geometry_spec(const std::string& tool, std::uint64_t 
   pe::SimSequenceSpec spec = sim_spec(tool, seed, 60, 4.0, 320, 240);
   spec.T_grip_hand.translation() = Eigen::Vector3d(-0.088, -0.004, 0.034);
   spec.turn_about_hand = true;
+  return spec;
+}
+
+// The shared sample's own hand motion, replayed (its poses, times and
+// camera), with the tool held where its renderer holds its brush: along +y
+// of {H}, the grip 10 cm beside the origin; the motion turned by up to
+// `turn_deg` about the line of sight, drawn from the seed
+// (tipflow_perception_eval make --poses-from ../shared/samples/brush-320x240
+// --hand-frame -0.103,0.003,0.035,90,0,0 --replay-turn DEG).
+pe::SimSequenceSpec sample_motion_spec(const std::string& tool, std::uint64_t seed, double turn_deg) {
+  pe::SimSequenceSpec spec = sim_spec(tool, seed, 0, 0.0);
+  spec.poses_from = TIPFLOW_SAMPLE_DIR;
+  spec.replay_turn_deg = turn_deg;
+  spec.T_grip_hand.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  spec.T_grip_hand.translation() = Eigen::Vector3d(-0.103, 0.003, 0.035);
   return spec;
 }
 
@@ -732,4 +748,49 @@ TEST_CASE("tipflow detect at 320x240 on a screwdriver held as the shared sample'
                                 "the first look's end has sides 97 mm apart near it");
   CAPTURE(s.error);
   CHECK(s.error < 0.01);
+}
+
+TEST_CASE("simulated sequences replaying the shared sample's hand motion: its poses, times and camera, the tool where its brush is") {
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.load_truth = true;
+  const sio::Sequence src = sio::read_sequence(TIPFLOW_SAMPLE_DIR, ro);
+  REQUIRE(src.truth.tip_hand.has_value());
+  const auto dir = temp_dir("accuracy_replay");
+  pe::write_sim_sequence(dir / "even", sample_motion_spec("brush", 2, 0.0));
+  pe::write_sim_sequence(dir / "odd", sample_motion_spec("brush", 3, 0.0));
+  pe::write_sim_sequence(dir / "turned", sample_motion_spec("brush", 4, 30.0));
+  const sio::Sequence a = sio::read_sequence(dir / "even", ro), b = sio::read_sequence(dir / "odd", ro),
+                      c = sio::read_sequence(dir / "turned", ro);
+  const std::size_t n = src.frames.size();
+  REQUIRE(a.frames.size() == n);
+  REQUIRE(b.frames.size() == n);
+  REQUIRE(c.frames.size() == n);
+  CHECK(a.camera.width == src.camera.width);
+  CHECK(a.camera.height == src.camera.height);
+  CHECK((a.camera.K - src.camera.K).norm() < 1e-9);
+  // The simulated brush lies where the sample's does in {H}: the same tip
+  // within 3 mm, found in every frame's truth pixel.
+  REQUIRE(a.truth.tip_hand.has_value());
+  CHECK((*a.truth.tip_hand - *src.truth.tip_hand).norm() < 0.003);
+  CHECK(truth_projects(a) > static_cast<int>(n) * 9 / 10);
+  Eigen::Vector3d mean_src = Eigen::Vector3d::Zero(), mean_turned = Eigen::Vector3d::Zero();
+  double largest_turn = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK(a.frames[i].t == src.frames[i].t);
+    CHECK(b.frames[i].t == src.frames[i].t);
+    CHECK((a.frames[i].T_cam_hand - src.frames[i].T_cam_hand).norm() < 1e-9);
+    // An odd seed plays the motion backwards.
+    CHECK((b.frames[i].T_cam_hand - src.frames[n - 1 - i].T_cam_hand).norm() < 1e-9);
+    mean_src += src.frames[i].T_cam_hand.block<3, 1>(0, 3);
+    mean_turned += c.frames[i].T_cam_hand.block<3, 1>(0, 3);
+    const Eigen::Matrix3d r = c.frames[i].T_cam_hand.block<3, 3>(0, 0) * src.frames[i].T_cam_hand.block<3, 3>(0, 0).transpose();
+    largest_turn = std::max(largest_turn, Eigen::AngleAxisd(r).angle());
+  }
+  // Turned about {H}'s mean place: that place stays, the motion turns by
+  // one rotation of at most 30 deg about the line of sight (10 about each
+  // image axis), and by some.
+  CHECK((mean_turned - mean_src).norm() < 1e-9);
+  CHECK(largest_turn * 180.0 / std::numbers::pi <= 30.0 + 10.0 + 10.0 + 1e-6);
+  CHECK(largest_turn > 1e-3);
 }
