@@ -749,7 +749,9 @@ void add_detect_options(po::options_description& desc) {
       "robust, multiscale, with --end-correction: when the images show no axis along the tool (a broad end whose "
       "rim outvotes its sides, as a cup's), fit the end's rim as a circle in the hand frame and move to its centre; "
       "and where the axis is doubtful (fewer than half the frames agree on it, or its sides near the end lie over "
-      "40 mm apart), take a rim no wider than 60 mm with 45 % of its points on edges instead (on or off)")(
+      "40 mm apart), take a rim no wider than 60 mm with 45 % of its points on edges instead; where the images "
+      "show no axis and the rim near the ray from the hand has under 45 % on edges, its normal is looked for widely "
+      "too, and that rim taken at 45 % or more (on or off)")(
       "end-profile", po::value<std::string>()->default_value("on"),
       "robust, multiscale, with --end-correction and an axis: then follow the end in each frame's own pixels: "
       "the strongest grey-level step along the projected axis near the end, and the tool's two sides just behind "
@@ -786,7 +788,8 @@ void add_detect_options(po::options_description& desc) {
       "Before those rules, what the ends are: a rim over 60 mm in radius is the fist's, no tool's end (where it "
       "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
       "axis); a rim no wider beats an axis that fewer than half the frames agree on, or whose sides near its end lie "
-      "over 40 mm apart (the fist's and the end's), in either look. Where most frames show both sides only because "
+      "over 40 mm apart (the fist's and the end's), in either look; of two such rims, one with 45 % of its points on "
+      "edges or more beats one under it by 10 points. Where most frames show both sides only because "
       "they are the fist's (over 40 mm apart), the second look is made too, and its end kept when it rests on an "
       "axis that most frames agree on, with sides no fist's and its outline in most frames (on or off)")(
       "border", po::value<double>()->default_value(0.02),
@@ -1298,6 +1301,9 @@ constexpr double kSmallFramesReach = 0.05;    // [m]
 // enlarged look's estimate was the better one by 2.7-27 mm (six screwdrivers
 // and a marker), at most 5 more where it was not.
 constexpr double kClearerEnd = 0.15;
+// Of a rim's points on edges, how many more (as a share) one look's rim
+// must have than the other look's to be the end whatever their distances.
+constexpr double kClearerRim = 0.10;
 
 // The factor of that second look; 1 where it does not apply. Its gate is
 // the first look's count of frames showing both sides, which only the move
@@ -1459,6 +1465,33 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (const std::string axis = doubtful_axis(result); tool_rim(enlarged) && !axis.empty())
     return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's " +
                 axis);
+  // Both looks' ends are rims no wider than a tool's: the one that lies
+  // on the edges at est::kRimOverAxis of its points or more is the end,
+  // against one that does not and has clearly fewer (kClearerRim), before
+  // the distance rules read from {H}'s origin. Held as the shared sample's
+  // renderer holds its brush, cups' first looks ended on circles tilted
+  // 30 deg from the rim (36-37 % on edges, 50-72 mm off) where the enlarged
+  // frames resolved the rim itself (48-54 %, 5-7 mm), nearer {H}'s origin;
+  // and the other way round, first looks on the rim (56-59 %) against
+  // enlarged circles at 31-33 % 15-38 mm farther out (twenty-second
+  // session). The distance rule took the farther both times. Within kClearerRim the distance
+  // rule still decides: on a cup in the grip frame, the first look's circle
+  // at 50 % lay 10 mm short of the enlarged one's at 44 %.
+  if (tool_rim(result) && tool_rim(enlarged)) {
+    const auto rim_text = [&](const Sink& s) {
+      return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
+             std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
+    };
+    const auto clearer = [](const Sink& a, const Sink& b) {
+      return a.rim_on_edges >= est::kRimOverAxis && b.rim_on_edges < est::kRimOverAxis &&
+             a.rim_on_edges >= b.rim_on_edges + kClearerRim;
+    };
+    if (clearer(enlarged, result))
+      return take("the enlarged frames' end is " + rim_text(enlarged) + ", the first look's " + rim_text(result));
+    if (clearer(result, enlarged))
+      return keep_first("the first look's end is " + rim_text(result) + ", the enlarged frames' " +
+                        rim_text(enlarged));
+  }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);
   std::ostringstream what;

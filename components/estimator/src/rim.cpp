@@ -41,10 +41,6 @@ constexpr int kTubeSteps = 16;        // the lip's grid: tube radii kMaxTube * i
 constexpr int kLipRadiusSteps = 4;    // with circle radii (1 + kLipRadiusStep * j) times the thin circle's,
 constexpr double kLipRadiusStep = 0.01;  // |j| <= kLipRadiusSteps
 constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
-// The share of a rim's points on edges for it to replace a doubtful axis
-// (fit_rim itself needs 30 %): the cups' own rims lay at 38-62 %, the
-// fist's and the other wrong circles at 30-39 % (twentieth session).
-constexpr double kRimOverAxis = 0.45;
 // Of the voter's radius: where the rim fitted from it beside a doubtful
 // axis is the fist's, the rim is looked for from these too (the voter's
 // disc takes in the fist with a cup's end, 58-81 mm on a cup of 40 mm held
@@ -430,13 +426,13 @@ std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& c
 // well over the share of its points on edges that fit_rim needs.
 bool replaces_axis(const std::optional<Rim>& r) { return r && !fist_wide(*r) && r->on_edges >= kRimOverAxis; }
 
-// The rim beside a doubtful axis, its normal looked for widely about the
-// ray from the hand (the axis the ray stands for is in doubt, and the
-// acceptance is strict): fitted from the voter's radius, and where that
-// one is as wide as a fist, from kSmallerRimStarts of it (one thread
-// each), the best of those that replace the axis.
-std::optional<Rim> rim_beside_axis(const Camera& camera, const std::vector<EdgeFrame>& frames,
-                                   const Estimate& estimate) {
+// The rim looked for widely about the ray from the hand, where the axis
+// that ray stands for is in doubt and the acceptance is strict (beside a
+// doubtful axis; or where the images show no axis and the rim near the ray
+// falls short): fitted from the voter's radius, and where that one is as
+// wide as a fist, from kSmallerRimStarts of it (one thread each), the best
+// of those that pass replaces_axis.
+std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate) {
   auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
   if (replaces_axis(rim)) return rim;
   // Smaller starts only where the circle from the voter's radius is the
@@ -519,11 +515,11 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // where the rim fit finds a circle no wider than a tool's with well over
   // the share of its points on edges that it needs (kRimOverAxis), the rim
   // is the end; fitted from the voter's radius and, where that circle is
-  // the fist's, from smaller starts (rim_beside_axis). Tipflow's robust
+  // the fist's, from smaller starts (wide_rim). Tipflow's robust
   // mode, beyond the paper; measured in docs/results-perception.md,
   // twentieth and twenty-first sessions.
   if (found && options.rim && doubtful_axis(*found, static_cast<int>(frames.size()))) {
-    if (auto rim = rim_beside_axis(camera, frames, estimate))
+    if (auto rim = wide_rim(camera, frames, estimate))
       return to_rim(std::move(*rim), "the axis from the images [" + vector_text(found->axis) + "] is doubtful (" +
                                          std::to_string(found->frames) + " of " + std::to_string(frames.size()) +
                                          " frames agree; the sides near the end " +
@@ -574,6 +570,25 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
       return c;
     }
   }
+  // The ray from {H}'s origin through the disc centre is the cup's axis
+  // only where the tool points from that origin: held as the shared
+  // sample's renderer holds its brush, 10 cm beside it, the cups' rim
+  // normals lay 46-49 deg from the ray, out of the near-ray search, whose
+  // best circles (31-37 % on edges) were tilted 30 deg and 50-78 mm off.
+  // Where the near-ray rim falls short of kRimOverAxis, the normal is
+  // looked for widely too, and that rim taken only when it reaches it: the
+  // wide search accepted at fit_rim's own 30 % found wrong circles
+  // (twenty-first session). Tipflow's robust mode, beyond the paper
+  // (docs/results-perception.md, twenty-second session).
+  if (!replaces_axis(r))
+    if (auto wide = wide_rim(camera, frames, estimate)) {
+      const std::string near_ray =
+          r ? "the rim near the ray lies on the edges at only " +
+                  std::to_string(static_cast<int>(std::floor(100 * r->on_edges))) +
+                  " % of its points" + (fist_wide(*r) ? ", as wide as a fist" : "")
+            : "no rim near the ray";
+      return to_rim(std::move(*wide), end_why + "; " + near_ray + ", its normal looked for widely");
+    }
   if (!r) {
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;

@@ -135,6 +135,17 @@ pe::SimSequenceSpec sample_geometry_spec(const std::string& tool, std::uint64_t 
   return spec;
 }
 
+// A 60-frame 320x240 sequence turned about a random hand frame's origin
+// 4-12 cm beside the grip, that frame keeping the grip's orientation
+// (tipflow_perception_eval make --hand-frame random --turn-about hand).
+pe::SimSequenceSpec turned_spec(const std::string& tool, std::uint64_t seed) {
+  pe::SimSequenceSpec spec = sim_spec(tool, seed, 60, 4.0, 320, 240);
+  spec.T_grip_hand = pe::random_hand_frame(seed);
+  spec.T_grip_hand.linear().setIdentity();
+  spec.turn_about_hand = true;
+  return spec;
+}
+
 // The shared sample's own hand motion, replayed (its poses, times and
 // camera), with the tool held where its renderer holds its brush: along +y
 // of {H}, the grip 10 cm beside the origin; the motion turned by up to
@@ -633,11 +644,7 @@ TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside i
   // and the rules read from {H}'s origin (5 mm farther, 14 deg) took it.
   // The rim fitted beside that doubtful axis (correct_end) now puts the
   // enlarged look on the rim too; a rim against such an axis would beat it.
-  pe::SimSequenceSpec spec = sim_spec("cup", 165, 60, 4.0, 320, 240);
-  spec.T_grip_hand = pe::random_hand_frame(165);
-  spec.T_grip_hand.linear().setIdentity();
-  spec.turn_about_hand = true;
-  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", spec, "is doubtful (12 of 59 frames agree");
+  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", turned_spec("cup", 165), "is doubtful (12 of 59 frames agree");
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
@@ -793,4 +800,38 @@ TEST_CASE("simulated sequences replaying the shared sample's hand motion: its po
   CHECK((mean_turned - mean_src).norm() < 1e-9);
   CHECK(largest_turn * 180.0 / std::numbers::pi <= 30.0 + 10.0 + 10.0 + 1e-6);
   CHECK(largest_turn > 1e-3);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the enlarged frames' clearer rim") {
+  // The sample's own hand motion, the cup held where its brush is. The ray
+  // from {H}'s origin, 10 cm beside the cup, lies 49 deg from the cup's
+  // axis: the rim looked for near it was a circle tilted 30 deg (36 % of
+  // its points on edges, 72 mm off). In the enlarged frames the rim looked
+  // for widely is the cup's own (54 %), nearer {H}'s origin, which the
+  // distance rule refused; the rim clearly more on the edges is the end.
+  const Noted c = detect_noting("accuracy_replay_rim_enlarged", "cup", sample_motion_spec("cup", 302, 25.0),
+                                "the enlarged frames' end is a rim 39 mm in radius on the edges at 54 %");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.01);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the first look's clearer rim") {
+  // The other way round: the first look's rim is the cup's own (56 % of
+  // its points on edges), the enlarged frames' a 57 mm circle at 33 %
+  // lying 15 mm farther from {H}'s origin, which the distance rule took
+  // (71.8 mm off).
+  const Noted c = detect_noting("accuracy_replay_rim_first", "cup", sample_motion_spec("cup", 305, 40.0),
+                                "the first look's end is a rim 39 mm in radius on the edges at 56 %");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside it: no axis, the rim's normal looked for widely") {
+  // The images show no axis along the cup; the rim looked for within 45 deg
+  // of the ray from {H}'s origin lies on the edges at 33 % of its points
+  // (9.1 mm off). Looked for widely, the cup's own rim lies on them at 53 %.
+  const Noted c = detect_noting("accuracy_rim_no_axis_wide", "cup", turned_spec("cup", 167),
+                                "the rim near the ray lies on the edges at only 33 % of its points, its normal looked for widely");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
 }

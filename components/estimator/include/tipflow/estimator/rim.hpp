@@ -45,6 +45,13 @@ struct Rim {
 inline constexpr double kFistRimRadius = 0.06;
 inline bool fist_wide(const Rim& r) { return r.radius > kFistRimRadius; }
 
+// The share of a rim's points on edges for it to count as clearly the
+// end's (fit_rim itself needs 30 %): to replace a doubtful axis, to be
+// taken from the wide search where the images show no axis, and to beat
+// another look's rim. The cups' own rims lay at 38-62 %, the fist's and
+// the other wrong circles at 30-39 % (twentieth session).
+inline constexpr double kRimOverAxis = 0.45;
+
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
 // radius `radius` [m]): a circle whose centre lies within 1.5 radii of c,
 // whose normal is within 45 degrees of the ray from the hand through c
@@ -122,7 +129,12 @@ struct EndOptions {
 // than a tool's with at least 45 % of its points on edges replaces the
 // axis's end: the across-the-cup axis that passes the 45 degree test in a
 // hand frame beside a cup, and a bottle's mouth (twentieth and twenty-first
-// sessions).
+// sessions). Where the images show no axis and the rim looked for near the
+// ray has under 45 % of its points on edges (or is as wide as a fist, with
+// no axis found again), the normal is looked for widely as well, and that
+// rim taken when it has 45 % or more: held as the shared sample's renderer
+// holds its brush, a cup's rim normal lies 46-49 degrees from the ray
+// (twenty-second session).
 struct EndCorrection {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();  // the disc centre, {H} [m]
   Eigen::Vector3d to = Eigen::Vector3d::Zero();    // the tool's end, {H} [m]
