@@ -582,11 +582,13 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // (docs/results-perception.md, twenty-second session).
   if (!replaces_axis(r))
     if (auto wide = wide_rim(camera, frames, estimate)) {
-      const std::string near_ray =
-          r ? "the rim near the ray lies on the edges at only " +
-                  std::to_string(static_cast<int>(std::floor(100 * r->on_edges))) +
-                  " % of its points" + (fist_wide(*r) ? ", as wide as a fist" : "")
-            : "no rim near the ray";
+      std::string near_ray = "no rim near the ray";
+      if (r && fist_wide(*r))
+        near_ray = "the rim near the ray, " + std::to_string(std::lround(r->radius * 1000)) +
+                   " mm in radius, is as wide as a fist";
+      else if (r)
+        near_ray = "the rim near the ray lies on the edges at only " +
+                   std::to_string(static_cast<int>(std::floor(100 * r->on_edges))) + " % of its points";
       return to_rim(std::move(*wide), end_why + "; " + near_ray + ", its normal looked for widely");
     }
   if (!r) {
