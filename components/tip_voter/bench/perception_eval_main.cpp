@@ -51,7 +51,8 @@ constexpr const char* kUsage =
     "                  for every frame, with --hand-frame placing the tool in its hand frame; the\n"
     "                  shared sample's brush lies along +y of {H}, its grip about 0.1 m beside the\n"
     "                  origin: --poses-from ../shared/samples/brush-320x240\n"
-    "                  --hand-frame -0.103,0.003,0.035,90,0,0\n"
+    "                  --hand-frame -0.103,0.003,0.035,90,0,0 (--frames, --duration, --size and\n"
+    "                  --turn-about do not apply)\n"
     "    --replay-turn the replayed motion turned about {H}'s mean place by a rotation drawn from the\n"
     "                  seed, up to DEG about the line of sight (a third of it about the image axes);\n"
     "                  an odd seed also replays it backwards (default 0)\n"
@@ -90,8 +91,12 @@ int make(int argc, char** argv) {
   std::vector<std::string> seeds{"1", "2"};
   pe::SimSequenceSpec spec;
   if ((argc - 3) % 2 != 0) throw std::invalid_argument(std::string("option ") + argv[argc - 1] + " has no value");
+  std::vector<std::string> sweep_options;  // given, and meaningless with --poses-from
+  bool turn_given = false;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
+    if (k == "--frames" || k == "--duration" || k == "--size" || k == "--turn-about") sweep_options.push_back(k);
+    if (k == "--replay-turn") turn_given = true;
     if (k == "--tools") tools = split(v);
     else if (k == "--seeds") seeds = split(v);
     else if (k == "--frames") spec.frames = parse<int>(k, v);
@@ -115,6 +120,12 @@ int make(int argc, char** argv) {
       spec.height = parse<int>(k, v.substr(x + 1));
     } else throw std::invalid_argument("unknown option " + k);
   }
+  if (!spec.poses_from.empty() && !sweep_options.empty())
+    throw std::invalid_argument(sweep_options.front() + " does not apply with --poses-from: the frames, their times, "
+                                "the camera and the motion are the replayed sequence's");
+  if (spec.poses_from.empty() && turn_given) throw std::invalid_argument("--replay-turn needs --poses-from");
+  if (spec.replay_turn_deg < 0 || spec.replay_turn_deg > 180)
+    throw std::invalid_argument("--replay-turn is an angle of 0-180 deg");
   for (const auto& tool : tools)
     for (const auto& seed : seeds) {
       spec.tool = tool;
