@@ -1318,6 +1318,8 @@ double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
 // wider (a broad end's: a cup's).
 bool fist_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius > est::kFistRimRadius; }
 bool tool_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius <= est::kFistRimRadius; }
+// A tool's rim on the edges at est::kClearRimShare of its points or more.
+bool clear_rim(const Sink& s) { return s.rim_on_edges >= 0 && est::clear_rim(s.rim_radius, s.rim_on_edges); }
 // The end rests on an axis whose two sides near it lie as far apart as the
 // fist and a tool's end (est::kMaxEndWidth).
 bool fist_sides(const Sink& s) { return s.axis_frames >= 0 && est::fist_wide(s.end_sides_width); }
@@ -1465,26 +1467,25 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (const std::string axis = doubtful_axis(result); tool_rim(enlarged) && !axis.empty())
     return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's " +
                 axis);
-  // Both looks' ends are rims no wider than a tool's: the one that lies
-  // on the edges at est::kRimOverAxis of its points or more is the end,
-  // against one that does not and has clearly fewer (kClearerRim), before
-  // the distance rules read from {H}'s origin. Held as the shared sample's
+  // Both looks' ends are rims no wider than a tool's: a clear rim (on the
+  // edges at est::kClearRimShare of its points or more) is the end, against
+  // one that is not and has clearly fewer (kClearerRim), before the
+  // distance rules read from {H}'s origin. Held as the shared sample's
   // renderer holds its brush, cups' first looks ended on circles tilted
   // 30 deg from the rim (36-37 % on edges, 50-72 mm off) where the enlarged
   // frames resolved the rim itself (48-54 %, 5-7 mm), nearer {H}'s origin;
   // and the other way round, first looks on the rim (56-59 %) against
   // enlarged circles at 31-33 % 15-38 mm farther out (twenty-second
-  // session). The distance rule took the farther both times. Within kClearerRim the distance
-  // rule still decides: on a cup in the grip frame, the first look's circle
-  // at 50 % lay 10 mm short of the enlarged one's at 44 %.
+  // session). The distance rule took the farther both times. Within
+  // kClearerRim it still decides: on a cup in the grip frame, the first
+  // look's circle at 50 % lay 10 mm short of the enlarged one's at 44 %.
   if (tool_rim(result) && tool_rim(enlarged)) {
     const auto rim_text = [&](const Sink& s) {
       return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
              std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
     };
     const auto clearer = [](const Sink& a, const Sink& b) {
-      return a.rim_on_edges >= est::kRimOverAxis && b.rim_on_edges < est::kRimOverAxis &&
-             a.rim_on_edges >= b.rim_on_edges + kClearerRim;
+      return clear_rim(a) && !clear_rim(b) && a.rim_on_edges >= b.rim_on_edges + kClearerRim;
     };
     if (clearer(enlarged, result))
       return take("the enlarged frames' end is " + rim_text(enlarged) + ", the first look's " + rim_text(result));

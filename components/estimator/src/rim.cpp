@@ -422,19 +422,15 @@ std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& c
   return out;
 }
 
-// A rim that may replace a doubtful axis's end: no wider than a tool's, with
-// well over the share of its points on edges that fit_rim needs.
-bool replaces_axis(const std::optional<Rim>& r) { return r && !fist_wide(*r) && r->on_edges >= kRimOverAxis; }
-
 // The rim looked for widely about the ray from the hand, where the axis
 // that ray stands for is in doubt and the acceptance is strict (beside a
 // doubtful axis; or where the images show no axis and the rim near the ray
 // falls short): fitted from the voter's radius, and where that one is as
 // wide as a fist, from kSmallerRimStarts of it (one thread each), the best
-// of those that pass replaces_axis.
+// of those that are clear rims (clear_rim).
 std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate) {
   auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
-  if (replaces_axis(rim)) return rim;
+  if (rim && clear_rim(*rim)) return rim;
   // Smaller starts only where the circle from the voter's radius is the
   // fist's: the sign that the disc took the fist in. Elsewhere they found a
   // 9 mm circle on a marker, its normal 68 deg from the ray.
@@ -443,7 +439,7 @@ std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& 
   for (const double f : kSmallerRimStarts) radii.push_back(f * estimate.tip_radius);
   std::optional<Rim> best;
   for (auto& [r, why] : fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::wide))
-    if (replaces_axis(r) && (!best || r->cost < best->cost)) best = std::move(r);
+    if (r && clear_rim(*r) && (!best || r->cost < best->cost)) best = std::move(r);
   return best;
 }
 
@@ -513,7 +509,7 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // near the end lie as far apart as the fist and a tool's end, may run
   // across a broad end (a cup's rim seen from the side; a bottle's mouth):
   // where the rim fit finds a circle no wider than a tool's with well over
-  // the share of its points on edges that it needs (kRimOverAxis), the rim
+  // the share of its points on edges that it needs (kClearRimShare), the rim
   // is the end; fitted from the voter's radius and, where that circle is
   // the fist's, from smaller starts (wide_rim). Tipflow's robust
   // mode, beyond the paper; measured in docs/results-perception.md,
@@ -575,12 +571,12 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // sample's renderer holds its brush, 10 cm beside it, the cups' rim
   // normals lay 46-49 deg from the ray, out of the near-ray search, whose
   // best circles (31-37 % on edges) were tilted 30 deg and 50-78 mm off.
-  // Where the near-ray rim falls short of kRimOverAxis, the normal is
+  // Where the near-ray rim is no clear rim (clear_rim), the normal is
   // looked for widely too, and that rim taken only when it reaches it: the
   // wide search accepted at fit_rim's own 30 % found wrong circles
   // (twenty-first session). Tipflow's robust mode, beyond the paper
   // (docs/results-perception.md, twenty-second session).
-  if (!replaces_axis(r))
+  if (!r || !clear_rim(*r))
     if (auto wide = wide_rim(camera, frames, estimate)) {
       std::string near_ray = "no rim near the ray";
       if (r && fist_wide(*r))

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <cstdlib>
 #include <iostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -91,12 +92,10 @@ int make(int argc, char** argv) {
   std::vector<std::string> seeds{"1", "2"};
   pe::SimSequenceSpec spec;
   if ((argc - 3) % 2 != 0) throw std::invalid_argument(std::string("option ") + argv[argc - 1] + " has no value");
-  std::vector<std::string> sweep_options;  // given, and meaningless with --poses-from
-  bool turn_given = false;
+  std::set<std::string> given;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--frames" || k == "--duration" || k == "--size" || k == "--turn-about") sweep_options.push_back(k);
-    if (k == "--replay-turn") turn_given = true;
+    given.insert(k);
     if (k == "--tools") tools = split(v);
     else if (k == "--seeds") seeds = split(v);
     else if (k == "--frames") spec.frames = parse<int>(k, v);
@@ -120,10 +119,15 @@ int make(int argc, char** argv) {
       spec.height = parse<int>(k, v.substr(x + 1));
     } else throw std::invalid_argument("unknown option " + k);
   }
-  if (!spec.poses_from.empty() && !sweep_options.empty())
-    throw std::invalid_argument(sweep_options.front() + " does not apply with --poses-from: the frames, their times, "
-                                "the camera and the motion are the replayed sequence's");
-  if (spec.poses_from.empty() && turn_given) throw std::invalid_argument("--replay-turn needs --poses-from");
+  // With --poses-from the frames, their times, the camera and the motion
+  // are the replayed sequence's: the sweep's own options do not apply.
+  if (given.count("--poses-from"))
+    for (const char* sweep_only : {"--frames", "--duration", "--size", "--turn-about"})
+      if (given.count(sweep_only))
+        throw std::invalid_argument(std::string(sweep_only) + " does not apply with --poses-from: the frames, their "
+                                    "times, the camera and the motion are the replayed sequence's");
+  if (given.count("--replay-turn") && !given.count("--poses-from"))
+    throw std::invalid_argument("--replay-turn needs --poses-from");
   if (spec.replay_turn_deg < 0 || spec.replay_turn_deg > 180)
     throw std::invalid_argument("--replay-turn is an angle of 0-180 deg");
   for (const auto& tool : tools)

@@ -644,7 +644,8 @@ TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside i
   // and the rules read from {H}'s origin (5 mm farther, 14 deg) took it.
   // The rim fitted beside that doubtful axis (correct_end) now puts the
   // enlarged look on the rim too; a rim against such an axis would beat it.
-  const Noted c = detect_noting("accuracy_rim_weak_axis", "cup", turned_spec("cup", 165), "is doubtful (12 of 59 frames agree");
+  const Noted c =
+      detect_noting("accuracy_rim_weak_axis", "cup", turned_spec("cup", 165), "is doubtful (12 of 59 frames agree");
   CAPTURE(c.error);
   CHECK(c.error < 0.01);
 }
@@ -777,12 +778,16 @@ TEST_CASE("simulated sequences replaying the shared sample's hand motion: its po
   CHECK(a.camera.height == src.camera.height);
   CHECK((a.camera.K - src.camera.K).norm() < 1e-9);
   // The simulated brush lies where the sample's does in {H}: the same tip
-  // within 3 mm, found in every frame's truth pixel.
+  // within 3 mm, each visible frame's truth pixel its projection, and most
+  // frames showing it.
   REQUIRE(a.truth.tip_hand.has_value());
   CHECK((*a.truth.tip_hand - *src.truth.tip_hand).norm() < 0.003);
   CHECK(truth_projects(a) > static_cast<int>(n) * 9 / 10);
   Eigen::Vector3d mean_src = Eigen::Vector3d::Zero(), mean_turned = Eigen::Vector3d::Zero();
-  double largest_turn = 0.0;
+  const auto turn_of = [&](std::size_t i) -> Eigen::Matrix3d {
+    return c.frames[i].T_cam_hand.block<3, 3>(0, 0) * src.frames[i].T_cam_hand.block<3, 3>(0, 0).transpose();
+  };
+  const Eigen::Matrix3d turn = turn_of(0);
   for (std::size_t i = 0; i < n; ++i) {
     CHECK(a.frames[i].t == src.frames[i].t);
     CHECK(b.frames[i].t == src.frames[i].t);
@@ -791,15 +796,16 @@ TEST_CASE("simulated sequences replaying the shared sample's hand motion: its po
     CHECK((b.frames[i].T_cam_hand - src.frames[n - 1 - i].T_cam_hand).norm() < 1e-9);
     mean_src += src.frames[i].T_cam_hand.block<3, 1>(0, 3);
     mean_turned += c.frames[i].T_cam_hand.block<3, 1>(0, 3);
-    const Eigen::Matrix3d r = c.frames[i].T_cam_hand.block<3, 3>(0, 0) * src.frames[i].T_cam_hand.block<3, 3>(0, 0).transpose();
-    largest_turn = std::max(largest_turn, Eigen::AngleAxisd(r).angle());
+    CHECK((turn_of(i) - turn).norm() < 1e-6);  // one rotation for the whole motion (the file keeps 9 digits)
   }
-  // Turned about {H}'s mean place: that place stays, the motion turns by
-  // one rotation of at most 30 deg about the line of sight (10 about each
-  // image axis), and by some.
+  // Turned about {H}'s mean place: that place stays, and the motion turns
+  // by one rotation of at most 30 deg about the line of sight and 10 about
+  // each image axis, and by some.
+  const double turn_deg = Eigen::AngleAxisd(turn).angle() * 180.0 / std::numbers::pi;
+  CAPTURE(turn_deg);
   CHECK((mean_turned - mean_src).norm() < 1e-9);
-  CHECK(largest_turn * 180.0 / std::numbers::pi <= 30.0 + 10.0 + 10.0 + 1e-6);
-  CHECK(largest_turn > 1e-3);
+  CHECK(turn_deg <= 30.0 + 10.0 + 10.0 + 1e-6);
+  CHECK(turn_deg > 0.1);
 }
 
 TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the enlarged frames' clearer rim") {

@@ -50,7 +50,13 @@ inline bool fist_wide(const Rim& r) { return r.radius > kFistRimRadius; }
 // taken from the wide search where the images show no axis, and to beat
 // another look's rim. The cups' own rims lay at 38-62 %, the fist's and
 // the other wrong circles at 30-39 % (twentieth session).
-inline constexpr double kRimOverAxis = 0.45;
+inline constexpr double kClearRimShare = 0.45;
+// A clear rim: no wider than a tool's end, and on the edges at
+// kClearRimShare of its points or more.
+inline bool clear_rim(double radius, double on_edges) {
+  return radius <= kFistRimRadius && on_edges >= kClearRimShare;
+}
+inline bool clear_rim(const Rim& r) { return clear_rim(r.radius, r.on_edges); }
 
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
 // radius `radius` [m]): a circle whose centre lies within 1.5 radii of c,
