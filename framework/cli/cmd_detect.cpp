@@ -242,6 +242,7 @@ struct DetectOptions {
   bool end_relook = true;   // few frames agree on the axis: re-detect from the end it gave (--end-relook)
   est::Config estimate;  // the internal estimates' model: the prior's body volumes (--robot-yaml)
   int max_width = 0;      // 0: full size (within msg::Image)
+  int max_edges = 0;      // edges edge motion keeps per frame; 0: edges_kept's rule
   double upscale = 1.0;   // frames enlarged by this before max_width (the second look at small frames)
   bool small_frames_look = true;  // robust, multi-scale: that second look (--small-frames)
   double motion_px = 8.0;  // robust: above this median motion per frame, search wider (then scale down)
@@ -277,10 +278,44 @@ constexpr double kPriorWidth = 640.0;  // --prior-radius and --prior-sigma are p
 // half-resolution search detect asks for on top of it: +-23 px in all.
 const int kSearchRadius = tipflow::edge_motion::Params{}.search_radius;
 constexpr int kMaxCoarse = 8;
+// Edge motion keeps at most max_edges of Canny's edges per frame, evenly in
+// raster order (its default, 1000, meets the paper pipeline's per-frame cost
+// target at 640x480). The robust multi-scale mode's later steps read the
+// tool from those edges: its axis, its two sides, where its outline ends, a
+// rim. A tool seen at twice the width has twice the edge pixels along its
+// outline, and the frame as a whole about three times as many (the
+// simulation's scenes: 5,900 at 320x240, 17,000 at 640x480), so a fixed 1000
+// leaves a 640 px frame's tool about half the edges the same tool has at
+// 320 px: on the shared sample's motion at 640x480, 18-22 of the frames
+// agreed on a bottle's axis where 34-37 did at half the size, and bottles
+// ended 10-17 mm across their mouths. Frames under 640 px wide get a second
+// look at more pixels (--small-frames, look_again_enlarged), which finds
+// what the first look's edges lose; frames 640 px wide or more get none, and
+// there robust multi-scale keeps kEdgesPerWidth edges per pixel of the width
+// (the sequence's own, or the working width where the frames are scaled
+// down): 2000 at 640x480. Measured in docs/results-perception.md, twenty-
+// third session: on the sample's motion at 640x480, 9 -> 15 of 20 within 10
+// mm; with 4000 edges 16, but the eval's screwdriver and cup lost (their
+// sides and outline read among twice the texture edges); more edges at
+// 480x360 (1500) and 320x240 (2000), beside the second look, lost. Edge-max
+// reads no tool's end and keeps edge motion's default: with 2000, its robust
+// estimates in tipflow eval went from 6.7 to 15.0 px on the bottle.
+constexpr double kEdgesPerWidth = 1000.0 / 320.0;
+const int kDefaultMaxEdges = tipflow::edge_motion::Params{}.max_edges;
+
+// The edges edge motion keeps per frame: --max-edges, or in robust
+// multi-scale mode the rule above, for frames `seq_width` px wide detected at
+// `working_width` px; 0: edge motion's own default.
+int edges_kept(const DetectOptions& o, int seq_width, int working_width) {
+  if (o.max_edges > 0) return o.max_edges;
+  if (!o.robust || o.detector != "tip_voter" || seq_width < kPriorWidth) return 0;
+  const int seen = std::min(seq_width, working_width);
+  return std::max(kDefaultMaxEdges, static_cast<int>(std::lround(kEdgesPerWidth * seen)));
+}
 
 // The graph of one pass. Paper: no pose anywhere, one candidate. Robust: the
 // pose feeds the gate and the detector; pass 2 adds the fixed estimate.
-std::string detect_graph(const DetectOptions& o, int width, const std::string& sink,
+std::string detect_graph(const DetectOptions& o, int width, int max_edges, const std::string& sink,
                          const std::optional<Eigen::Vector3d>& tip, bool keep_edges, bool record,
                          const std::string& replay) {
   std::ostringstream g;
@@ -296,6 +331,7 @@ std::string detect_graph(const DetectOptions& o, int width, const std::string& s
       << ", max_width: " << o.max_width << ", upscale: " << o.upscale << "}}\n";
     g << "  edges: {type: edge_motion, params: {gate: " << (o.robust ? "true" : "false");
     if (o.coarse_radius > 0) g << ", coarse_search_radius: " << o.coarse_radius;
+    if (max_edges > 0) g << ", max_edges: " << max_edges;
     g << "}}\n";
   } else {
     g << "  replay: {type: detect_edge_replay, params: {recording: " << quoted(replay) << "}}\n";
@@ -363,7 +399,11 @@ Sink run_pass(const DetectOptions& o, const po::variables_map& vm, const sio::Se
   // recording): their settings took effect in the pass that recorded.
   if (replay)
     std::erase_if(lo.sets, [](const std::string& s) { return s.starts_with("camera.") || s.starts_with("edges."); });
-  const std::string text = detect_graph(o, fitted.width, id, tip, keep_edges, sink.recording != nullptr,
+  const int max_edges = edges_kept(o, seq.camera.width, fitted.width);
+  if (!replay && max_edges > 0 && max_edges != kDefaultMaxEdges)
+    std::cerr << "tipflow detect" << (label.empty() ? "" : " (" + label + ")") << ": edge motion keeps " << max_edges
+              << " edges per frame\n";
+  const std::string text = detect_graph(o, fitted.width, max_edges, id, tip, keep_edges, sink.recording != nullptr,
                                         replay ? replay_id : std::string());
   const ResolvedGraph graph = resolve_graph(parse_graph(text, "detect-graph", lo), registry);
   RunOptions ro;
@@ -799,6 +839,10 @@ void add_detect_options(po::options_description& desc) {
       "max-width", po::value<int>()->default_value(0),
       "detect on frames resized to at most this width (0 = full size); detections are always written in the "
       "sequence's own pixels")(
+      "max-edges", po::value<int>()->default_value(0),
+      "edges that edge motion keeps per frame (of Canny's, evenly in raster order); 0 = robust multi-scale, frames "
+      "640 px wide or more (which get no second look, --small-frames): 1000 per 320 px of the width they are detected at "
+      "(2000 at 640x480, never under 1000); else edge motion's 1000")(
       "motion-px", po::value<double>()->default_value(8.0),
       "robust: where the hand's median motion between frames, predicted from the poses, exceeds this [px], block "
       "matching (+-7 px) searches a half-resolution level first, up to +-23 px; beyond, the frames are also scaled "
@@ -807,7 +851,7 @@ void add_detect_options(po::options_description& desc) {
       "write one overlay PNG per frame here: edges coloured by weight, candidates, the tip circle at its scale")(
       "set", po::value<std::vector<std::string>>()->composing(),
       "COMPONENT.KEY=VALUE for the detection graph (components camera, edges, tip; not the camera's max_width, "
-      "upscale, path or backend, which are detect's own), e.g. --set tip.r_min=5")(
+      "upscale, path or backend, nor edges.max_edges, which are detect's own), e.g. --set tip.r_min=5")(
       "progress", po::value<std::string>()->default_value("auto"), "progress bar on stderr: auto (a terminal), on, off");
   add_plugin_options(desc);
 }
@@ -835,6 +879,8 @@ DetectOptions options_from(const po::variables_map& vm) {
   o.estimate.body = robot_hand_body(vm, "detect");
   o.max_width = vm["max-width"].as<int>();
   if (o.max_width < 0 || (o.max_width > 0 && o.max_width < 64)) throw std::invalid_argument("--max-width is 0 or at least 64");
+  o.max_edges = vm["max-edges"].as<int>();
+  if (o.max_edges < 0) throw std::invalid_argument("--max-edges must be 0 (the default rule) or a number of edges");
   o.motion_px = vm["motion-px"].as<double>();
   if (!(o.motion_px >= 0)) throw std::invalid_argument("--motion-px must be >= 0");
   o.fuse_edge_max = on_off(vm, "fuse-edge-max");
@@ -852,12 +898,16 @@ DetectOptions options_from(const po::variables_map& vm) {
   if (vm.count("set")) o.sets = vm["set"].as<std::vector<std::string>>();
   // The frames' size is detect's to choose: it maps the rows back to the
   // sequence's pixels by it, and a size set behind its back would shift them.
-  for (const auto& s : o.sets)
+  for (const auto& s : o.sets) {
     for (const char* key : {"camera.max_width=", "camera.upscale=", "camera.path=", "camera.backend="})
       if (s.starts_with(key))
         throw std::invalid_argument("--set " + s + ": " + std::string(key, std::strlen(key) - 1) +
                                     " is tipflow detect's own (the frames' size and source; use --max-width, "
                                     "--small-frames or SEQ_DIR)");
+    if (s.starts_with("edges.max_edges="))
+      throw std::invalid_argument("--set " + s + ": edges.max_edges is tipflow detect's own (it depends on the "
+                                  "frames' width); use --max-edges");
+  }
   const std::string p = vm["progress"].as<std::string>();
   if (p != "auto" && p != "on" && p != "off") throw std::invalid_argument("--progress is auto, on or off");
   o.progress = p == "on" || (p == "auto" && isatty(STDERR_FILENO));

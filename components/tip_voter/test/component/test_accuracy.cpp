@@ -79,18 +79,18 @@ Again detect_and_estimate_again(const SimDetection& d, const std::filesystem::pa
 }
 
 // A simulated sequence of `spec` in a fresh directory `dir_name`, `tipflow
-// detect` run on it (default options), its report checked for `note`, and
-// the 3D error [m] of the estimate from its detections.
+// detect` run on it (default options, or `args`), its report checked for
+// `note`, and the 3D error [m] of the estimate from its detections.
 struct Noted {
   std::filesystem::path dir;
   SimDetection d;
   double error = 0;
 };
 Noted detect_noting(const std::string& dir_name, const std::string& name, const pe::SimSequenceSpec& spec,
-                    const std::string& note) {
+                    const std::string& note, const std::string& args = "") {
   Noted n{temp_dir(dir_name), {}, 0};
   std::string output;
-  n.d = detect_sim(n.dir, name, spec, "", &output);
+  n.d = detect_sim(n.dir, name, spec, args, &output);
   INFO(output);
   CHECK(output.find(note) != std::string::npos);
   n.error = estimate_error(n.d.seq, n.d.csv, n.dir / (name + ".yaml"));
@@ -159,6 +159,36 @@ pe::SimSequenceSpec sample_motion_spec(const std::string& tool, std::uint64_t se
   spec.T_grip_hand.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
   spec.T_grip_hand.translation() = Eigen::Vector3d(-0.103, 0.003, 0.035);
   return spec;
+}
+
+// The shared sample's poses and times, its camera twice the size (K scaled
+// about the pixel centres' convention, blank frames): a source for replaying
+// its motion at 640x480 (as tipflow_perception_eval make --poses-from a
+// sample scaled twice).
+std::filesystem::path sample_motion_640(const std::filesystem::path& dir) {
+  namespace sio = tipflow::sequence_io;
+  sio::ReadOptions ro;
+  ro.check_images = false;
+  const sio::Sequence src = sio::read_sequence(TIPFLOW_SAMPLE_DIR, ro);
+  sio::CameraInfo camera = src.camera;
+  camera.width *= 2;
+  camera.height *= 2;
+  camera.K(0, 0) *= 2;
+  camera.K(0, 1) *= 2;
+  camera.K(1, 1) *= 2;
+  camera.K(0, 2) = (camera.K(0, 2) + 0.5) * 2 - 0.5;
+  camera.K(1, 2) = (camera.K(1, 2) + 0.5) * 2 - 0.5;
+  sio::SequenceWriter w(dir, camera);
+  const cv::Mat blank(camera.height, camera.width, CV_8UC1, cv::Scalar(0));
+  for (const auto& f : src.frames) {  // the truth's pixels left out: they are the sample's
+    sio::Frame g;
+    g.t = f.t;
+    g.T_cam_hand = f.T_cam_hand;
+    g.joints = f.joints;
+    w.add(g, blank);
+  }
+  w.finish();
+  return dir;
 }
 
 }  // namespace
@@ -466,14 +496,16 @@ TEST_CASE("tipflow detect on a marker at 320x240 whose two sides near the end ar
 }
 
 TEST_CASE("tipflow detect reads the end again in each frame's pixels: a marker's nib, short in the subsampled edges") {
-  // Edge motion keeps about 1 Canny edge in 17 on these frames, so the
-  // outline's farthest kept edge stops short of a thin end, and the one
-  // rigid move in {H} leaves every frame short by as much. With each frame's
-  // grey levels read along and across the tool near the end, the estimate
-  // came 2.1 mm from the nib; without, 5.7 mm.
+  // With edge motion's 1000 edges, about 1 Canny edge in 17 on these
+  // frames, the outline's farthest kept edge stops short of a thin end, and
+  // the one rigid move in {H} leaves every frame short by as much. With each
+  // frame's grey levels read along and across the tool near the end, the
+  // estimate came 2.1 mm from the nib; without, 5.7 mm. (Robust detect now
+  // keeps 2000 at this width, which leaves the end 2.5 mm short without the
+  // reading; the 1000 keep the gap it closes measurable.)
   const Noted marker = detect_noting("accuracy_profile", "marker", sim_spec("marker", 44, 200, 15.0),
-                                     "end in the images: the outline's end found in");
-  const Again off = detect_and_estimate_again(marker.d, marker.dir, "off", "--end-profile off");
+                                     "end in the images: the outline's end found in", "--max-edges 1000");
+  const Again off = detect_and_estimate_again(marker.d, marker.dir, "off", "--end-profile off --max-edges 1000");
   CHECK(off.detect.output.find("end in the images") == std::string::npos);
   CAPTURE(marker.error, off.error);
   CHECK(marker.error < 0.0035);
@@ -509,12 +541,16 @@ TEST_CASE("tipflow detect on a marker whose first retry reaches the fist's side:
 }
 
 TEST_CASE("tipflow detect when the forearm is the first estimate's only well-supported optimum: estimated again without it") {
-  // A 640x480 marker: pass 1's estimate has no other well-supported
-  // optimum; its candidates less the forearm's estimate the marker's.
+  // A 640x480 marker with edge motion's 1000 edges: pass 1's estimate has
+  // no other well-supported optimum; its candidates less the forearm's
+  // estimate the marker's. (With the 2000 edges robust detect now keeps at
+  // this width, pass 1 starts on the marker itself, as the last check shows.)
   const Noted m = detect_noting("accuracy_forearm_only", "marker", sim_spec("marker", 119, 100, 7.5),
-                                "something that runs on out of view");
-  CAPTURE(m.error);
+                                "something that runs on out of view", "--max-edges 1000");
+  const double kept_by_width = detect_and_estimate_again(m.d, m.dir, "by_width", "").error;
+  CAPTURE(m.error, kept_by_width);
   CHECK(m.error < 0.010);
+  CHECK(kept_by_width < 0.005);
 }
 
 TEST_CASE("tipflow detect on a cup seen from below: a thin circle short of the share on edges is judged with its lip") {
@@ -840,4 +876,20 @@ TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside i
                                 "the rim near the ray lies on the edges at only 33 % of its points, its normal looked for widely");
   CAPTURE(c.error);
   CHECK(c.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 640x480 on a brush moved as the shared sample's renderer moves its brush: edges kept by the frames' width") {
+  // Edge motion's 1000 edges of a 640x480 frame's 17,000 left the brush's
+  // outline half the edges it has at 320x240: few frames agreed on an axis,
+  // and the estimate ended 45 mm off on the bristles' side. Robust detect
+  // keeps 1000 edges per 320 px of width: 2000 here.
+  const auto dir = temp_dir("accuracy_edges_640");
+  auto spec = sample_motion_spec("brush", 315, 30.0);
+  spec.poses_from = sample_motion_640(dir / "source");
+  std::string output;
+  const auto d = detect_sim(dir, "brush", spec, "", &output);
+  CHECK_THAT(output, Catch::Contains("edge motion keeps 2000 edges per frame"));
+  const double error = estimate_error(d.seq, d.csv, dir / "brush.yaml");
+  CAPTURE(error);
+  CHECK(error < 0.005);
 }

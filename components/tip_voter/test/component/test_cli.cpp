@@ -81,6 +81,16 @@ TEST_CASE("tipflow detect: errors name what is wrong") {
   CHECK(size.exit_code != 0);
   CHECK_THAT(size.output, Catch::Contains("camera.max_width") && Catch::Contains("--max-width"));
   CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));
+  // So is the number of edges edge motion keeps: it follows the frames' width.
+  const CliResult edges = tipflow_cli(detect_args(kSample, "multiscale", "robust", dir / "x.csv") +
+                                      " --set edges.max_edges=4000");
+  CHECK(edges.exit_code != 0);
+  CHECK_THAT(edges.output, Catch::Contains("edges.max_edges") && Catch::Contains("--max-edges"));
+  const CliResult negative =
+      tipflow_cli(detect_args(kSample, "multiscale", "robust", dir / "x.csv") + " --max-edges -5");
+  CHECK(negative.exit_code != 0);
+  CHECK_THAT(negative.output, Catch::Contains("--max-edges"));
+  CHECK_FALSE(std::filesystem::exists(dir / "x.csv"));
   const CliResult help = tipflow_cli("detect --help");
   CHECK(help.exit_code == 0);
   CHECK_THAT(help.output, Catch::Contains("--debug-dir") && Catch::Contains("--mode"));
