@@ -46,6 +46,14 @@ constexpr int kCoarseEvals = 250, kFineEvals = 600, kFineStarts = 8;
 // disc takes in the fist with a cup's end, 58-81 mm on a cup of 40 mm held
 // beside {H}'s origin, and fit_rim keeps within 0.6-1.4 of its start).
 constexpr std::array<double, 2> kSmallerRimStarts = {0.75, 0.6};
+// And where the circle from the voter's radius ends at the top of the range
+// fit_rim allows it (within kRangeTop of kMaxRadius times its start: held
+// back by the range, not by the edges), from these: the voter's disc on a
+// cup's body can be half the rim's radius (a 20 mm disc on a 40 mm cup at
+// 640x480, its circle held at 28 mm). Each start's range begins where the
+// last one's ends.
+constexpr std::array<double, 2> kLargerRimStarts = {kMaxRadius, kMaxRadius * kMaxRadius};
+constexpr double kRangeTop = 0.97;
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -433,10 +441,16 @@ std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& 
   if (rim && clear_rim(*rim)) return rim;
   // Smaller starts only where the circle from the voter's radius is the
   // fist's: the sign that the disc took the fist in. Elsewhere they found a
-  // 9 mm circle on a marker, its normal 68 deg from the ray.
-  if (!rim || !fist_wide(*rim)) return std::nullopt;
+  // 9 mm circle on a marker, its normal 68 deg from the ray. Larger ones
+  // only where that circle was held at the top of its range.
+  if (!rim) return std::nullopt;
+  const bool held = rim->radius >= kRangeTop * kMaxRadius * estimate.tip_radius;
+  if (!fist_wide(*rim) && !held) return std::nullopt;
   std::vector<double> radii;
-  for (const double f : kSmallerRimStarts) radii.push_back(f * estimate.tip_radius);
+  if (fist_wide(*rim))
+    for (const double f : kSmallerRimStarts) radii.push_back(f * estimate.tip_radius);
+  else
+    for (const double f : kLargerRimStarts) radii.push_back(f * estimate.tip_radius);
   std::optional<Rim> best;
   for (auto& [r, why] : fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::wide))
     if (r && clear_rim(*r) && (!best || r->cost < best->cost)) best = std::move(r);

@@ -439,13 +439,27 @@ TEST_CASE("images read in place stay readable after their writer's process has g
     INFO("keep " << c.keep << ", read_in_place " << in_place);
     const std::string key = "; the writer reused ";  // the end-of-run line, not the warning at the switch
     const auto at = log.find(key);
-    if (in_place && c.keep == 3) {
+    if (in_place && c.keep == 3 && at == std::string::npos) {
       // Within the pool: every image in place and intact, the last three
       // still so through the reader's own mapping after the writer's process,
       // and with it Fast DDS's mapping of its pool here, has gone.
       CHECK(log.find("handed " + all + " of " + all + " images to its components in place") != std::string::npos);
       CHECK(late_changed.empty());
-      CHECK(at == std::string::npos);
+    } else if (in_place && c.keep == 3) {
+      // The hold is counted in the writer's images: where the reader's
+      // process was kept off the cores while the writer went on (measured:
+      // the suite beside two detection jobs on two cores), three kept images
+      // outlived the pool, and the writer reused some. Then the switch to
+      // copying is said, and none of the images the checker found changed
+      // goes unreported: the reader counts each image the writer may have
+      // reused while it was held, the checker those it did rewrite before
+      // their last check (measured: 3 counted, 2 found changed).
+      CHECK(log.find("its images are copied out from now on") != std::string::npos);
+      const std::size_t reported = std::stoul(log.substr(at + key.size()));
+      CHECK(reported >= 1);
+      CHECK(late_changed.size() <= reported);
+      WARN("the reader fell behind the writer's pool: " << reported << " kept images reported reused, "
+                                                          << late_changed.size() << " found changed");
     } else if (in_place) {
       // Kept for 12 of the writer's images in a pool of 6: the first one
       // found reused (image 0, as image 12 arrived) turned the reader to

@@ -893,3 +893,20 @@ TEST_CASE("tipflow detect at 640x480 on a brush moved as the shared sample's ren
   CAPTURE(error);
   CHECK(error < 0.005);
 }
+
+TEST_CASE("tipflow detect at 640x480 on a cup moved as the shared sample's renderer moves its brush: the rim from larger starts") {
+  // The axis found runs across the cup's mouth, its sides 43 mm apart: a
+  // doubtful axis, so the rim is looked for. The voter's disc, on the cup's
+  // body, is 20 mm in radius where the rim is 40 mm: its circle was held at
+  // the top of the fit's range, 28 mm (40 % on edges), and the end stayed on
+  // the axis, 40.9 mm off. From larger starts the rim itself is found.
+  const auto dir = temp_dir("accuracy_rim_larger_640");
+  auto spec = sample_motion_spec("cup", 316, 30.0);
+  spec.poses_from = sample_motion_640(dir / "source");
+  std::string output;
+  const auto d = detect_sim(dir, "cup", spec, "", &output);
+  CHECK_THAT(output, Catch::Contains("is doubtful") && Catch::Contains("the end's rim instead"));
+  const double error = estimate_error(d.seq, d.csv, dir / "cup.yaml");
+  CAPTURE(error);
+  CHECK(error < 0.005);
+}

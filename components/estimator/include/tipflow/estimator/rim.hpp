@@ -131,7 +131,10 @@ struct EndOptions {
 // on it, or its sides near the end lie over 40 mm apart: kMaxEndWidth),
 // the rim is fitted too (from the tip_radius and, where that circle is as
 // wide as a fist, from 0.75 and 0.6 of it: the voter's disc took in the
-// fist with a cup's end), its normal looked for widely, and a rim no wider
+// fist with a cup's end; where it is held at the top of fit_rim's range,
+// 1.4 times its start, from 1.4 and 1.96 times the tip_radius: a disc on a
+// cup's body half the rim's radius, twenty-third session), its normal
+// looked for widely, and a rim no wider
 // than a tool's with at least 45 % of its points on edges replaces the
 // axis's end: the across-the-cup axis that passes the 45 degree test in a
 // hand frame beside a cup, and a bottle's mouth (twentieth and twenty-first
