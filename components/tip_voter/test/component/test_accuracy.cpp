@@ -191,6 +191,15 @@ std::filesystem::path sample_motion_640(const std::filesystem::path& dir) {
   return dir;
 }
 
+// sample_motion_spec at 640x480: its source written in a directory of its
+// own beside `dir_name`'s (detect_noting makes that one afresh).
+pe::SimSequenceSpec sample_motion_640_spec(const std::string& tool, std::uint64_t seed, double turn_deg,
+                                           const std::string& dir_name) {
+  pe::SimSequenceSpec spec = sample_motion_spec(tool, seed, turn_deg);
+  spec.poses_from = sample_motion_640(temp_dir(dir_name + "_source"));
+  return spec;
+}
+
 }  // namespace
 
 TEST_CASE("robust multi-scale: first candidate hits >= 80 % of visible frames, median scale 0.7-1.4 (broad tips)") {
@@ -883,15 +892,10 @@ TEST_CASE("tipflow detect at 640x480 on a brush moved as the shared sample's ren
   // outline half the edges it has at 320x240: few frames agreed on an axis,
   // and the estimate ended 45 mm off on the bristles' side. Robust detect
   // keeps 1000 edges per 320 px of width: 2000 here.
-  const auto dir = temp_dir("accuracy_edges_640");
-  auto spec = sample_motion_spec("brush", 315, 30.0);
-  spec.poses_from = sample_motion_640(dir / "source");
-  std::string output;
-  const auto d = detect_sim(dir, "brush", spec, "", &output);
-  CHECK_THAT(output, Catch::Contains("edge motion keeps 2000 edges per frame"));
-  const double error = estimate_error(d.seq, d.csv, dir / "brush.yaml");
-  CAPTURE(error);
-  CHECK(error < 0.005);
+  const Noted b = detect_noting("accuracy_edges_640", "brush", sample_motion_640_spec("brush", 315, 30.0, "accuracy_edges_640"),
+                                "edge motion keeps 2000 edges per frame");
+  CAPTURE(b.error);
+  CHECK(b.error < 0.005);
 }
 
 TEST_CASE("tipflow detect at 640x480 on a cup moved as the shared sample's renderer moves its brush: the rim from larger starts") {
@@ -900,13 +904,8 @@ TEST_CASE("tipflow detect at 640x480 on a cup moved as the shared sample's rende
   // body, is 20 mm in radius where the rim is 40 mm: its circle was held at
   // the top of the fit's range, 28 mm (40 % on edges), and the end stayed on
   // the axis, 40.9 mm off. From larger starts the rim itself is found.
-  const auto dir = temp_dir("accuracy_rim_larger_640");
-  auto spec = sample_motion_spec("cup", 316, 30.0);
-  spec.poses_from = sample_motion_640(dir / "source");
-  std::string output;
-  const auto d = detect_sim(dir, "cup", spec, "", &output);
-  CHECK_THAT(output, Catch::Contains("is doubtful") && Catch::Contains("the end's rim instead"));
-  const double error = estimate_error(d.seq, d.csv, dir / "cup.yaml");
-  CAPTURE(error);
-  CHECK(error < 0.005);
+  const Noted c = detect_noting("accuracy_rim_larger_640", "cup", sample_motion_640_spec("cup", 316, 30.0, "accuracy_rim_larger_640"),
+                                "frames agree; the sides near the end 43 mm apart); the end's rim instead");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
 }
