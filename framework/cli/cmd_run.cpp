@@ -340,7 +340,11 @@ int run_one_process(const ResolvedGraph& g, RunOptions opts, const std::string& 
         if (opts.deterministic || !bridge->has_remote_inputs()) continue;
         if (auto stop = feeders.poll()) {
           gave_up = stop->gave_up;
-          ex->request_stop(stop->reason, stop->code);
+          // Feeders that finished leave what they sent to be processed (on a
+          // loaded machine the last image can still wait in a component's
+          // queue); one that gave up or was lost stops this process at once.
+          if (stop->code == 0 && stop->gave_up.empty()) ex->request_stop_when_idle(stop->reason);
+          else ex->request_stop(stop->reason, stop->code);
           return;
         }
       }

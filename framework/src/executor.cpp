@@ -165,6 +165,10 @@ struct Executor::Impl {
   std::condition_variable main_cv;
 
   std::atomic<bool> stopping{false};
+  // request_stop_when_idle: the supervisor ends the run once nothing is in
+  // flight; the reason under result_m.
+  std::atomic<bool> stop_when_idle{false};
+  std::string idle_reason;
   std::mutex result_m;
   RunResult result;
 
@@ -540,10 +544,13 @@ struct Executor::Impl {
     }
     std::lock_guard lk(n.m);
     n.scheduled = false;
-    in_flight.fetch_sub(1);
     // Only lock-step compares queue positions across processes; elsewhere the
-    // ready queue's order is its key and no arrival number is spent.
+    // ready queue's order is its key and no arrival number is spent. The
+    // node is scheduled again before this run is counted out, so that
+    // in_flight never reads 0 while it still has an event (the supervisor's
+    // idle checks).
     schedule_locked(n, holding ? arrivals.fetch_add(1) : 0);
+    in_flight.fetch_sub(1);
   }
 
   static void consume(Node& n, int port) {
@@ -901,6 +908,16 @@ struct Executor::Impl {
           stop_run("every source has ended and all messages are processed", 0);
           break;
         }
+        if (stop_when_idle.load() && in_flight.load() == 0) {
+          std::string why;
+          {
+            std::lock_guard rl(result_m);
+            why = idle_reason;
+          }
+          lk.unlock();
+          stop_run(why, 0);
+          break;
+        }
       }
     }
     close_here();
@@ -1006,5 +1023,14 @@ RunResult Executor::run() { return impl_->run(); }
 void Executor::request_stop() { impl_->stop_run("stop requested (signal)", 0); }
 void Executor::request_stop(const std::string& reason) { impl_->stop_run(reason, 0); }
 void Executor::request_stop(const std::string& reason, int exit_code) { impl_->stop_run(reason, exit_code); }
+void Executor::request_stop_when_idle(const std::string& reason) {
+  {
+    std::lock_guard lk(impl_->result_m);
+    impl_->idle_reason = reason;
+  }
+  impl_->stop_when_idle.store(true);
+  { std::lock_guard lk(impl_->main_m); }
+  impl_->main_cv.notify_all();
+}
 
 }  // namespace tipflow

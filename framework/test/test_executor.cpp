@@ -495,3 +495,42 @@ TEST_CASE("a remote input whose reader has a thread of its own runs its idle com
     }
   }
 }
+
+TEST_CASE("request_stop_when_idle ends a live run only once what was delivered has been processed") {
+  // A live process whose feeders have all finished: the last messages may
+  // still wait in a component's queue (on a loaded machine, the last image
+  // of a DDS test did). Asked to stop when idle, the run processes them
+  // first, and ends with the reason given.
+  const auto path = temp_path("stop_when_idle.txt");
+  std::filesystem::remove(path);
+  const std::string g = "components:\n  remote: {type: counter_source, process: a}\n"
+                        "  rec: {type: recorder, process: b, params: {path: " + path.string() + ", thread: true}}\n"
+                        "connections:\n  - remote.out -> rec.in: {depth: 8}\n";
+  const auto graph = resolve_text(g);
+  OwnThreadBridge bridge(false);
+  RunOptions o;
+  o.process = "b";
+  o.threads = 2;
+  Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
+  RunResult r;
+  std::thread run([&] { r = ex.run(); });
+  struct Joiner {
+    Executor& ex;
+    std::thread& t;
+    ~Joiner() {
+      if (!t.joinable()) return;
+      ex.request_stop("the test ended");
+      t.join();
+    }
+  } joiner{ex, run};
+  const auto deliver = bridge.target();
+  REQUIRE(deliver);
+  for (std::uint64_t k = 0; k < 6; ++k) deliver(detection(k));
+  ex.request_stop_when_idle("every process feeding this one has finished");
+  run.join();
+  CHECK(r.exit_code == 0);
+  CHECK(r.reason == "every process feeding this one has finished");
+  const auto lines = recorded(path);
+  REQUIRE(lines.size() == 6);
+  for (std::size_t k = 0; k < 6; ++k) CHECK(lines[k][1] == std::to_string(k));  // each once, in order
+}

@@ -146,6 +146,11 @@ class Executor {
   void request_stop(const std::string& reason);
   // The same with the run's exit code (a peer lost: 4).
   void request_stop(const std::string& reason, int exit_code);
+  // Thread-safe: ends the run, exit code 0, `reason` its summary's, as soon
+  // as no component is running or has a message waiting: what was already
+  // delivered is processed first (a live process whose feeders have all
+  // finished). A lock-step run ends as it would have.
+  void request_stop_when_idle(const std::string& reason);
 
   struct Impl;
 
