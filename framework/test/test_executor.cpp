@@ -436,6 +436,37 @@ std::vector<std::vector<std::string>> recorded(const std::filesystem::path& p) {
   return out;
 }
 
+// Process b of a graph whose recorder `rec` (writing `path`, with
+// `rec_params` besides) is fed over `connection` from a counter in process
+// a, delivered by an OwnThreadBridge: run on a thread of its own, and
+// stopped and joined however the test ends (a failed REQUIRE too).
+struct RemoteRecorderRun {
+  RemoteRecorderRun(const std::filesystem::path& path, const std::string& rec_params, const std::string& connection,
+                    bool own)
+      : bridge(own),
+        graph(resolve_text("components:\n  remote: {type: counter_source, process: a}\n"
+                           "  rec: {type: recorder, process: b, params: {path: " + path.string() + ", thread: true" +
+                           rec_params + "}}\nconnections:\n  - " + connection + "\n")),
+        ex(graph, tipflow::test::test_registry(), options(), &bridge),
+        run([this] { result = ex.run(); }) {}
+  ~RemoteRecorderRun() {
+    if (!run.joinable()) return;
+    ex.request_stop("the test ended");
+    run.join();
+  }
+  static RunOptions options() {
+    RunOptions o;
+    o.process = "b";
+    o.threads = 2;
+    return o;
+  }
+  OwnThreadBridge bridge;
+  ResolvedGraph graph;
+  Executor ex;
+  RunResult result;
+  std::thread run;
+};
+
 }  // namespace
 
 TEST_CASE("a remote input whose reader has a thread of its own runs its idle component on that thread, and a shared one wakes a worker") {
@@ -444,29 +475,8 @@ TEST_CASE("a remote input whose reader has a thread of its own runs its idle com
     INFO("the reader's thread is " << (own ? "its own" : "shared"));
     const auto path = temp_path(own ? "own_thread.txt" : "shared_thread.txt");
     std::filesystem::remove(path);  // a previous run's lines
-    const std::string g = "components:\n  remote: {type: counter_source, process: a}\n"
-                          "  rec: {type: recorder, process: b, params: {path: " + path.string() +
-                          ", stop_after: 5, thread: true}}\n"
-                          "connections: [remote.out -> rec.in]\n";
-    const auto graph = resolve_text(g);
-    OwnThreadBridge bridge(own);
-    RunOptions o;
-    o.process = "b";
-    o.threads = 2;
-    Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
-    RunResult r;
-    std::thread run([&] { r = ex.run(); });
-    // A failed REQUIRE below still ends the run and joins it.
-    struct Joiner {
-      Executor& ex;
-      std::thread& t;
-      ~Joiner() {
-        if (!t.joinable()) return;
-        ex.request_stop("the test ended");
-        t.join();
-      }
-    } joiner{ex, run};
-    const auto deliver = bridge.target();
+    RemoteRecorderRun rr(path, ", stop_after: 5", "remote.out -> rec.in", own);
+    const auto deliver = rr.bridge.target();
     REQUIRE(deliver);
     // Message 0 may arrive before the run has begun: it then waits in the
     // queue for a worker. Each later one is sent once the one before it is
@@ -480,8 +490,8 @@ TEST_CASE("a remote input whose reader has a thread of its own runs its idle com
         std::this_thread::sleep_for(std::chrono::milliseconds(2));  // waiting for the record, not for time
       REQUIRE(recorded(path).size() == k + 1);
     }
-    run.join();
-    CHECK(r.exit_code == 0);
+    rr.run.join();
+    CHECK(rr.result.exit_code == 0);
     const auto lines = recorded(path);
     REQUIRE(lines.size() == 5);
     // From message 2 on: message 0 may have gone to a worker, which writes
@@ -503,33 +513,14 @@ TEST_CASE("request_stop_when_idle ends a live run only once what was delivered h
   // first, and ends with the reason given.
   const auto path = temp_path("stop_when_idle.txt");
   std::filesystem::remove(path);
-  const std::string g = "components:\n  remote: {type: counter_source, process: a}\n"
-                        "  rec: {type: recorder, process: b, params: {path: " + path.string() + ", thread: true}}\n"
-                        "connections:\n  - remote.out -> rec.in: {depth: 8}\n";
-  const auto graph = resolve_text(g);
-  OwnThreadBridge bridge(false);
-  RunOptions o;
-  o.process = "b";
-  o.threads = 2;
-  Executor ex(graph, tipflow::test::test_registry(), o, &bridge);
-  RunResult r;
-  std::thread run([&] { r = ex.run(); });
-  struct Joiner {
-    Executor& ex;
-    std::thread& t;
-    ~Joiner() {
-      if (!t.joinable()) return;
-      ex.request_stop("the test ended");
-      t.join();
-    }
-  } joiner{ex, run};
-  const auto deliver = bridge.target();
+  RemoteRecorderRun rr(path, "", "remote.out -> rec.in: {depth: 8}", false);
+  const auto deliver = rr.bridge.target();
   REQUIRE(deliver);
   for (std::uint64_t k = 0; k < 6; ++k) deliver(detection(k));
-  ex.request_stop_when_idle("every process feeding this one has finished");
-  run.join();
-  CHECK(r.exit_code == 0);
-  CHECK(r.reason == "every process feeding this one has finished");
+  rr.ex.request_stop_when_idle("every process feeding this one has finished");
+  rr.run.join();
+  CHECK(rr.result.exit_code == 0);
+  CHECK(rr.result.reason == "every process feeding this one has finished");
   const auto lines = recorded(path);
   REQUIRE(lines.size() == 6);
   for (std::size_t k = 0; k < 6; ++k) CHECK(lines[k][1] == std::to_string(k));  // each once, in order
