@@ -301,6 +301,9 @@ constexpr int kMaxCoarse = 8;
 // reads no tool's end and keeps edge motion's default: with 2000, its robust
 // estimates in tipflow eval went from 6.7 to 15.0 px on the bottle.
 constexpr double kEdgesPerWidth = 1000.0 / 320.0;
+// Frames narrower than this get the second look (small_frames_upscale);
+// the rest keep edges by their width (edges_kept).
+bool small_frames(int width) { return width < kPriorWidth; }
 const int kDefaultMaxEdges = tipflow::edge_motion::Params{}.max_edges;
 
 // The edges edge motion keeps per frame: --max-edges, or in robust
@@ -308,7 +311,7 @@ const int kDefaultMaxEdges = tipflow::edge_motion::Params{}.max_edges;
 // `working_width` px; 0: edge motion's own default.
 int edges_kept(const DetectOptions& o, int seq_width, int working_width) {
   if (o.max_edges > 0) return o.max_edges;
-  if (!o.robust || o.detector != "tip_voter" || seq_width < kPriorWidth) return 0;
+  if (!o.robust || o.detector != "tip_voter" || small_frames(seq_width)) return 0;
   const int seen = std::min(seq_width, working_width);
   return std::max(kDefaultMaxEdges, static_cast<int>(std::lround(kEdgesPerWidth * seen)));
 }
@@ -1360,7 +1363,7 @@ constexpr double kClearerRim = 0.10;
 // onto the axis line (--end-centring) makes.
 double small_frames_upscale(const sio::Sequence& seq, const DetectOptions& o) {
   if (!o.robust || !o.small_frames_look || !corrects_tool_end(o) || !o.end.centre) return 1.0;
-  if (seq.camera.width >= kPriorWidth) return 1.0;
+  if (!small_frames(seq.camera.width)) return 1.0;
   return std::min(kSmallFramesUpscale, kPriorWidth / seq.camera.width);
 }
 

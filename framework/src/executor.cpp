@@ -165,8 +165,8 @@ struct Executor::Impl {
   std::condition_variable main_cv;
 
   std::atomic<bool> stopping{false};
-  // request_stop_when_idle: the supervisor ends the run once nothing is in
-  // flight; the reason under result_m.
+  // request_stop_when_idle: the supervisor, at its next 50 ms check, ends
+  // the run once nothing is in flight; the reason under result_m.
   std::atomic<bool> stop_when_idle{false};
   std::string idle_reason;
   std::mutex result_m;
@@ -1028,9 +1028,7 @@ void Executor::request_stop_when_idle(const std::string& reason) {
     std::lock_guard lk(impl_->result_m);
     impl_->idle_reason = reason;
   }
-  impl_->stop_when_idle.store(true);
-  { std::lock_guard lk(impl_->main_m); }
-  impl_->main_cv.notify_all();
+  impl_->stop_when_idle.store(true);  // the supervisor's next check (every 50 ms) sees it
 }
 
 }  // namespace tipflow

@@ -434,7 +434,8 @@ std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& c
 // that ray stands for is in doubt and the acceptance is strict (beside a
 // doubtful axis; or where the images show no axis and the rim near the ray
 // falls short): fitted from the voter's radius, and where that one is as
-// wide as a fist, from kSmallerRimStarts of it (one thread each), the best
+// wide as a fist, from kSmallerRimStarts of it, or where it is held at the
+// top of fit_rim's range, from kLargerRimStarts (one thread each), the best
 // of those that are clear rims (clear_rim).
 std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate) {
   auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
@@ -444,13 +445,10 @@ std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& 
   // 9 mm circle on a marker, its normal 68 deg from the ray. Larger ones
   // only where that circle was held at the top of its range.
   if (!rim) return std::nullopt;
-  const bool held = rim->radius >= kRangeTop * kMaxRadius * estimate.tip_radius;
-  if (!fist_wide(*rim) && !held) return std::nullopt;
+  const bool fist = fist_wide(*rim);
+  if (!fist && rim->radius < kRangeTop * kMaxRadius * estimate.tip_radius) return std::nullopt;
   std::vector<double> radii;
-  if (fist_wide(*rim))
-    for (const double f : kSmallerRimStarts) radii.push_back(f * estimate.tip_radius);
-  else
-    for (const double f : kLargerRimStarts) radii.push_back(f * estimate.tip_radius);
+  for (const double f : fist ? kSmallerRimStarts : kLargerRimStarts) radii.push_back(f * estimate.tip_radius);
   std::optional<Rim> best;
   for (auto& [r, why] : fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::wide))
     if (r && clear_rim(*r) && (!best || r->cost < best->cost)) best = std::move(r);

@@ -162,7 +162,7 @@ pe::SimSequenceSpec sample_motion_spec(const std::string& tool, std::uint64_t se
 }
 
 // The shared sample's poses and times, its camera twice the size (K scaled
-// about the pixel centres' convention, blank frames): a source for replaying
+// as the camera component scales it, blank frames): a source for replaying
 // its motion at 640x480 (as tipflow_perception_eval make --poses-from a
 // sample scaled twice).
 std::filesystem::path sample_motion_640(const std::filesystem::path& dir) {
@@ -176,8 +176,8 @@ std::filesystem::path sample_motion_640(const std::filesystem::path& dir) {
   camera.K(0, 0) *= 2;
   camera.K(0, 1) *= 2;
   camera.K(1, 1) *= 2;
-  camera.K(0, 2) = (camera.K(0, 2) + 0.5) * 2 - 0.5;
-  camera.K(1, 2) = (camera.K(1, 2) + 0.5) * 2 - 0.5;
+  camera.K(0, 2) = tipflow::resized_pixel(camera.K(0, 2), 2.0);
+  camera.K(1, 2) = tipflow::resized_pixel(camera.K(1, 2), 2.0);
   sio::SequenceWriter w(dir, camera);
   const cv::Mat blank(camera.height, camera.width, CV_8UC1, cv::Scalar(0));
   for (const auto& f : src.frames) {  // the truth's pixels left out: they are the sample's
