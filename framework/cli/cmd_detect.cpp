@@ -1357,6 +1357,12 @@ constexpr double kClearerEnd = 0.15;
 // Of a rim's points on edges, how many more (as a share) one look's rim
 // must have than the other look's to be the end whatever their distances.
 constexpr double kClearerRim = 0.10;
+// How far behind the enlarged look's end, along its axis, a first look's
+// doubtful end must lie to be no tool's end [m]: more than a broad end's
+// radius, as far as the most distal choice's tolerance (est::kDistalMargin);
+// the ends this rule took lay 89-198 mm behind, the nearest kept first look
+// 9 mm (docs/results-perception.md, twenty-fourth session).
+constexpr double kBehindAlongAxis = est::kDistalMargin;
 
 // The factor of that second look; 1 where it does not apply. Its gate is
 // the first look's count of frames showing both sides, which only the move
@@ -1545,6 +1551,29 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     if (clearer(result, enlarged))
       return keep_first("the first look's end is " + rim_text(result) + ", the enlarged frames' " +
                         rim_text(enlarged));
+  }
+  // The first look's end carries no axis of its own that the frames vouch
+  // for (a rim, or a doubtful axis), and lies well behind the enlarged
+  // look's end along the axis that end was moved along, which most frames
+  // agree on, whose sides are no fist's, and whose outline is seen: the tool
+  // runs on past the first look's end, so that end is no tool's end (the
+  // fist's rim, the forearm, a shaft), whatever the distances from {H}'s
+  // origin say (twenty-fourth session: fist rims 173-198 mm behind a
+  // brush's end that the 50 mm reach refused, 3.8-3.9 mm off; a forearm
+  // 106 mm behind a bottle's mouth, 88 deg away seen from the origin).
+  if (const bool first_doubtful = tool_rim(result) || !doubtful_axis(result).empty();
+      first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty() &&
+      enlarged.end_axis.squaredNorm() > 0.5) {
+    const double behind = (after->tip_hand - before->tip_hand).dot(enlarged.end_axis);
+    if (behind > kBehindAlongAxis) {
+      std::ostringstream why;
+      why << "the first look's end [" << before->tip_hand.transpose() << "] m is "
+          << (tool_rim(result) ? "a rim " + mm(result.rim_radius) + " mm in radius" : doubtful_axis(result))
+          << " and lies " << mm(behind) << " mm behind the enlarged frames' end [" << after->tip_hand.transpose()
+          << "] m along that end's axis, which " << enlarged.axis_frames << " of " << enlarged.end_frames
+          << " frames agree on: the tool runs on past it";
+      return take(why.str());
+    }
   }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);

@@ -803,6 +803,31 @@ TEST_CASE("tipflow detect at 320x240 on a screwdriver held as the shared sample'
   CHECK(s.error < 0.01);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a screwdriver held as the shared sample's renderer holds it: a rim behind the enlarged end's axis is no end") {
+  // The first look ends on a 60 mm circle about the fist (207.8 mm off);
+  // the enlarged frames find the blade's end on an axis 47 of 59 frames
+  // agree on, 207 mm out along it from that circle. Seen from {H}'s origin
+  // beside the tool that end was not "farther out along the same tool", and
+  // the first look was kept; the tool running on past the rim now decides.
+  const Noted s = detect_noting("accuracy_behind_axis", "screwdriver", sample_geometry_spec("screwdriver", 199),
+                                "lies 207 mm behind the enlarged frames' end");
+  CAPTURE(s.error);
+  CHECK(s.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 in the grip frame: a fist's rim 198 mm behind the brush's end is no other object") {
+  // The same images in the grip frame (poses written there): the first
+  // look's end is a 58 mm circle about the fist, 11 mm from the grip, and
+  // the enlarged frames' end, the brush's, lies 197 mm farther from the
+  // hand: over the 50 mm reach that keeps a second look off other objects.
+  // Along the brush's own axis the rim lies behind that end.
+  pe::SimSequenceSpec spec = sample_geometry_spec("brush", 198);
+  spec.poses_in_grip = true;
+  const Noted b = detect_noting("accuracy_behind_axis_grip", "brush", spec, "lies 198 mm behind the enlarged frames' end");
+  CAPTURE(b.error);
+  CHECK(b.error < 0.01);
+}
+
 TEST_CASE("simulated sequences replaying the shared sample's hand motion: its poses, times and camera, the tool where its brush is") {
   namespace sio = tipflow::sequence_io;
   sio::ReadOptions ro;
