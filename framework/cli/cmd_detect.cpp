@@ -90,6 +90,9 @@ struct Sink {
   // The median distance between the tool's two sides near that axis's end
   // [m] (0: not seen in enough frames).
   double end_sides_width = 0.0;
+  // That axis was seen through a narrower window, where the voter's disc's
+  // own axis only this many of end_frames agreed on (-1: not so).
+  int disc_axis_frames = -1;
 };
 
 std::mutex g_sinks_m;
@@ -565,6 +568,7 @@ std::optional<est::EndCorrection> correct_to_tool_end(const sio::Sequence& seq, 
     s.end_axis = end_axis(*end->end).normalized();
     s.axis_frames = end->end->frames;
     s.end_sides_width = end->end->sides_width;
+    s.disc_axis_frames = end->end->disc_axis_frames;
   }
   if (end->rim) {
     s.rim_on_edges = end->rim->on_edges;
@@ -1358,10 +1362,12 @@ constexpr double kClearerEnd = 0.15;
 // must have than the other look's to be the end whatever their distances.
 constexpr double kClearerRim = 0.10;
 // How far behind the enlarged look's end, along its axis, a first look's
-// doubtful end must lie to be no tool's end [m]: more than a broad end's
-// radius, as far as the most distal choice's tolerance (est::kDistalMargin);
-// the ends this rule took lay 89-198 mm behind, the nearest kept first look
-// 9 mm (docs/results-perception.md, twenty-fourth session).
+// doubtful end must lie to be no tool's end [m]: the most distal choice's
+// tolerance (est::kDistalMargin), beyond a first look's rim's own radius;
+// the ends this rule took lay 89-207 mm behind (rims of 17-60 mm), the
+// nearest kept first look 9 mm, and a cup's own rim (40 mm) 34 mm behind
+// an axis the enlarged frames found across it (docs/results-perception.md,
+// twenty-fourth session).
 constexpr double kBehindAlongAxis = est::kDistalMargin;
 
 // The factor of that second look; 1 where it does not apply. Its gate is
@@ -1520,7 +1526,46 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
       return "an axis whose sides near its end lie " + mm(s.end_sides_width) + " mm apart, the fist's and the end's";
     return std::string();
   };
-  if (const std::string axis = doubtful_axis(enlarged); tool_rim(result) && !axis.empty())
+  // The first look's end carries no axis of its own that the frames vouch
+  // for (a rim, or a doubtful axis), and lies well behind the enlarged
+  // look's end along the axis that end was moved along, which most frames
+  // agree on, whose sides are no fist's, and whose outline is seen: the tool
+  // runs on past the first look's end, so that end is no tool's end (the
+  // fist's rim, the forearm, a shaft), whatever the distances from {H}'s
+  // origin say (twenty-fourth session: fist rims 173-198 mm behind a
+  // brush's end that the 50 mm reach refused, 3.8-3.9 mm off; a forearm
+  // 106 mm behind a bottle's mouth, 88 deg away seen from the origin).
+  // Before the rim rules below, which read such an axis seen only through
+  // a narrower window as doubtful against a rim.
+  if (const bool first_doubtful = tool_rim(result) || !doubtful_axis(result).empty();
+      first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty() &&
+      enlarged.end_axis.squaredNorm() > 0.5) {
+    const double behind = (after->tip_hand - before->tip_hand).dot(enlarged.end_axis);
+    // A point on a rim's circle lies up to its radius from the centre along
+    // an axis across it: behind by more than that.
+    const double reach = kBehindAlongAxis + (tool_rim(result) ? result.rim_radius : 0.0);
+    if (behind > reach) {
+      std::ostringstream why;
+      why << "the first look's end [" << before->tip_hand.transpose() << "] m is "
+          << (tool_rim(result) ? "a rim " + mm(result.rim_radius) + " mm in radius" : doubtful_axis(result))
+          << " and lies " << mm(behind) << " mm behind the enlarged frames' end [" << after->tip_hand.transpose()
+          << "] m along that end's axis, which " << enlarged.axis_frames << " of " << enlarged.end_frames
+          << " frames agree on: the tool runs on past it";
+      return take(why.str());
+    }
+  }
+  // Against a rim, an axis seen only through a narrower window, where the
+  // voter's disc's own axis was weak, is doubtful too: on a cup, a narrow
+  // window on the rim sees a stretch of the lip (36 of 59 frames agreeing,
+  // 50 mm off, against the first look's rim 1.0 mm off).
+  const auto doubtful_against_rim = [&](const Sink& s) {
+    if (std::string axis = doubtful_axis(s); !axis.empty()) return axis;
+    if (s.disc_axis_frames >= 0)
+      return "an axis seen only through a narrower window, the voter's disc's agreed on by only " +
+             std::to_string(s.disc_axis_frames) + " of " + std::to_string(s.end_frames) + " frames";
+    return std::string();
+  };
+  if (const std::string axis = doubtful_against_rim(enlarged); tool_rim(result) && !axis.empty())
     return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, the enlarged "
                       "frames' " + axis);
   if (const std::string axis = doubtful_axis(result); tool_rim(enlarged) && !axis.empty())
@@ -1551,29 +1596,6 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     if (clearer(result, enlarged))
       return keep_first("the first look's end is " + rim_text(result) + ", the enlarged frames' " +
                         rim_text(enlarged));
-  }
-  // The first look's end carries no axis of its own that the frames vouch
-  // for (a rim, or a doubtful axis), and lies well behind the enlarged
-  // look's end along the axis that end was moved along, which most frames
-  // agree on, whose sides are no fist's, and whose outline is seen: the tool
-  // runs on past the first look's end, so that end is no tool's end (the
-  // fist's rim, the forearm, a shaft), whatever the distances from {H}'s
-  // origin say (twenty-fourth session: fist rims 173-198 mm behind a
-  // brush's end that the 50 mm reach refused, 3.8-3.9 mm off; a forearm
-  // 106 mm behind a bottle's mouth, 88 deg away seen from the origin).
-  if (const bool first_doubtful = tool_rim(result) || !doubtful_axis(result).empty();
-      first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty() &&
-      enlarged.end_axis.squaredNorm() > 0.5) {
-    const double behind = (after->tip_hand - before->tip_hand).dot(enlarged.end_axis);
-    if (behind > kBehindAlongAxis) {
-      std::ostringstream why;
-      why << "the first look's end [" << before->tip_hand.transpose() << "] m is "
-          << (tool_rim(result) ? "a rim " + mm(result.rim_radius) + " mm in radius" : doubtful_axis(result))
-          << " and lies " << mm(behind) << " mm behind the enlarged frames' end [" << after->tip_hand.transpose()
-          << "] m along that end's axis, which " << enlarged.axis_frames << " of " << enlarged.end_frames
-          << " frames agree on: the tool runs on past it";
-      return take(why.str());
-    }
   }
   const double farther = after->tip_hand.norm() - before->tip_hand.norm();
   const double angle = est::angle_from_hand_deg(*after, *before);

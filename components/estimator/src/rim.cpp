@@ -507,8 +507,10 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     note << " -> [" << c.to.transpose() << "] m";
     if (found.window_radius != estimate.tip_radius)
       note << "; the axis seen through a window of " << std::lround(found.window_radius * 1000)
-           << " mm radius: the voter's disc of " << std::lround(estimate.tip_radius * 1000)
-           << " mm showed none along the tool";
+           << " mm radius: the voter's disc of " << std::lround(estimate.tip_radius * 1000) << " mm showed "
+           << (found.disc_axis_frames >= 0 ? "one that only " + std::to_string(found.disc_axis_frames) + " of " +
+                                                 std::to_string(frames.size()) + " frames agree on"
+                                           : std::string("none along the tool"));
     if (options.centre && !found.centre_note.empty()) note << "; no move across the tool: " << found.centre_note;
     if (options.fit && !found.fit && !found.fit_note.empty()) note << "; no fit to every frame: " << found.fit_note;
     c.note = note.str();
@@ -532,6 +534,25 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
                                          std::to_string(found->frames) + " of " + std::to_string(frames.size()) +
                                          " frames agree; the sides near the end " +
                                          std::to_string(std::lround(found->sides_width * 1000)) + " mm apart)");
+  }
+  // No rim, and an axis that fewer than half the frames agree on: the
+  // voter's disc may have taken in the fist with a thin tool's end, as
+  // below, but the fist's edges gave it a direction near enough the ray to
+  // pass. Narrower windows are asked for an axis that most frames agree on
+  // (held to the 45 deg bound every axis is), taken when it is no doubtful
+  // axis either: with {H}'s origin 9 cm beside a marker, its own axis lay
+  // 41 deg from the ray, where the disc's (11 of 59 frames agreeing; its
+  // sides 129 mm apart) lay 20 deg from it. From a start beside the tool,
+  // on the hand, a narrower window saw edges along the tool with sides
+  // 55-64 mm apart, the fist's: that end is left doubtful.
+  // Tipflow's robust mode, beyond the paper (docs/results-perception.md,
+  // twenty-fourth session).
+  if (found && weak_axis(found->frames, static_cast<int>(frames.size())) &&
+      found->window_radius == estimate.tip_radius) {
+    if (auto narrow = tool_end(camera, frames, estimate, factor, nullptr, options.centre, options.fit,
+                               options.axis_radii, kRetryAxisAngleDeg, true);
+        narrow && narrow->disc_axis_frames >= 0 && !doubtful_axis(*narrow, static_cast<int>(frames.size())))
+      found = std::move(narrow);
   }
   if (found) return along(std::move(*found));
   // Without an axis along the tool, a broad end may still show its rim;

@@ -628,7 +628,8 @@ std::optional<double> outline_extent(const Camera& camera, const std::vector<Edg
 
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& e,
                                 double factor, std::string* why, bool centre, bool fit,
-                                const std::vector<double>& wider_radii, double retry_angle_deg) {
+                                const std::vector<double>& wider_radii, double retry_angle_deg,
+                                bool narrower_when_weak) {
   const Eigen::Vector3d c = e.tip_hand;
   if (!(e.tip_radius > 0)) {
     say(why, "the estimate has no tip radius (a detector without scale)");
@@ -667,12 +668,28 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
       }
     }
   }
+  int disc_axis_frames = -1;
+  const int n_frames = static_cast<int>(frames.size());
+  if (narrower_when_weak && axis_fit && !across_tool() && radius == e.tip_radius &&
+      weak_axis(axis_fit->inliers, n_frames)) {
+    for (int k = 1; k <= kAxisRetries; ++k) {
+      const double r = std::ldexp(radius, -k);
+      auto f = fit_axis(camera, frames, c, r, nullptr);
+      if (f && !weak_axis(f->inliers, n_frames) &&
+          f->axis.dot(from_hand) >= std::cos(kMaxAxisAngleDeg * M_PI / 180.0)) {
+        disc_axis_frames = axis_fit->inliers;
+        axis_fit = std::move(f), radius = r;
+        break;
+      }
+    }
+  }
   if (!axis_fit) return std::nullopt;
   if (across_tool()) {
     say(why, "the axis from the images points across the tool");
     return std::nullopt;
   }
   ToolEnd t;
+  t.disc_axis_frames = disc_axis_frames;
   t.disc_centre = c;
   t.window_radius = radius;
   t.axis = axis_fit->axis;

@@ -435,3 +435,59 @@ TEST_CASE("tool_end looks through wider windows when the voter's disc is too sma
   // Only radii beyond the disc's are tried: none here, and no axis.
   CHECK_FALSE(tool_end(cam, frames, e, 1.0, &why, true, false, {0.001, 0.002}).has_value());
 }
+
+TEST_CASE("tool_end with narrower_when_weak: a disc axis few frames agree on gives way to a narrower window's") {
+  // A marker held 7 cm beside {H}'s origin: its axis (+z) lies 34 deg from
+  // the ray through the voter's disc, a 45 mm disc centred 15 mm short of
+  // its end. Far behind the end, inside that disc's window only, the fist
+  // shows a strong edge along D in 4 frames of 10 (D 11 deg from the ray)
+  // and along another direction in 3 of 10: the disc's axis is D, which
+  // fewer than half the frames agree on, near enough the ray to pass.
+  const Camera cam = synthetic::camera();
+  const double R = 0.004;
+  const Eigen::Vector3d axis(0, 0, 1), end(0.0, 0.07, 0.12);
+  const Eigen::Vector3d D = Eigen::Vector3d(0, 1, 1).normalized(), D2(1, 0, 0);
+  const auto poses = synthetic::turning_hand_poses(60, 17, end);
+  std::vector<EdgeFrame> frames;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const auto& T = poses[k];
+    EdgeFrame f = fisted_frame(cam, T, end, axis, R, 0.1, 0.0, 0);
+    const int slot = static_cast<int>(k % 10);
+    if (slot < 7) {
+      const Eigen::Vector3d dir = slot < 4 ? D : D2, mid = end - 0.08 * axis;
+      const Eigen::Vector2d p = predict(cam, T, mid - 0.015 * dir), q = predict(cam, T, mid + 0.015 * dir);
+      const Eigen::Vector2d u = (q - p).normalized();
+      const auto theta = static_cast<float>(std::atan(u.y() / (std::abs(u.x()) > 1e-9 ? u.x() : 1e-9)));
+      for (double t = 0; t <= (q - p).norm(); t += 0.5) {
+        const Eigen::Vector2d x = p + t * u;
+        f.edges.push_back({static_cast<float>(x.x()), static_cast<float>(x.y()), theta, 8.0f});
+      }
+    }
+    frames.push_back(std::move(f));
+  }
+  const Estimate e = disc(end - 0.015 * axis, 0.045);
+  REQUIRE(std::acos(e.tip_hand.normalized().dot(axis)) * 180.0 / M_PI > 30.0);  // beyond the 15 deg retries
+  std::string why;
+  const auto plain = tool_end(cam, frames, e, 1.0, &why, true, false);
+  INFO(why);
+  REQUIRE(plain.has_value());
+  CAPTURE(plain->axis.transpose(), plain->frames);
+  CHECK(weak_axis(plain->frames, static_cast<int>(frames.size())));
+  CHECK(std::acos(std::min(1.0, std::abs(plain->axis.dot(axis)))) > 20.0 * M_PI / 180.0);
+  CHECK(plain->disc_axis_frames == -1);
+  const auto t = tool_end(cam, frames, e, 1.0, &why, true, false, {}, kRetryAxisAngleDeg, true);
+  REQUIRE(t.has_value());
+  CAPTURE(t->window_radius, t->axis.transpose(), t->frames, t->end.transpose());
+  CHECK(t->disc_axis_frames == plain->frames);
+  CHECK(t->window_radius < e.tip_radius);
+  CHECK_FALSE(weak_axis(t->frames, static_cast<int>(frames.size())));
+  CHECK(std::acos(std::min(1.0, t->axis.dot(axis))) < 5.0 * M_PI / 180.0);
+  CHECK((t->end - end).norm() < 0.004);
+  // Where the disc's own axis is one most frames agree on, nothing changes.
+  std::vector<EdgeFrame> clean;
+  for (const auto& T : poses) clean.push_back(fisted_frame(cam, T, end, axis, R, 0.1, 0.0, 0));
+  const auto c = tool_end(cam, clean, e, 1.0, &why, true, false, {}, kRetryAxisAngleDeg, true);
+  REQUIRE(c.has_value());
+  CHECK(c->disc_axis_frames == -1);
+  CHECK(c->window_radius == e.tip_radius);
+}

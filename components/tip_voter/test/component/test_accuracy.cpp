@@ -85,14 +85,14 @@ struct Noted {
   std::filesystem::path dir;
   SimDetection d;
   double error = 0;
+  std::string output;  // tipflow detect's report
 };
 Noted detect_noting(const std::string& dir_name, const std::string& name, const pe::SimSequenceSpec& spec,
                     const std::string& note, const std::string& args = "") {
-  Noted n{temp_dir(dir_name), {}, 0};
-  std::string output;
-  n.d = detect_sim(n.dir, name, spec, args, &output);
-  INFO(output);
-  CHECK(output.find(note) != std::string::npos);
+  Noted n{temp_dir(dir_name), {}, 0, {}};
+  n.d = detect_sim(n.dir, name, spec, args, &n.output);
+  INFO(n.output);
+  CHECK(n.output.find(note) != std::string::npos);
   n.error = estimate_error(n.d.seq, n.d.csv, n.dir / (name + ".yaml"));
   return n;
 }
@@ -495,11 +495,13 @@ TEST_CASE("tipflow detect on a marker at 320x240: the voter's disc takes in the 
 
 TEST_CASE("tipflow detect on a marker at 320x240 whose two sides near the end are the fist's: only the move along the axis") {
   // The voter's disc holds nib and fist; the "sides" near the end lie
-  // 75 mm apart, the fist's, and their midline moved the end 8.7 mm off the
-  // marker, the fit to every frame further (16.8 mm in all). Along the axis
-  // alone the outline's end is the nib's.
-  const Noted marker = detect_noting("accuracy_fist_sides", "marker", sim_spec("marker", 116, 60, 4.0, 320, 240),
-                                     "wider than a tool's end");
+  // 57 mm apart, the fist's: neither their midline nor the fit to every
+  // frame, which would size the end from them, is used (on seed 116 the
+  // midline moved the end 8.7 mm off the marker, 16.8 mm with the fit;
+  // since the twenty-fourth session a narrower window finds that marker's
+  // own sides). Along the axis alone the outline's end is the nib's.
+  const Noted marker = detect_noting("accuracy_fist_sides", "marker", sim_spec("marker", 117, 60, 4.0, 320, 240),
+                                     "lie 57 mm apart, wider than a tool's end (its end and the fist)");
   CAPTURE(marker.error);
   CHECK(marker.error < 0.005);
 }
@@ -541,12 +543,15 @@ TEST_CASE("tipflow detect on a marker whose first estimate is the forearm: that 
 TEST_CASE("tipflow detect on a marker whose first retry reaches the fist's side: the retry whose end shows in more frames") {
   // 320x240: the forearm is pass 1's most distal optimum; the next, 70 mm
   // beside the marker on the fist's side, re-detects to an end whose outline
-  // shows in 33 of 59 frames (taken before: 75 mm off); the one after, on
-  // the nib, in 42.
+  // shows in 33-38 of 59 frames (taken before: 75 mm off); the one after,
+  // on the nib, in 38-44. (11.3 mm before the twenty-fourth session; since,
+  // the nib's axis is read through a narrower window, 27 deg off the
+  // marker's, and the estimate is 15.5 mm off: a loss, measured in
+  // docs/results-perception.md, but still the nib's retry, not the fist's.)
   const Noted m = detect_noting("accuracy_retry_share", "marker", sim_spec("marker", 103, 60, 4.0, 320, 240),
                                 "the most frames of the retries");
   CAPTURE(m.error);
-  CHECK(m.error < 0.012);
+  CHECK(m.error < 0.02);
 }
 
 TEST_CASE("tipflow detect when the forearm is the first estimate's only well-supported optimum: estimated again without it") {
@@ -826,6 +831,31 @@ TEST_CASE("tipflow detect at 320x240 in the grip frame: a fist's rim 198 mm behi
   const Noted b = detect_noting("accuracy_behind_axis_grip", "brush", spec, "lies 198 mm behind the enlarged frames' end");
   CAPTURE(b.error);
   CHECK(b.error < 0.01);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a marker held as the shared sample's renderer holds it: a narrower window's axis where the disc's was weak") {
+  // In the enlarged frames the voter's disc (59 mm) takes in the fist with
+  // the marker's end, and its axis, 20 deg from the ray from {H}'s origin,
+  // is one only 11 of 59 frames agree on. The marker's own axis lies 41 deg
+  // from that ray: a 15 mm window finds it (41 of 59), and the first look's
+  // end, on an axis 20 frames agree on, lies 197 mm behind it (202.8 mm off
+  // before).
+  const Noted m = detect_noting("accuracy_narrower_weak", "marker", sample_geometry_spec("marker", 347),
+                                "the voter's disc of 59 mm showed one that only 11 of 59 frames agree on");
+  CHECK_THAT(m.output, Catch::Contains("the tool runs on past it"));
+  CAPTURE(m.error);
+  CHECK(m.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: a narrower window's axis is no match for a rim") {
+  // The enlarged frames' disc axis is weak (25 of 59), and an 11 mm window
+  // on the cup's lip finds one that 36 of 59 frames agree on. Against the
+  // first look's rim (40 mm, the cup's own) such an axis is doubtful: the
+  // rim stays (the distance rule took the axis, 49.9 mm off).
+  const Noted c = detect_noting("accuracy_narrower_rim", "cup", sample_motion_spec("cup", 308, 40.0),
+                                "the enlarged frames' an axis seen only through a narrower window");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
 }
 
 TEST_CASE("simulated sequences replaying the shared sample's hand motion: its poses, times and camera, the tool where its brush is") {

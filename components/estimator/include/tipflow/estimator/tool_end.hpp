@@ -68,6 +68,9 @@ struct ToolEnd {
   std::optional<EndFit> fit;                              // fit_end's answer, when it was taken
   std::string fit_note;                                   // why it was not, with `fit`
   double width_seen = 0.0;  // [m] the tool's median width near its end as fit_end measured it, taken or not (0: unseen)
+  // With `narrower_when_weak`: the frames that agreed on the voter's disc's
+  // own axis, which a narrower window's replaced (-1: not replaced).
+  int disc_axis_frames = -1;
 };
 
 // An axis that fewer than half of the `frames` frames agree on.
@@ -146,10 +149,15 @@ std::optional<Eigen::Vector3d> tool_axis(const Camera& camera, const std::vector
 // only within kRetryAxisAngleDeg of it.
 inline constexpr double kMaxAxisAngleDeg = 45.0;
 inline constexpr double kRetryAxisAngleDeg = 15.0;
+// With `narrower_when_weak`, a disc axis that fewer than half the frames
+// agree on (weak_axis) is also replaced by the first narrower window's axis
+// that most frames agree on, held to kMaxAxisAngleDeg: the disc took in the
+// fist with a thin tool's end, and the fist's edges gave it a direction
+// few frames share (disc_axis_frames says so).
 std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
                                 double factor = 1.0, std::string* why = nullptr, bool centre = true, bool fit = true,
                                 const std::vector<double>& wider_radii = {},
-                                double retry_angle_deg = kRetryAxisAngleDeg);
+                                double retry_angle_deg = kRetryAxisAngleDeg, bool narrower_when_weak = false);
 
 // The tool's end from every frame at once. The median move above treats the
 // outline's end as one point in {H}, so two things it cannot see turn into
