@@ -1554,10 +1554,10 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
       return take(why.str());
     }
   }
-  // Against a rim, an axis seen only through a narrower window, where the
-  // voter's disc's own axis was weak, is doubtful too: on a cup, a narrow
-  // window on the rim sees a stretch of the lip (36 of 59 frames agreeing,
-  // 50 mm off, against the first look's rim 1.0 mm off).
+  // Against a rim (either look's), an axis seen only through a narrower
+  // window, where the voter's disc's own axis was weak, is doubtful too: on
+  // a cup, a narrow window on the rim sees a stretch of the lip (36 of 59
+  // frames agreeing, 50 mm off, against the first look's rim 1.0 mm off).
   const auto doubtful_against_rim = [&](const Sink& s) {
     if (std::string axis = doubtful_axis(s); !axis.empty()) return axis;
     if (s.disc_axis_frames >= 0)
@@ -1568,7 +1568,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (const std::string axis = doubtful_against_rim(enlarged); tool_rim(result) && !axis.empty())
     return keep_first("the first look's end is a rim " + mm(result.rim_radius) + " mm in radius, the enlarged "
                       "frames' " + axis);
-  if (const std::string axis = doubtful_axis(result); tool_rim(enlarged) && !axis.empty())
+  if (const std::string axis = doubtful_against_rim(result); tool_rim(enlarged) && !axis.empty())
     return take("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) + " mm in radius, the first look's " +
                 axis);
   // Both looks' ends are rims no wider than a tool's: a clear rim (on the
