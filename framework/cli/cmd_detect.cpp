@@ -1532,10 +1532,10 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // agree on, whose sides are no fist's, and whose outline is seen: the tool
   // runs on past the first look's end, so that end is no tool's end (the
   // fist's rim, the forearm, a shaft), whatever the distances from {H}'s
-  // origin say (twenty-fourth session: fist rims 173-198 mm behind a
-  // brush's end that the 50 mm reach refused, 3.8-3.9 mm off; a forearm
-  // 106 mm behind a bottle's mouth, 88 deg away seen from the origin).
-  // Before the rim rules below, which read such an axis seen only through
+  // origin say (twenty-fourth session: fist rims 173-207 mm behind two
+  // brushes' and a screwdriver's ends, which the 50 mm reach or the 30 deg
+  // angle seen from the origin had refused; 3.8, 3.9 and 0.8 mm off after).
+  // Asked before the rim rules below, which read an axis seen only through
   // a narrower window as doubtful against a rim.
   if (const bool first_doubtful = tool_rim(result) || !doubtful_axis(result).empty();
       first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty() &&
