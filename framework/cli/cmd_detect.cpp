@@ -1538,8 +1538,8 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // Asked before the rim rules below, which read an axis seen only through
   // a narrower window as doubtful against a rim.
   if (const bool first_doubtful = tool_rim(result) || !doubtful_axis(result).empty();
-      first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty() &&
-      enlarged.end_axis.squaredNorm() > 0.5) {
+      first_doubtful && end_seen(enlarged) && enlarged.axis_frames >= 0 && doubtful_axis(enlarged).empty()) {
+    // (axis_frames is set with end_axis, a unit vector: correct_to_tool_end.)
     const double behind = (after->tip_hand - before->tip_hand).dot(enlarged.end_axis);
     // A point on a rim's circle lies up to its radius from the centre along
     // an axis across it: behind by more than that.

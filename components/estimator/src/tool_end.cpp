@@ -644,9 +644,22 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
   double radius = e.tip_radius;
   const Eigen::Vector3d from_hand = c.normalized();
   auto axis_fit = fit_axis(camera, frames, c, radius, why);
-  const auto across_tool = [&] {
-    return axis_fit && axis_fit->axis.dot(from_hand) < std::cos(kMaxAxisAngleDeg * M_PI / 180.0);
+  const auto within = [&](const AxisFit& f, double deg) {
+    return f.axis.dot(from_hand) >= std::cos(deg * M_PI / 180.0);
   };
+  const auto across_tool = [&] { return axis_fit && !within(*axis_fit, kMaxAxisAngleDeg); };
+  // The first of `radii` whose window shows an axis that `accept` takes
+  // replaces the disc's; true when one did.
+  const auto retry_axis = [&](const std::vector<double>& radii, const auto& accept) {
+    for (const double r : radii)
+      if (auto f = fit_axis(camera, frames, c, r, nullptr); f && accept(*f)) {
+        axis_fit = std::move(f), radius = r;
+        return true;
+      }
+    return false;
+  };
+  std::vector<double> narrower;
+  for (int k = 1; k <= kAxisRetries; ++k) narrower.push_back(std::ldexp(e.tip_radius, -k));
   if (!axis_fit || across_tool()) {
     // The voter's disc may have taken in more than the tool's end (a thin
     // tool's nib and the fist, as one disc several times the nib's size):
@@ -654,34 +667,23 @@ std::optional<ToolEnd> tool_end(const Camera& camera, const std::vector<EdgeFram
     // windows look at the end alone; an axis found so, on fewer edges, is
     // taken only when it points nearly away from the hand.
     // Then wider ones (a voter's radius at r_min sees only a broad end's rim).
-    std::vector<double> retries;
-    for (int k = 1; k <= kAxisRetries; ++k) retries.push_back(std::ldexp(radius, -k));
-    const auto narrower = retries.size();
+    std::vector<double> wider;
     for (const double w : wider_radii)
-      if (w > radius) retries.push_back(w);
-    std::sort(retries.begin() + static_cast<std::ptrdiff_t>(narrower), retries.end());
-    for (const double r : retries) {
-      auto f = fit_axis(camera, frames, c, r, nullptr);
-      if (f && f->axis.dot(from_hand) >= std::cos(retry_angle_deg * M_PI / 180.0)) {
-        axis_fit = std::move(f), radius = r;
-        break;
-      }
-    }
+      if (w > radius) wider.push_back(w);
+    std::sort(wider.begin(), wider.end());
+    std::vector<double> retries = narrower;
+    retries.insert(retries.end(), wider.begin(), wider.end());
+    retry_axis(retries, [&](const AxisFit& f) { return within(f, retry_angle_deg); });
   }
   int disc_axis_frames = -1;
   const int n_frames = static_cast<int>(frames.size());
   if (narrower_when_weak && axis_fit && !across_tool() && radius == e.tip_radius &&
       weak_axis(axis_fit->inliers, n_frames)) {
-    for (int k = 1; k <= kAxisRetries; ++k) {
-      const double r = std::ldexp(radius, -k);
-      auto f = fit_axis(camera, frames, c, r, nullptr);
-      if (f && !weak_axis(f->inliers, n_frames) &&
-          f->axis.dot(from_hand) >= std::cos(kMaxAxisAngleDeg * M_PI / 180.0)) {
-        disc_axis_frames = axis_fit->inliers;
-        axis_fit = std::move(f), radius = r;
-        break;
-      }
-    }
+    const int disc_frames = axis_fit->inliers;
+    if (retry_axis(narrower, [&](const AxisFit& f) {
+          return !weak_axis(f.inliers, n_frames) && within(f, kMaxAxisAngleDeg);
+        }))
+      disc_axis_frames = disc_frames;
   }
   if (!axis_fit) return std::nullopt;
   if (across_tool()) {
