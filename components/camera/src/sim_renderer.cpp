@@ -51,6 +51,12 @@ BackgroundMode parse_background_mode(const std::string& text) {
   throw RenderError("unknown background '" + text + "' (expected video, procedural or none)");
 }
 
+HandStyle parse_hand_style(const std::string& text) {
+  if (text == "fist") return HandStyle::fist;
+  if (text == "gripper") return HandStyle::gripper;
+  throw RenderError("unknown hand '" + text + "' (expected fist or gripper)");
+}
+
 struct SimRenderer::Impl {
   explicit Impl(const RenderConfig& c)
       : config(validated(c)),
@@ -124,10 +130,10 @@ RenderOutput SimRenderer::render(const RenderInput& in) {
   // The fist first: it hides the tool's handle, whose samples then fail the
   // depth test before shading.
   m.rasterizer.clear();
-  for (const MeshPart& part : arm_parts())
+  for (const MeshPart& part : arm_parts(m.config.hand))
     if (part.body == Body::hand) m.rasterizer.add(part, in.T_cam_hand);
   for (const MeshPart& part : m.tool->parts) m.rasterizer.add(part, in.T_cam_hand);
-  for (const MeshPart& part : arm_parts())
+  for (const MeshPart& part : arm_parts(m.config.hand))
     if (part.body == Body::forearm) m.rasterizer.add(part, T_cam_forearm);
   m.rasterizer.rasterise();
   m.rasterizer.composite(out.bgr);

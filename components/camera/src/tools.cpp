@@ -116,6 +116,21 @@ double fist_v(double z, double c, double n) {
   return (std::asin(s) + std::numbers::pi / 2) / std::numbers::pi;
 }
 
+// Appends the cuff and the forearm in {F} (lathes run along their +z, turned
+// onto -x_F), and marks every part: the ones before them are the hand's.
+void add_forearm(std::vector<MeshPart>& parts, const Material& cuff, const Material& sleeve) {
+  const std::size_t hand_parts = parts.size();
+  const Eigen::Isometry3d along_minus_x(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()));
+  parts.push_back(lathe({{-0.03, 0.030}, {0.01, 0.031}, {0.03, 0.033}}, 32, cuff, along_minus_x));
+  parts.push_back(lathe({{0.03, 0.0}, {0.03, 0.039}, {0.04, 0.041}, {0.25, 0.046}, {0.26, 0.045}}, 40,
+                        sleeve, along_minus_x));
+  parts.push_back(disc(0.26, 0.045, 0.045, Facing::up, 40, sleeve, along_minus_x));
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    parts[i].is_tool = false;
+    parts[i].body = i < hand_parts ? Body::hand : Body::forearm;
+  }
+}
+
 std::vector<MeshPart> build_arm() {
   std::vector<MeshPart> parts;
   const double c = 0.046, n = 3.0;
@@ -137,18 +152,25 @@ std::vector<MeshPart> build_arm() {
   }
   parts.push_back(lathe(capsule, 24, material(detail::plain({120, 155, 210}, 0.15, 8), 0.15f, 15.0f), thumb));
 
-  // Forearm lathes run along their +z, turned onto -x_F.
-  Eigen::Isometry3d along_minus_x(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY()));
-  const Material fabric = material(detail::sleeve_fabric(), 0.05f, 10.0f);
-  parts.push_back(lathe({{-0.03, 0.030}, {0.01, 0.031}, {0.03, 0.033}}, 32,
-                        material(detail::plain({120, 155, 210}, 0.15, 9), 0.1f, 15.0f), along_minus_x));
-  parts.push_back(lathe({{0.03, 0.0}, {0.03, 0.039}, {0.04, 0.041}, {0.25, 0.046}, {0.26, 0.045}}, 40,
-                        fabric, along_minus_x));
-  parts.push_back(disc(0.26, 0.045, 0.045, Facing::up, 40, fabric, along_minus_x));
-  for (size_t i = 0; i < parts.size(); ++i) {
-    parts[i].is_tool = false;
-    parts[i].body = i < 2 ? Body::hand : Body::forearm;
-  }
+  add_forearm(parts, material(detail::plain({120, 155, 210}, 0.15, 9), 0.1f, 15.0f),
+              material(detail::sleeve_fabric(), 0.05f, 10.0f));
+  return parts;
+}
+
+// A hand of another look than the fist: two dark rounded blocks, the larger
+// about the grip and a step beside the tool, and a dark forearm of the
+// fist's shape. Its edges are straight and its shading flat where the fist's
+// are round and textured; only its appearance differs, not the kinematics.
+std::vector<MeshPart> build_gripper() {
+  std::vector<MeshPart> parts;
+  const Material dark = material(detail::plain({38, 36, 34}, 0.25, 21), 0.2f, 12.0f);
+  parts.push_back(detail::superellipsoid({0.05, 0.042, 0.036}, 8.0, 36, 24, dark));
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.translate(Eigen::Vector3d(-0.035, 0.0, 0.046));
+  parts.push_back(detail::superellipsoid({0.024, 0.038, 0.016}, 8.0, 24, 16, dark, step));
+
+  const Material sleeve = material(detail::plain({52, 50, 48}, 0.2, 22), 0.1f, 10.0f);
+  add_forearm(parts, sleeve, sleeve);
   return parts;
 }
 
@@ -171,9 +193,10 @@ std::vector<std::string> tool_names() {
   return names;
 }
 
-const std::vector<MeshPart>& arm_parts() {
-  static const std::vector<MeshPart> parts = build_arm();
-  return parts;
+const std::vector<MeshPart>& arm_parts(HandStyle style) {
+  static const std::vector<MeshPart> fist = build_arm();
+  static const std::vector<MeshPart> gripper = build_gripper();
+  return style == HandStyle::gripper ? gripper : fist;
 }
 
 }  // namespace tipflow::camera

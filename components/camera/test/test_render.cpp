@@ -120,6 +120,31 @@ TEST_CASE("a separate forearm pose moves only the forearm", "[render]") {
   CHECK(moved.tip_px == rigid.tip_px);
 }
 
+TEST_CASE("the gripper hand is dark where the fist is skin, and draws the same tool and tip", "[render]") {
+  const Eigen::Isometry3d T = hand_sweep_pose(0.0);
+  const Eigen::Vector3d palm = T.translation();
+  const cv::Point palm_px(int(525 * palm.x() / palm.z() + 319.5), int(525 * palm.y() / palm.z() + 239.5));
+  RenderConfig config = clean_config("screwdriver");
+  SimRenderer fist(config);
+  config.hand = HandStyle::gripper;
+  SimRenderer gripper(config);
+  const RenderOutput a = fist.render(at(T)), b = gripper.render(at(T));
+  // Beside the palm, off the tool's axis: the hand's own surface.
+  const cv::Rect patch(palm_px.x - 25, palm_px.y - 4, 9, 9);
+  const cv::Scalar skin = cv::mean(a.bgr(patch)), dark = cv::mean(b.bgr(patch));
+  CHECK(skin[2] > 120);             // the fist's skin is bright red-brown
+  CHECK(dark[0] + dark[1] + dark[2] < 3 * 70);
+  CHECK(cv::countNonZero(silhouette(b.bgr)(patch)) == patch.area());  // drawn, not background
+  CHECK(b.tip_px == a.tip_px);
+  CHECK(b.tip_visible == a.tip_visible);
+  // Near the tip only the tool is drawn: the two hands leave it alike.
+  const cv::Rect tip(int(a.tip_px.x()) - 6, int(a.tip_px.y()) - 6, 13, 13);
+  CHECK(mean_abs_diff(a.bgr(tip), b.bgr(tip)) < 1.0);
+
+  CHECK(parse_hand_style("gripper") == HandStyle::gripper);
+  CHECK_THROWS_WITH(parse_hand_style("claw"), Catch::Contains("claw"));
+}
+
 TEST_CASE("bad configuration and input give RenderError naming the problem", "[render]") {
   RenderConfig config = clean_config("spoon");
   CHECK_THROWS_WITH(SimRenderer(config), Catch::Contains("spoon"));

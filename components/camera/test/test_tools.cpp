@@ -56,6 +56,7 @@ TEST_CASE("meshes are well formed: valid indices, unit normals, colour textures"
   for (const std::string& name : tool_names())
     for (const MeshPart& p : tool(name).parts) parts.push_back(&p);
   for (const MeshPart& p : arm_parts()) parts.push_back(&p);
+  for (const MeshPart& p : arm_parts(HandStyle::gripper)) parts.push_back(&p);
   for (const MeshPart* p : parts) {
     REQUIRE(!p->triangles.empty());
     for (const auto& tri : p->triangles)

@@ -1,7 +1,7 @@
 // tipflow_perception_eval: (a) writes simulated test sequences, (b) scores a
 // detections CSV against a sequence's truth.
 //   tipflow_perception_eval make DIR [--tools bottle,cup,...] [--seeds 1,2] [--frames 200] [--duration 15]
-//                                    [--size 640x480] [--background video|procedural|none]
+//                                    [--size 640x480] [--background video|procedural|none] [--hand fist|gripper]
 //                                    [--hand-frame grip|random|x,y,z,rx,ry,rz] [--turn-about grip|hand]
 //                                    [--poses hand|grip]
 //   tipflow_perception_eval score SEQ_DIR FILE.csv
@@ -31,11 +31,14 @@ std::vector<std::string> split(const std::string& s) {
 
 constexpr const char* kUsage =
     "usage: tipflow_perception_eval make DIR [--tools a,b] [--seeds 1,2] [--frames N] [--duration S] [--size WxH]\n"
-    "                                    [--background video|procedural|none] [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
+    "                                    [--background video|procedural|none] [--hand fist|gripper]\n"
+    "                                    [--hand-frame grip|random|x,y,z,rx,ry,rz]\n"
     "                                    [--turn-about grip|hand] [--poses hand|grip]\n"
     "                                    [--poses-from SEQ_DIR [--replay-turn DEG]]\n"
     "       tipflow_perception_eval score SEQ_DIR FILE.csv\n"
     "  make: simulated sequences DIR/TOOL-SEED (frames, poses, truth) in tipflow-sequence/1\n"
+    "    --hand        the hand's look: fist (default: skin, a thumb, a blue sleeve) or gripper (dark\n"
+    "                  blocks and a dark forearm, a look the detector was not tuned on)\n"
     "    --hand-frame  the hand frame the poses and truth are given in: grip (default: the tool along z\n"
     "                  through the origin), random (drawn from each seed: origin 0.04-0.12 m from the grip,\n"
     "                  random orientation; the images are the same), or x,y,z [m],rx,ry,rz [deg, fixed-axis\n"
@@ -100,6 +103,10 @@ int make(int argc, char** argv) {
     else if (k == "--seeds") seeds = split(v);
     else if (k == "--frames") spec.frames = parse<int>(k, v);
     else if (k == "--background") spec.background = v;
+    else if (k == "--hand") {
+      if (v != "fist" && v != "gripper") throw std::invalid_argument("--hand is fist or gripper, not " + v);
+      spec.hand = v;
+    }
     else if (k == "--duration") spec.duration_s = parse<double>(k, v);
     else if (k == "--hand-frame") hand_frame = v;
     else if (k == "--turn-about") {

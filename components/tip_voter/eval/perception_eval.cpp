@@ -113,6 +113,7 @@ void write_sim_sequence(const std::filesystem::path& dir, const SimSequenceSpec&
   }
   rc.tool = spec.tool;
   rc.background = cam::parse_background_mode(spec.background);
+  rc.hand = cam::parse_hand_style(spec.hand);
   rc.seed = spec.seed;
   cam::SimRenderer renderer(rc);
   const cam::HandSweep sweep = sweep_for(spec.seed, spec.duration_s);

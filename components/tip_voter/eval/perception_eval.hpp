@@ -20,6 +20,7 @@ struct SimSequenceSpec {
   int width = 640;
   int height = 480;
   std::string background = "video";  // video (people walking), procedural or none
+  std::string hand = "fist";          // the hand's look: fist or gripper (camera::HandStyle)
   // The hand frame {H} the sequence records, given in the frame the tool is
   // rendered in ({G}: the tool along z_G from the origin, the fist about it).
   // Identity: the tool's axis runs through {H}'s origin, as this simulator

@@ -19,6 +19,12 @@ enum class BackgroundMode { video, procedural, none };
 // Parses "video", "procedural" or "none"; throws RenderError otherwise.
 BackgroundMode parse_background_mode(const std::string& text);
 
+// How the robot's hand looks (see arm_parts in tools.hpp).
+enum class HandStyle { fist, gripper };
+
+// Parses "fist" or "gripper"; throws RenderError otherwise.
+HandStyle parse_hand_style(const std::string& text);
+
 inline const char* kDefaultBackgroundVideo = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
 
 struct RenderConfig {
@@ -27,6 +33,7 @@ struct RenderConfig {
   Eigen::Matrix3d K = (Eigen::Matrix3d() << 525, 0, 319.5, 0, 525, 239.5, 0, 0, 1).finished();
   std::string tool = "screwdriver";
   BackgroundMode background = BackgroundMode::video;
+  HandStyle hand = HandStyle::fist;
   std::string background_video = kDefaultBackgroundVideo;
   int background_max_frames = 200;  // frames decoded into memory at start-up, then looped
   double background_rate = 1.0;     // seconds of video per second of t

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "tipflow/camera/mesh.hpp"
+#include "tipflow/camera/sim_renderer.hpp"
 
 namespace tipflow::camera {
 
@@ -24,9 +25,12 @@ struct ToolModel {
 const ToolModel& tool(const std::string& name);
 std::vector<std::string> tool_names();
 
-// The robot's fist (around the origin of {H}) and forearm (in the forearm
+// The robot's hand (around the origin of {H}) and forearm (in the forearm
 // frame {F}: origin at the wrist centre, the forearm running along -x_F).
-const std::vector<MeshPart>& arm_parts();
+// fist: a skin-coloured fist with a thumb and a blue sleeve (the default);
+// gripper: dark blocks and a dark forearm, a hand of another look (as the
+// shared sample's renderer draws it), to test what was not tuned on.
+const std::vector<MeshPart>& arm_parts(HandStyle style = HandStyle::fist);
 
 // Where the wrist centre sits in {H} when no forearm pose is given.
 inline constexpr double kWristOffsetX = -0.06;
