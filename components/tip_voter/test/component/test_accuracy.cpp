@@ -908,17 +908,31 @@ TEST_CASE("simulated sequences replaying the shared sample's hand motion: its po
   CHECK(turn_deg > 0.1);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a bottle in a dark gripper moved as the shared sample's renderer moves its brush: edge-max's start only deeper along the line of sight") {
+  // A hand of another look than the fist (--hand gripper). Edge-max's first
+  // estimate lies 62 mm behind the voter's, 9 deg from its line of sight:
+  // farther from {H}'s origin, 10 cm beside the bottle, only by depth. As the
+  // more distal start it ended 20.7 mm off; the voter's start is the mouth.
+  pe::SimSequenceSpec spec = sample_motion_spec("bottle", 407, 30.0);
+  spec.hand = "gripper";
+  const Noted b = detect_noting("accuracy_gripper_sight", "bottle", spec,
+                                "the same thing at another depth, not a farther end");
+  CAPTURE(b.error);
+  CHECK(b.error < 0.005);
+}
+
 TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the enlarged frames' clearer rim") {
-  // The sample's own hand motion, the cup held where its brush is. The ray
-  // from {H}'s origin, 10 cm beside the cup, lies 49 deg from the cup's
-  // axis: the rim looked for near it was a circle tilted 30 deg (36 % of
-  // its points on edges, 72 mm off). In the enlarged frames the rim looked
-  // for widely is the cup's own (54 %), nearer {H}'s origin, which the
-  // distance rule refused; the rim clearly more on the edges is the end.
-  const Noted c = detect_noting("accuracy_replay_rim_enlarged", "cup", sample_motion_spec("cup", 302, 25.0),
-                                "the enlarged frames' end is a rim 39 mm in radius on the edges at 54 %");
+  // The sample's own hand motion, the cup held where its brush is, 10 cm
+  // beside {H}'s origin. The first look's rim is a 42 mm circle with 38 %
+  // of its points on edges; the enlarged frames' is the cup's own, 39 mm
+  // at 58 %: the rim clearly more on the edges is the end (sr4 cup-313,
+  // 70.0 mm off before the rule). This test's first sequence, seed 302,
+  // now finds the cup's rim in the first look: edge-max's start there lay
+  // only deeper along the voter's line of sight, and is refused.
+  const Noted c = detect_noting("accuracy_replay_rim_enlarged", "cup", sample_motion_spec("cup", 313, 30.0),
+                                "the enlarged frames' end is a rim 39 mm in radius on the edges at 58 %");
   CAPTURE(c.error);
-  CHECK(c.error < 0.01);
+  CHECK(c.error < 0.005);
 }
 
 TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the first look's clearer rim") {
