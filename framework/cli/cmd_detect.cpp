@@ -1397,6 +1397,9 @@ constexpr double kSmallFramesReach = 0.05;    // [m]
 // enlarged look's estimate was the better one by 2.7-27 mm (six screwdrivers
 // and a marker), at most 5 more where it was not.
 constexpr double kClearerEnd = 0.15;
+// Frames that show both of the tool's sides near its end, at least, for an
+// end whose sides the other look saw in none (as centre_across's minimum).
+constexpr int kMinSidesFrames = 5;
 // Of a rim's points on edges, how many more (as a share) one look's rim
 // must have than the other look's to be the end whatever their distances.
 constexpr double kClearerRim = 0.10;
@@ -1645,6 +1648,19 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (farther > kSmallFramesReach)
     return keep_first(what.str() + ": over " + std::to_string(std::lround(kSmallFramesReach * 1000)) +
                       " mm, another object, not the same tool's end");
+  // On the same tool, and not over kSmallFramesMargin farther out (farther
+  // still, the rule below takes it anyway), where
+  // the first look saw the tool's two sides near its end in no frame and
+  // the enlarged frames saw them in kMinSidesFrames or more: a thin end
+  // the first look could neither centre nor fit to every frame, its place
+  // along the lines of sight unfixed (on screwdrivers moved as the shared
+  // sample's renderer moves its brush, 2-25 mm farther out than the
+  // enlarged frames' end; docs/results-perception.md, twenty-fifth
+  // session). Nearer the hand by up to est::kDistalMargin is the same end.
+  if (result.sides_seen == 0 && enlarged.sides_seen >= kMinSidesFrames && end_seen(enlarged) &&
+      angle <= est::kSameToolAngleDeg && farther >= -est::kDistalMargin && farther <= kSmallFramesMargin)
+    return take(what.str() + "; the first look saw the tool's two sides near its end in no frame, the enlarged "
+                "frames in " + std::to_string(enlarged.sides_seen) + " of " + std::to_string(enlarged.end_frames));
   // About as far out along the same tool, but with an end that clearly more
   // frames show: the first look's end lay off to the side of the thin end
   // (the enlarged look resolved its two sides), not short of it.

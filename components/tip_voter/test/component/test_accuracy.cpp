@@ -921,6 +921,18 @@ TEST_CASE("tipflow detect at 320x240 on a bottle in a dark gripper moved as the 
   CHECK(b.error < 0.005);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a screwdriver moved as the shared sample's renderer moves its brush: the enlarged frames saw the sides the first look did not") {
+  // The first look's end showed the screwdriver's two sides in no frame:
+  // neither centred nor fitted to every frame, it lay 15 mm out along the
+  // lines of sight. The enlarged frames' end, 4 mm nearer the hand on the
+  // same tool, saw both sides in 6 of 59 frames and is the blade's end
+  // (the distance rule kept the first look: 15.2 mm off).
+  const Noted sd = detect_noting("accuracy_sides_enlarged", "screwdriver", sample_motion_spec("screwdriver", 356, 30.0),
+                                 "the first look saw the tool's two sides near its end in no frame");
+  CAPTURE(sd.error);
+  CHECK(sd.error < 0.005);
+}
+
 TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: the enlarged frames' clearer rim") {
   // The sample's own hand motion, the cup held where its brush is, 10 cm
   // beside {H}'s origin. The first look's rim is a 42 mm circle with 38 %
