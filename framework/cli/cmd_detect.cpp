@@ -706,24 +706,15 @@ HandMotion hand_motion(const sio::Sequence& seq, const Sink& pass1, const Detect
   return m;
 }
 
-// [deg] Edge-max's first estimate lies farther than the voter's along the
-// voter's mean line of sight, within this angle of it, and more than a tool
-// end's width (est::kMaxEndWidth) from it: see more_distal_start.
-constexpr double kAlongSightDeg = 20.0;
-
-// The angle [deg] between b - a and the mean line of sight at a (from a
-// towards the camera centres of every frame, in {H}).
-double angle_to_sight_deg(const sio::Sequence& seq, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  Eigen::Vector3d sight = Eigen::Vector3d::Zero();
+// Every frame's pose, for est::only_deeper_along_sight.
+std::vector<Eigen::Isometry3d> poses_of(const sio::Sequence& seq) {
+  std::vector<Eigen::Isometry3d> out;
   for (const auto& f : seq.frames) {
     Eigen::Isometry3d T;
     T.matrix() = f.T_cam_hand;
-    sight += (T.inverse().translation() - a).normalized();
+    out.push_back(T);
   }
-  const Eigen::Vector3d d = b - a;
-  if (sight.norm() < 1e-9 || d.norm() < 1e-9) return 90.0;
-  const double c = std::abs(d.normalized().dot(sight.normalized()));
-  return std::acos(std::clamp(c, 0.0, 1.0)) * 180.0 / std::numbers::pi;
+  return out;
 }
 
 // A sharp tip is a poor disc: on a screwdriver the voter's five best answers
@@ -766,16 +757,13 @@ std::optional<est::Estimate> more_distal_start(const DetectOptions& o, const po:
   // (docs/results-perception.md, twenty-fifth session). Two starts within a
   // tool end's width of each other may both be that end: the rules above
   // decide between them, as before.
-  if (voter && (edge_max->tip_hand - voter->tip_hand).norm() > est::kMaxEndWidth) {
-    const double sight = angle_to_sight_deg(seq, voter->tip_hand, edge_max->tip_hand);
-    if (sight < kAlongSightDeg) {
-      std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
-                << "] m lies " << std::lround(1000 * (edge_max->tip_hand - voter->tip_hand).norm())
-                << " mm from the voter's [" << voter->tip_hand.transpose() << "] m, " << std::lround(sight)
-                << " deg from its line of sight (under " << kAlongSightDeg
-                << "): the same thing at another depth, not a farther end; re-detection starts from the voter's\n";
-      return voter;
-    }
+  if (double sight = 0; voter && est::only_deeper_along_sight(poses_of(seq), edge_max->tip_hand, voter->tip_hand, &sight)) {
+    std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose() << "] m lies "
+              << std::lround(1000 * (edge_max->tip_hand - voter->tip_hand).norm()) << " mm from the voter's ["
+              << voter->tip_hand.transpose() << "] m, " << std::lround(sight) << " deg from its line of sight (under "
+              << est::kAlongSightDeg
+              << "): the same thing at another depth, not a farther end; re-detection starts from the voter's\n";
+    return voter;
   }
   std::cerr << "tipflow detect: the edge-max first estimate [" << edge_max->tip_hand.transpose()
             << "] m is the more distal one; re-detection starts there\n";

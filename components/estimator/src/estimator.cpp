@@ -5,6 +5,7 @@
 #include "median.hpp"
 #include "search.hpp"
 #include "validate.hpp"
+#include "tipflow/estimator/tool_end.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -259,6 +260,20 @@ Estimate finalise(const CostModel& model, const Camera& camera, const Config& co
 }
 
 }  // namespace
+
+bool only_deeper_along_sight(const std::vector<Eigen::Isometry3d>& T_cam_hand, const Eigen::Vector3d& candidate,
+                             const Eigen::Vector3d& current, double* angle_deg) {
+    if (angle_deg) *angle_deg = 90.0;
+    const Eigen::Vector3d d = candidate - current;
+    if (d.norm() <= kMaxEndWidth) return false;
+    Eigen::Vector3d sight = Eigen::Vector3d::Zero();
+    for (const auto& T : T_cam_hand) sight += (T.inverse().translation() - current).normalized();
+    if (sight.norm() < 1e-9) return false;
+    const double c = std::clamp(std::abs(d.normalized().dot(sight.normalized())), 0.0, 1.0);
+    const double angle = std::acos(c) * 180.0 / std::numbers::pi;
+    if (angle_deg) *angle_deg = angle;
+    return angle < kAlongSightDeg;
+}
 
 Estimate estimate_tip(const Camera& camera, const std::vector<Observation>& observations,
                       const Config& config) {

@@ -181,6 +181,32 @@ TEST_CASE("between two estimates, the one in view beats a more distal one at the
     CHECK_FALSE(clearly_more_distal(near, far));
 }
 
+TEST_CASE("a second estimate only deeper along the first's lines of sight is the same place, not a farther end", "[estimator][multi]") {
+    // Cameras 0.5 m from the tool end, spread +-15 deg about +x of {H}.
+    const Eigen::Vector3d tip(0.1, 0.17, 0.0);
+    std::vector<Eigen::Isometry3d> poses;
+    for (int k = -3; k <= 3; ++k) {
+        const double a = 5.0 * k * M_PI / 180;
+        const Eigen::Vector3d centre = tip + 0.5 * Eigen::Vector3d(std::cos(a), 0, std::sin(a));
+        Eigen::Isometry3d T_hand_cam = Eigen::Isometry3d::Identity();
+        T_hand_cam.translation() = centre;
+        poses.push_back(T_hand_cam.inverse());  // only the camera centre is read
+    }
+    double angle = -1;
+    // 62 mm behind, 9 deg from the mean line of sight: only deeper.
+    const Eigen::Vector3d deeper = tip - 0.062 * Eigen::Vector3d(std::cos(0.157), std::sin(0.157), 0);
+    CHECK(only_deeper_along_sight(poses, deeper, tip, &angle));
+    CHECK(angle == Approx(9.0).margin(0.1));
+    // As far, but out along a tool across the lines of sight: a farther end.
+    CHECK_FALSE(only_deeper_along_sight(poses, tip + Eigen::Vector3d(0, 0.062, 0), tip, &angle));
+    CHECK(angle == Approx(90.0).margin(0.1));
+    // Along the line of sight but within a tool end's width: maybe that end.
+    CHECK_FALSE(only_deeper_along_sight(poses, tip - Eigen::Vector3d(0.036, 0, 0), tip));
+    // Just outside the angle.
+    const double b = (kAlongSightDeg + 1.0) * M_PI / 180;
+    CHECK_FALSE(only_deeper_along_sight(poses, tip - 0.07 * Eigen::Vector3d(std::cos(b), std::sin(b), 0), tip));
+}
+
 TEST_CASE("a second estimate replaces the first only when it lies farther out along the same tool", "[estimator][multi]") {
     Estimate handle, blade, forearm, fist;
     handle.tip_hand = Eigen::Vector3d(-0.011, 0.003, 0.068);  // the voter on a screwdriver's handle

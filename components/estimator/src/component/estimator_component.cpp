@@ -211,12 +211,27 @@ class EstimatorComponent : public Component {
   // the edge with the most significant motion (edge-max) finds the blade's
   // end. With a second detector connected, both are estimated and the second
   // is kept when it lies clearly farther from the hand, out along the same
-  // tool (farther_along_same_tool; tipflow detect does the same).
+  // tool (farther_along_same_tool), and not only deeper along the first's
+  // lines of sight (only_deeper_along_sight; tipflow detect does the same).
   std::optional<Estimate> alternative(const std::optional<Estimate>& main, Context& ctx) const {
     if (batch_alt_.size() < min_detections_) return std::nullopt;
     try {
       Estimate alt = estimate_tip(camera_, batch_alt_, config_);
       if (main && !farther_along_same_tool(alt, *main, alt_margin_)) return std::nullopt;
+      // Farther only along the main estimate's lines of sight: the same
+      // place at another depth, no farther end (only_deeper_along_sight).
+      if (main) {
+        std::vector<Eigen::Isometry3d> poses;
+        for (const Observation& o : batch_alt_) poses.push_back(o.T_cam_hand);
+        if (double sight = 0; only_deeper_along_sight(poses, alt.tip_hand, main->tip_hand, &sight)) {
+          std::ostringstream why;
+          why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") lies "
+              << std::lround(1000 * (alt.tip_hand - main->tip_hand).norm()) << " mm from the first's, "
+              << std::lround(sight) << " deg from its line of sight: the same place at another depth; not used";
+          ctx.info(why.str());
+          return std::nullopt;
+        }
+      }
       std::ostringstream why;
       why << "the second detector's estimate (" << alt.tip_hand.transpose() << ") is "
           << (main ? "the more distal; using it" : "the only one; using it");

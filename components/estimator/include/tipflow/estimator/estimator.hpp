@@ -78,6 +78,21 @@ inline bool farther_along_same_tool(const Estimate& candidate, const Estimate& c
   return angle_from_hand_deg(candidate, current) <= kSameToolAngleDeg;
 }
 
+// tipflow, beyond the paper: a second detector's estimate that lies farther
+// than the first's only along the first's lines of sight is the same place
+// in the images at another depth, no farther end. Edge-max's detections lie
+// along the tool's outline, not at one point, and their optimum can slide
+// along the lines of sight: on a dark hand (docs/results-perception.md,
+// twenty-fifth session) edge-max's estimates lay 62-72 mm behind the voter's
+// right ones, 9-13 deg from its mean line of sight, and won as the more
+// distal. True when `candidate` lies more than kMaxEndWidth (tool_end.hpp,
+// a tool end's width: nearer, both may be that end) from `current` and
+// within kAlongSightDeg of the mean line of sight at `current`, from there
+// towards the camera centres of `T_cam_hand`.
+constexpr double kAlongSightDeg = 20.0;
+bool only_deeper_along_sight(const std::vector<Eigen::Isometry3d>& T_cam_hand, const Eigen::Vector3d& candidate,
+                             const Eigen::Vector3d& current, double* angle_deg = nullptr);
+
 // Validates a camera and a configuration; throws EstimatorError naming the field.
 void validate(const Camera& camera, const Config& config);
 
