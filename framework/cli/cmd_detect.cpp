@@ -18,7 +18,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <numbers>
 #include <sstream>
 #include <thread>
 

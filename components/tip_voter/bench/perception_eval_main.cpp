@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "perception_eval.hpp"
+#include "tipflow/camera/sim_renderer.hpp"
 
 namespace pe = tipflow::perception_eval;
 
@@ -104,7 +105,7 @@ int make(int argc, char** argv) {
     else if (k == "--frames") spec.frames = parse<int>(k, v);
     else if (k == "--background") spec.background = v;
     else if (k == "--hand") {
-      if (v != "fist" && v != "gripper") throw std::invalid_argument("--hand is fist or gripper, not " + v);
+      tipflow::camera::parse_hand_style(v);  // refused here, before any sequence is written
       spec.hand = v;
     }
     else if (k == "--duration") spec.duration_s = parse<double>(k, v);
