@@ -861,8 +861,9 @@ void add_detect_options(po::options_description& desc) {
       "Before those rules, what the ends are: a rim over 60 mm in radius is the fist's, no tool's end (where it "
       "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
       "axis); a rim no wider beats an axis that fewer than half the frames agree on, or whose sides near its end lie "
-      "over 40 mm apart (the fist's and the end's), in either look; of two such rims, one with 45 % of its points on "
-      "edges or more beats one under it by 10 points. Where most frames show both sides only because "
+      "over 40 mm apart (the fist's and the end's), in either look; of two such rims with 45 % of their points on "
+      "edges or more, one over 1.2 times the other's radius and on no fewer points is the end; one with 45 % or "
+      "more beats one on 10 points fewer. Where most frames show both sides only because "
       "they are the fist's (over 40 mm apart), the second look is made too, and its end kept when it rests on an "
       "axis that most frames agree on, with sides no fist's and its outline in most frames (on or off)")(
       "border", po::value<double>()->default_value(0.02),
@@ -1602,7 +1603,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
                 axis);
   // Both looks' ends are rims no wider than a tool's: a clear rim (on the
   // edges at est::kClearRimShare of its points or more) is the end, against
-  // one that is not and has clearly fewer (kClearerRim), before the
+  // one that has clearly fewer (kClearerRim), clear or not, before the
   // distance rules read from {H}'s origin. Held as the shared sample's
   // renderer holds its brush, cups' first looks ended on circles tilted
   // 30 deg from the rim (36-37 % on edges, 50-72 mm off) where the enlarged
@@ -1612,13 +1613,30 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // session). The distance rule took the farther both times. Within
   // kClearerRim it still decides: on a cup in the grip frame, the first
   // look's circle at 50 % lay 10 mm short of the enlarged one's at 44 %.
+  // Against a clear rim too: in a dark gripper, a first look's rim at 61 %
+  // (2 mm off) against the enlarged frames' at 47 %, 7 mm farther out and
+  // 10 mm off (twenty-sixth session).
   if (tool_rim(result) && tool_rim(enlarged)) {
     const auto rim_text = [&](const Sink& s) {
       return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
              std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
     };
+    // Of two clear rims, the wider (est::wider_clear_rim): on a cup moved as
+    // the shared sample's renderer moves its brush, in a dark gripper, the
+    // first look's rim was the cup's own (40 mm, 59 %), the enlarged
+    // frames' a 10 mm circle (50 %) 27 mm farther from {H}'s origin, which
+    // the distance rule took (33.0 mm off; twenty-sixth session).
+    const auto wider = [](const Sink& a, const Sink& b) {
+      return est::wider_clear_rim(a.rim_radius, a.rim_on_edges, b.rim_radius, b.rim_on_edges);
+    };
+    if (wider(enlarged, result))
+      return take("the enlarged frames' end is " + rim_text(enlarged) + ", the first look's " + rim_text(result) +
+                  ": the wider clear rim");
+    if (wider(result, enlarged))
+      return keep_first("the first look's end is " + rim_text(result) + ", the enlarged frames' " +
+                        rim_text(enlarged) + ": the wider clear rim");
     const auto clearer = [](const Sink& a, const Sink& b) {
-      return clear_rim(a) && !clear_rim(b) && a.rim_on_edges >= b.rim_on_edges + kClearerRim;
+      return clear_rim(a) && a.rim_on_edges >= b.rim_on_edges + kClearerRim;
     };
     if (clearer(enlarged, result))
       return take("the enlarged frames' end is " + rim_text(enlarged) + ", the first look's " + rim_text(result));

@@ -54,6 +54,10 @@ constexpr std::array<double, 2> kSmallerRimStarts = {0.75, 0.6};
 // last one's ends.
 constexpr std::array<double, 2> kLargerRimStarts = {kMaxRadius, kMaxRadius * kMaxRadius};
 constexpr double kRangeTop = 0.97;
+// [m] A clear rim this narrow is a thin tool's end, fitted from larger
+// starts no more (wider_rim): markers' nibs and screwdrivers' blades fit
+// circles of 3-9 mm, a bottle's mouth 10-14 mm, a cup's rim 40 mm.
+constexpr double kMinWidenedRim = 0.010;
 
 // Strong edges of one frame, bucketed at a few cell sizes for nearest-edge
 // queries: a query within distance tau uses the smallest cell of at least
@@ -430,16 +434,54 @@ std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& c
   return out;
 }
 
+// The note on a clear rim that a wider one replaced.
+std::string smaller_circle(const Rim& r) {
+  return "; the circle from the voter's radius, " + std::to_string(std::lround(r.radius * 1000)) + " mm at " +
+         std::to_string(std::lround(100 * r.on_edges)) +
+         " % of its points, is a smaller one than the widest clear rim from larger starts";
+}
+
+// A clear rim may be a smaller circle than the end's rim, which fit_rim's
+// range (kMinRadius-kMaxRadius of its start) leaves no way out of when the
+// voter's disc was a part of the end (a 24 mm disc on a 40 mm cup: a 29 mm
+// circle 14 mm off the rim's centre). The rim is fitted from
+// kLargerRimStarts of `start` too (one thread each), and the widest of
+// those that is wider_clear_rim than `rim` is the end's. Not about a circle
+// under kMinWidenedRim, a thin end's (a marker's nib: the wider circle
+// found about a 3 mm one was a 16 mm circle tilted 50 deg from the marker,
+// 19 mm off where the nib's had been 7). Tipflow's robust mode, beyond the
+// paper (docs/results-perception.md, twenty-sixth session).
+std::optional<Rim> wider_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
+                             double start, RimNormal normal, const Rim& rim) {
+  if (rim.radius < kMinWidenedRim) return std::nullopt;
+  std::vector<double> radii;
+  for (const double f : kLargerRimStarts) radii.push_back(f * start);
+  std::optional<Rim> widest;
+  for (auto& [fit, why] : fit_rims(camera, frames, c, radii, normal))
+    if (fit && wider_clear_rim(fit->radius, fit->on_edges, rim.radius, rim.on_edges) &&
+        (!widest || fit->radius > widest->radius))
+      widest = std::move(fit);
+  return widest;
+}
+
 // The rim looked for widely about the ray from the hand, where the axis
 // that ray stands for is in doubt and the acceptance is strict (beside a
 // doubtful axis; or where the images show no axis and the rim near the ray
 // falls short): fitted from the voter's radius, and where that one is as
 // wide as a fist, from kSmallerRimStarts of it, or where it is held at the
 // top of fit_rim's range, from kLargerRimStarts (one thread each), the best
-// of those that are clear rims (clear_rim).
-std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate) {
+// of those that are clear rims (clear_rim). A clear rim from the voter's
+// radius gives way to a wider one (wider_rim), and `how` then says so.
+std::optional<Rim> wide_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Estimate& estimate,
+                            std::string& how) {
   auto rim = fit_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, nullptr, RimNormal::wide);
-  if (rim && clear_rim(*rim)) return rim;
+  if (rim && clear_rim(*rim)) {
+    if (auto wider = wider_rim(camera, frames, estimate.tip_hand, estimate.tip_radius, RimNormal::wide, *rim)) {
+      how = smaller_circle(*rim);
+      return wider;
+    }
+    return rim;
+  }
   // Smaller starts only where the circle from the voter's radius is the
   // fist's: the sign that the disc took the fist in. Elsewhere they found a
   // 9 mm circle on a marker, its normal 68 deg from the ray. Larger ones
@@ -529,11 +571,13 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // mode, beyond the paper; measured in docs/results-perception.md,
   // twentieth and twenty-first sessions.
   if (found && options.rim && doubtful_axis(*found, static_cast<int>(frames.size()))) {
-    if (auto rim = wide_rim(camera, frames, estimate))
+    std::string how;
+    if (auto rim = wide_rim(camera, frames, estimate, how))
       return to_rim(std::move(*rim), "the axis from the images [" + vector_text(found->axis) + "] is doubtful (" +
                                          std::to_string(found->frames) + " of " + std::to_string(frames.size()) +
                                          " frames agree; the sides near the end " +
-                                         std::to_string(std::lround(found->sides_width * 1000)) + " mm apart)");
+                                         std::to_string(std::lround(found->sides_width * 1000)) + " mm apart)" +
+                                         how);
   }
   // No rim, and an axis that fewer than half the frames agree on: the
   // voter's disc may have taken in the fist with a thin tool's end, as
@@ -571,12 +615,21 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   auto fits = fit_rims(camera, frames, estimate.tip_hand, radii, RimNormal::near_ray);
   std::string rim_why;
   std::optional<Rim> r;
+  double r_start = 0;
   for (std::size_t i = 0; i < radii.size(); ++i) {
     auto& [fit, w] = fits[i];
     const double radius = radii[i];
-    if (fit && (!r || fit->cost < r->cost)) r = std::move(fit);
+    if (fit && (!r || fit->cost < r->cost)) {
+      r_start = radius;
+      r = std::move(fit);
+    }
     if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());
   }
+  // A clear rim near the ray may be a smaller circle than the end's rim
+  // (wider_rim), from the start that found it.
+  if (r && clear_rim(*r))
+    if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
+      return to_rim(std::move(*wider), end_why + smaller_circle(*r));
   // A rim as wide as a fist is the fist's: the voter's disc took it in
   // with a thin tool's end, and no narrower window's axis lay within 15 deg
   // of the ray from the hand. That ray is the tool's only where the tool
@@ -609,8 +662,9 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
   // wide search accepted at fit_rim's own 30 % found wrong circles
   // (twenty-first session). Tipflow's robust mode, beyond the paper
   // (docs/results-perception.md, twenty-second session).
+  std::string how;
   if (!r || !clear_rim(*r))
-    if (auto wide = wide_rim(camera, frames, estimate)) {
+    if (auto wide = wide_rim(camera, frames, estimate, how)) {
       std::string near_ray = "no rim near the ray";
       if (r && fist_wide(*r))
         near_ray = "the rim near the ray, " + std::to_string(std::lround(r->radius * 1000)) +
@@ -618,7 +672,7 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
       else if (r)
         near_ray = "the rim near the ray lies on the edges at only " +
                    std::to_string(static_cast<int>(std::floor(100 * r->on_edges))) + " % of its points";
-      return to_rim(std::move(*wide), end_why + "; " + near_ray + ", its normal looked for widely");
+      return to_rim(std::move(*wide), end_why + "; " + near_ray + ", its normal looked for widely" + how);
     }
   if (!r) {
     if (why) *why = end_why + "; no rim either: " + rim_why;

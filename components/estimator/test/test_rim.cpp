@@ -18,21 +18,32 @@ const Eigen::Vector3d kRim{0.0, 0.0, 0.12};   // the rim's centre: the tip
 const Eigen::Vector3d kBand{0.0, 0.0, 0.08};  // a printed band's edge, nearer the hand
 constexpr double kR = 0.04;
 
-// Edges every ~1.5 px along the images of the circles (centre, radius) about
-// kAxis, running along them, plus `clutter` random edges around the rim.
-std::vector<EdgeFrame> circle_frames(const Camera& cam, const std::vector<Eigen::Isometry3d>& poses,
-                                     const std::vector<Eigen::Vector3d>& centres, int clutter, unsigned seed) {
+// Where the voter's disc sits on a wide cup: on the body, off the axis.
+const Eigen::Vector3d kDisc{-0.015, 0.01, 0.09};
+
+// A circle about kAxis, drawn over the share `arc` of its turn.
+struct Ring {
+  Eigen::Vector3d centre;
+  double radius;
+  double arc = 1.0;
+};
+
+// Edges every ~1.5 px along the rings' images, running along them, plus
+// `clutter` random edges around the rim.
+std::vector<EdgeFrame> ring_frames(const Camera& cam, const std::vector<Eigen::Isometry3d>& poses,
+                                   const std::vector<Ring>& rings, int clutter, unsigned seed) {
   std::mt19937 rng(seed);
   std::vector<EdgeFrame> frames;
   const Eigen::Vector3d u = Eigen::Vector3d::UnitX(), w = Eigen::Vector3d::UnitY();
   for (const auto& T : poses) {
     EdgeFrame f;
     f.T_cam_hand = T;
-    for (const auto& c : centres)
-      for (int k = 0; k < 180; ++k) {
+    for (const auto& r : rings)
+      for (int k = 0; k < static_cast<int>(180 * r.arc); ++k) {
         const double phi = 2 * M_PI * k / 180, dphi = 1e-3;
-        const Eigen::Vector2d p = predict(cam, T, c + kR * (std::cos(phi) * u + std::sin(phi) * w));
-        const Eigen::Vector2d q = predict(cam, T, c + kR * (std::cos(phi + dphi) * u + std::sin(phi + dphi) * w));
+        const Eigen::Vector2d p = predict(cam, T, r.centre + r.radius * (std::cos(phi) * u + std::sin(phi) * w));
+        const Eigen::Vector2d q =
+            predict(cam, T, r.centre + r.radius * (std::cos(phi + dphi) * u + std::sin(phi + dphi) * w));
         const Eigen::Vector2d t = q - p;
         f.edges.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()),
                            static_cast<float>(std::atan2(t.y(), t.x())), 1.0f});
@@ -47,8 +58,13 @@ std::vector<EdgeFrame> circle_frames(const Camera& cam, const std::vector<Eigen:
   return frames;
 }
 
-// Where the voter's disc sits on a wide cup: on the body, off the axis.
-const Eigen::Vector3d kDisc{-0.015, 0.01, 0.09};
+// Whole circles of kR about kAxis at `centres`.
+std::vector<EdgeFrame> circle_frames(const Camera& cam, const std::vector<Eigen::Isometry3d>& poses,
+                                     const std::vector<Eigen::Vector3d>& centres, int clutter, unsigned seed) {
+  std::vector<Ring> rings;
+  for (const auto& c : centres) rings.push_back({c, kR});
+  return ring_frames(cam, poses, rings, clutter, seed);
+}
 
 }  // namespace
 
@@ -145,6 +161,39 @@ TEST_CASE("correct_end moves to the rim's centre only when the images show no ax
   REQUIRE(ladder.has_value());
   CHECK((ladder->to - kRim).norm() < 0.002);
   CHECK(std::abs(ladder->rim->radius - kR) < 0.002);
+}
+
+TEST_CASE("correct_end takes the widest clear rim from larger starts, where it lies on the edges at no fewer of its points") {
+  // The voter's disc took in a part of the end: from its 24 mm radius
+  // fit_rim's range ends at 34 mm, short of the 40 mm rim, and its circle
+  // is a smaller one nearer the hand (a band drawn over 70 % of its turn).
+  const Camera cam = synthetic::camera();
+  const auto poses = synthetic::turning_hand_poses(40, 16, kRim);
+  const Eigen::Vector3d inner{0.0, 0.0, 0.09};
+  std::string why;
+  const auto band_and_rim = ring_frames(cam, poses, {{kRim, kR}, {inner, 0.026, 0.7}}, 60, 10);
+  const auto wider = correct_end(cam, band_and_rim, synthetic::disc(kDisc, 0.024), {}, &why);
+  INFO(why);
+  REQUIRE(wider.has_value());
+  REQUIRE(wider->rim.has_value());
+  INFO(wider->note);
+  CAPTURE(wider->rim->radius, wider->rim->on_edges);
+  CHECK((wider->to - kRim).norm() < 0.002);
+  CHECK(std::abs(wider->rim->radius - kR) < 0.002);
+  CHECK(wider->note.find("is a smaller one than the widest clear rim from larger starts") != std::string::npos);
+  // A wider circle on fewer of its points is no rim to take over a clear
+  // one: the end's 26 mm rim stays, against a 36 mm arc over 60 % of its
+  // turn nearer the hand.
+  const Eigen::Vector3d end{0.0, 0.0, 0.12};
+  const auto arc_and_end = ring_frames(cam, poses, {{end, 0.026}, {inner, 0.036, 0.6}}, 60, 11);
+  const auto kept = correct_end(cam, arc_and_end, synthetic::disc(kDisc, 0.026), {}, &why);
+  REQUIRE(kept.has_value());
+  REQUIRE(kept->rim.has_value());
+  INFO(kept->note);
+  CAPTURE(kept->rim->radius, kept->rim->on_edges);
+  CHECK((kept->to - end).norm() < 0.002);
+  CHECK(std::abs(kept->rim->radius - 0.026) < 0.002);
+  CHECK(kept->note.find("larger starts") == std::string::npos);
 }
 
 TEST_CASE("first_candidate_radius is the median first candidate's scale at the point's depth") {

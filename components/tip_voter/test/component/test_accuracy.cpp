@@ -958,6 +958,29 @@ TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's rende
   CHECK(c.error < 0.005);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: a clear rim smaller than the widest") {
+  // The voter's disc, 24 mm, took in a part of the cup's end: its circle,
+  // held to 0.6-1.4 of that, is a 31 mm one at 46 % of its points, 15 mm
+  // off (sr9 cup-355: 15.3 mm off before the rule). From larger starts the
+  // cup's own rim, 40 mm at 66 %, is the wider clear rim.
+  const Noted c = detect_noting("accuracy_rim_widest", "cup", sample_motion_spec("cup", 355, 30.0),
+                                "is a smaller one than the widest clear rim from larger starts");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: the wider of two looks' clear rims") {
+  // The first look's rim is the cup's own, 40 mm at 59 % of its points; the
+  // enlarged frames' a 10 mm circle at 50 %, 27 mm farther from {H}'s
+  // origin, which the distance rule took (gr2 cup-409: 33.0 mm off).
+  pe::SimSequenceSpec spec = sample_motion_spec("cup", 409, 30.0);
+  spec.hand = "gripper";
+  const Noted c = detect_noting("accuracy_rim_wider_look", "cup", spec,
+                                "the wider clear rim; keeping the first look's detections");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
+}
+
 TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside it: no axis, the rim's normal looked for widely") {
   // The images show no axis along the cup; the rim looked for within 45 deg
   // of the ray from {H}'s origin lies on the edges at 33 % of its points
