@@ -446,14 +446,21 @@ std::string smaller_circle(const Rim& r) {
 // voter's disc was a part of the end (a 24 mm disc on a 40 mm cup: a 29 mm
 // circle 14 mm off the rim's centre). The rim is fitted from
 // kLargerRimStarts of `start` too (one thread each), and the widest of
-// those that is wider_clear_rim than `rim` is the end's. Not about a circle
+// those that is wider_clear_rim than `rim` is the end's. Asked only where
+// the fit was not free: its circle grew past its start (the disc was
+// smaller than the end, which may be wider still) or ended at the bottom
+// of its range (held there by the range, not by the edges). On 211 rim
+// fits of 163 simulated cups that was 49, the six that gained among them;
+// the other fits ended 0.62-1.0 of their starts, and the two larger fits
+// would cost every cup's detect 40-60 % more time. Nor about a circle
 // under kMinWidenedRim, a thin end's (a marker's nib: the wider circle
 // found about a 3 mm one was a 16 mm circle tilted 50 deg from the marker,
 // 19 mm off where the nib's had been 7). Tipflow's robust mode, beyond the
 // paper (docs/results-perception.md, twenty-sixth session).
 std::optional<Rim> wider_rim(const Camera& camera, const std::vector<EdgeFrame>& frames, const Eigen::Vector3d& c,
                              double start, RimNormal normal, const Rim& rim) {
-  if (rim.radius < kMinWidenedRim) return std::nullopt;
+  const bool grew = rim.radius > start, at_bottom = rim.radius <= kMinRadius * start / kRangeTop;
+  if (rim.radius < kMinWidenedRim || !(grew || at_bottom)) return std::nullopt;
   std::vector<double> radii;
   for (const double f : kLargerRimStarts) radii.push_back(f * start);
   std::optional<Rim> widest;
