@@ -862,10 +862,11 @@ void add_detect_options(po::options_description& desc) {
       "is the first look's, the enlarged look's end is kept when its outline shows and most frames agree on its "
       "axis); a rim no wider beats an axis that fewer than half the frames agree on, or whose sides near its end lie "
       "over 40 mm apart (the fist's and the end's), in either look; of two such rims with 45 % of their points on "
-      "edges or more, one over 1.2 times the other's radius and on no fewer points is the end; one with 45 % or "
-      "more beats one on 10 points fewer. Where most frames show both sides only because "
-      "they are the fist's (over 40 mm apart), the second look is made too, and its end kept when it rests on an "
-      "axis that most frames agree on, with sides no fist's and its outline in most frames (on or off)")(
+      "edges or more, one over 1.2 times the other's radius and on no fewer points is the end, the other clear or "
+      "not; one with 45 % or more beats one on 10 points fewer. Where most frames show both sides only because "
+      "they are the fist's (over 40 mm apart), the second look is made too, and its end kept when it is a rim with "
+      "45 % of its points on edges or more, or rests on an axis that most frames agree on, with sides no fist's and "
+      "its outline in most frames (on or off)")(
       "border", po::value<double>()->default_value(0.02),
       "robust: drop candidates whose disc comes within this fraction of the frame's larger side (or half its "
       "radius) of the frame's edge: what the frame cuts off, like the forearm, ends there as bluntly as a tool "
@@ -1528,6 +1529,15 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   if (fist_sides_look) {
     const std::string first_end = "the first look's end has sides " + mm(result.end_sides_width) +
                                   " mm apart near it, the fist's and the end's";
+    // A clear rim is a broad end's, as it is against any doubtful axis
+    // below: on cups in a dark gripper, and in the sample's geometry, the
+    // first look's axis lay along the hand (its sides 71-83 mm apart,
+    // 52-174 mm off) where the enlarged frames' clear rim was the cup's
+    // (45-57 % on edges, 1-5 mm off; twenty-sixth session).
+    if (tool_rim(enlarged) && clear_rim(enlarged))
+      return take(first_end + "; the enlarged frames' end is a clear rim, " + mm(enlarged.rim_radius) +
+                  " mm in radius on the edges at " + std::to_string(std::lround(100 * enlarged.rim_on_edges)) +
+                  " % of its points");
     if (!end_seen(enlarged) || tool_rim(enlarged) || weak_axis(enlarged) || fist_sides(enlarged) ||
         2 * enlarged.outline_ends < enlarged.profiled_frames)
       return keep_first(first_end + "; the enlarged frames' end is no thin tool's end either (an axis most frames "
@@ -1621,11 +1631,12 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
       return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
              std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
     };
-    // Of two clear rims, the wider (est::wider_clear_rim): on a cup moved as
-    // the shared sample's renderer moves its brush, in a dark gripper, the
-    // first look's rim was the cup's own (40 mm, 59 %), the enlarged
-    // frames' a 10 mm circle (50 %) 27 mm farther from {H}'s origin, which
-    // the distance rule took (33.0 mm off; twenty-sixth session).
+    // A clear rim wider than the other look's, on no fewer of its points
+    // (est::wider_clear_rim): on cups moved as the shared sample's renderer
+    // moves its brush, in a dark gripper, the first look's rims were the
+    // cups' own (37-40 mm, 49-59 %), the enlarged frames' 10 and 19 mm
+    // circles (50 and 43 %) 25-27 mm farther from {H}'s origin, which the
+    // distance rule took (33.0 and 24.5 mm off; twenty-sixth session).
     const auto wider = [](const Sink& a, const Sink& b) {
       return est::wider_clear_rim(a.rim_radius, a.rim_on_edges, b.rim_radius, b.rim_on_edges);
     };

@@ -161,6 +161,13 @@ pe::SimSequenceSpec sample_motion_spec(const std::string& tool, std::uint64_t se
   return spec;
 }
 
+// sample_motion_spec with the dark gripper for a hand (--hand gripper).
+pe::SimSequenceSpec gripper_motion_spec(const std::string& tool, std::uint64_t seed, double turn_deg) {
+  pe::SimSequenceSpec spec = sample_motion_spec(tool, seed, turn_deg);
+  spec.hand = "gripper";
+  return spec;
+}
+
 // The shared sample's poses and times, its camera twice the size (K scaled
 // as the camera component scales it, blank frames): a source for replaying
 // its motion at 640x480 (as tipflow_perception_eval make --poses-from a
@@ -913,9 +920,7 @@ TEST_CASE("tipflow detect at 320x240 on a bottle in a dark gripper moved as the 
   // estimate lies 62 mm behind the voter's, 9 deg from its line of sight:
   // farther from {H}'s origin, 10 cm beside the bottle, only by depth. As the
   // more distal start it ended 20.7 mm off; the voter's start is the mouth.
-  pe::SimSequenceSpec spec = sample_motion_spec("bottle", 407, 30.0);
-  spec.hand = "gripper";
-  const Noted b = detect_noting("accuracy_gripper_sight", "bottle", spec,
+  const Noted b = detect_noting("accuracy_gripper_sight", "bottle", gripper_motion_spec("bottle", 407, 30.0),
                                 "the same thing at another depth, not a farther end");
   CAPTURE(b.error);
   CHECK(b.error < 0.005);
@@ -973,10 +978,29 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the sha
   // The first look's rim is the cup's own, 40 mm at 59 % of its points; the
   // enlarged frames' a 10 mm circle at 50 %, 27 mm farther from {H}'s
   // origin, which the distance rule took (gr2 cup-409: 33.0 mm off).
-  pe::SimSequenceSpec spec = sample_motion_spec("cup", 409, 30.0);
-  spec.hand = "gripper";
-  const Noted c = detect_noting("accuracy_rim_wider_look", "cup", spec,
+  const Noted c = detect_noting("accuracy_rim_wider_look", "cup", gripper_motion_spec("cup", 409, 30.0),
                                 "the wider clear rim; keeping the first look's detections");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: a clear rim wider than the other look's that is not") {
+  // The first look's rim is the cup's own, 37 mm at 49 % of its points
+  // (6 mm off); the enlarged frames' a 19 mm circle at 43 %, 25 mm farther
+  // from {H}'s origin, which the distance rule took (gr5 cup-431: 24.5 mm).
+  const Noted c = detect_noting("accuracy_rim_wider_unclear", "cup", gripper_motion_spec("cup", 431, 30.0),
+                                "the wider clear rim; keeping the first look's detections");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.010);
+}
+
+TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: a clear rim against the fist's sides") {
+  // The first look's end rests on an axis along the hand, its sides 83 mm
+  // apart (the fist's), 51.5 mm off; the enlarged frames' end is the cup's
+  // rim, 39 mm at 57 % of its points, which the branch of the fist's sides
+  // refused as no thin tool's end (gr5 cup-432).
+  const Noted c = detect_noting("accuracy_rim_fist_sides", "cup", gripper_motion_spec("cup", 432, 30.0),
+                                "the enlarged frames' end is a clear rim");
   CAPTURE(c.error);
   CHECK(c.error < 0.005);
 }

@@ -58,18 +58,18 @@ inline bool clear_rim(double radius, double on_edges) {
 }
 inline bool clear_rim(const Rim& r) { return clear_rim(r.radius, r.on_edges); }
 
-// A rim is the widest circle at a broad tool's end: of two clear rims, one
-// over kWiderRim times the other's radius that lies on the edges at no
-// fewer of its points is the end's (a smaller circle there is an arc of the
-// rim and the lip's inside, or the rim's near half and the print below it).
+// A rim is the widest circle at a broad tool's end: a clear rim over
+// kWiderRim times another's radius that lies on the edges at no fewer of
+// its points is the end's, whether the other is clear or not (a smaller
+// circle there is an arc of the rim and the lip's inside, or the rim's near
+// half and the print below it).
 // On 163 simulated cups the circles it took over were 10-31 mm in radius
 // where the rim is 40 mm; the wider ones it refused, on fewer points
 // (46-51 % against 53-65 %), were 48-60 mm circles about right-sized rims
 // (docs/results-perception.md, twenty-sixth session).
 inline constexpr double kWiderRim = 1.2;
 inline bool wider_clear_rim(double radius, double on_edges, double other_radius, double other_on_edges) {
-  return clear_rim(radius, on_edges) && clear_rim(other_radius, other_on_edges) &&
-         radius > kWiderRim * other_radius && on_edges >= other_on_edges;
+  return clear_rim(radius, on_edges) && radius > kWiderRim * other_radius && on_edges >= other_on_edges;
 }
 
 // Fits the rim near an estimate of the voter's disc centre `c` (with its
