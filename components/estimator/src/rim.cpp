@@ -436,7 +436,7 @@ std::vector<std::pair<std::optional<Rim>, std::string>> fit_rims(const Camera& c
 
 // The note on a clear rim that a wider one replaced.
 std::string smaller_circle(const Rim& r) {
-  return "; the circle from the voter's radius, " + std::to_string(std::lround(r.radius * 1000)) + " mm at " +
+  return "; the first circle, " + std::to_string(std::lround(r.radius * 1000)) + " mm at " +
          std::to_string(std::lround(100 * r.on_edges)) +
          " % of its points, is a smaller one than the widest clear rim from larger starts";
 }
@@ -685,6 +685,15 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;
   }
+  // An unclear rim near the ray, with no clear one looked for widely, may
+  // be a smaller circle than the end's clear rim too (wider_rim): a 24 mm
+  // circle at 44 % of its points, 20 mm off, where the cup's rim from
+  // larger starts lay on the edges at more (twenty-sixth session: of the
+  // 101 sequences that ended on such a rim, 5 changed, 3 of them by
+  // 3-18 mm closer, none worse).
+  if (!fist_wide(*r))
+    if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
+      return to_rim(std::move(*wider), end_why + smaller_circle(*r));
   return to_rim(std::move(*r), end_why);
 }
 

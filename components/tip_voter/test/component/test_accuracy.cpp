@@ -974,6 +974,17 @@ TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's rende
   CHECK(c.error < 0.005);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: an unclear rim smaller than the widest") {
+  // Both looks' rims near the ray were unclear circles of 19-24 mm (41-44 %
+  // of their points on edges), 20 mm off, and no clear rim was found looked
+  // for widely (sr11 cup-437: 19.8 mm off). From larger starts, the cup's
+  // own rim.
+  const Noted c = detect_noting("accuracy_rim_widest_unclear", "cup", sample_motion_spec("cup", 437, 30.0),
+                                "is a smaller one than the widest clear rim from larger starts");
+  CAPTURE(c.error);
+  CHECK(c.error < 0.005);
+}
+
 TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: the wider of two looks' clear rims") {
   // The first look's rim is the cup's own, 40 mm at 59 % of its points; the
   // enlarged frames' a 10 mm circle at 50 %, 27 mm farther from {H}'s
@@ -984,14 +995,16 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the sha
   CHECK(c.error < 0.005);
 }
 
-TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: a clear rim wider than the other look's that is not") {
-  // The first look's rim is the cup's own, 37 mm at 49 % of its points
-  // (6 mm off); the enlarged frames' a 19 mm circle at 43 %, 25 mm farther
-  // from {H}'s origin, which the distance rule took (gr5 cup-431: 24.5 mm).
-  const Noted c = detect_noting("accuracy_rim_wider_unclear", "cup", gripper_motion_spec("cup", 431, 30.0),
+TEST_CASE("tipflow detect at 320x240 on a cup moved as the shared sample's renderer moves its brush: a clear rim wider than the other look's that is not") {
+  // The first look's rim is the cup's own, 39 mm at 55 % of its points; the
+  // enlarged frames' an 18 mm circle at 44 %, 25 mm off (sr10 cup-417). The
+  // wider test asks only the wider rim to be clear. (On gr5 cup-431, where
+  // it was first needed, the enlarged look now finds the cup's rim itself
+  // from larger starts.)
+  const Noted c = detect_noting("accuracy_rim_wider_unclear", "cup", sample_motion_spec("cup", 417, 30.0),
                                 "the wider clear rim; keeping the first look's detections");
   CAPTURE(c.error);
-  CHECK(c.error < 0.010);
+  CHECK(c.error < 0.005);
 }
 
 TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the shared sample's renderer moves its brush: a clear rim against the fist's sides") {
