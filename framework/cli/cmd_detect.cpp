@@ -1491,6 +1491,10 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // is a broad end's; an axis that fewer than half the frames agree on
   // (weak_axis) may be a rim's tangent or the fist's edges.
   const auto mm = [](double m) { return std::to_string(std::lround(m * 1000)); };
+  const auto rim_text = [&](const Sink& s) {
+    return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
+           std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
+  };
   if (fist_rim(enlarged))
     return keep_first("the enlarged frames' end is a rim " + mm(enlarged.rim_radius) +
                       " mm in radius, as wide as a fist: no tool's end");
@@ -1535,9 +1539,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     // 52-174 mm off) where the enlarged frames' clear rim was the cup's
     // (45-57 % on edges, 1-5 mm off; twenty-sixth session).
     if (tool_rim(enlarged) && clear_rim(enlarged))
-      return take(first_end + "; the enlarged frames' end is a clear rim, " + mm(enlarged.rim_radius) +
-                  " mm in radius on the edges at " + std::to_string(std::lround(100 * enlarged.rim_on_edges)) +
-                  " % of its points");
+      return take(first_end + "; the enlarged frames' end is " + rim_text(enlarged) + ", a clear one");
     if (!end_seen(enlarged) || tool_rim(enlarged) || weak_axis(enlarged) || fist_sides(enlarged) ||
         2 * enlarged.outline_ends < enlarged.profiled_frames)
       return keep_first(first_end + "; the enlarged frames' end is no thin tool's end either (an axis most frames "
@@ -1627,10 +1629,6 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
   // (2 mm off) against the enlarged frames' at 47 %, 7 mm farther out and
   // 10 mm off (twenty-sixth session).
   if (tool_rim(result) && tool_rim(enlarged)) {
-    const auto rim_text = [&](const Sink& s) {
-      return "a rim " + mm(s.rim_radius) + " mm in radius on the edges at " +
-             std::to_string(std::lround(100 * s.rim_on_edges)) + " % of its points";
-    };
     // A clear rim wider than the other look's, on no fewer of its points
     // (est::wider_clear_rim): on cups moved as the shared sample's renderer
     // moves its brush, in a dark gripper, the first look's rims were the

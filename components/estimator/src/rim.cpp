@@ -461,6 +461,8 @@ std::optional<Rim> wider_rim(const Camera& camera, const std::vector<EdgeFrame>&
                              double start, RimNormal normal, const Rim& rim) {
   const bool grew = rim.radius > start, at_bottom = rim.radius <= kMinRadius * start / kRangeTop;
   if (rim.radius < kMinWidenedRim || !(grew || at_bottom)) return std::nullopt;
+  // A circle over kWiderRim times this one would be wider than any clear rim.
+  if (kWiderRim * rim.radius >= kFistRimRadius) return std::nullopt;
   std::vector<double> radii;
   for (const double f : kLargerRimStarts) radii.push_back(f * start);
   std::optional<Rim> widest;
@@ -632,11 +634,16 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     }
     if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());
   }
-  // A clear rim near the ray may be a smaller circle than the end's rim
-  // (wider_rim), from the start that found it.
-  if (r && clear_rim(*r))
+  // The rim near the ray may be a smaller circle than the end's rim
+  // (wider_rim), from the start that found it: asked of a clear one here,
+  // and of an unclear one below, where no clear rim is found looked for widely.
+  const auto wider_near_ray = [&]() -> std::optional<EndCorrection> {
     if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
       return to_rim(std::move(*wider), end_why + smaller_circle(*r));
+    return std::nullopt;
+  };
+  if (r && clear_rim(*r))
+    if (auto c = wider_near_ray()) return c;
   // A rim as wide as a fist is the fist's: the voter's disc took it in
   // with a thin tool's end, and no narrower window's axis lay within 15 deg
   // of the ray from the hand. That ray is the tool's only where the tool
@@ -685,15 +692,11 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;
   }
-  // An unclear rim near the ray, with no clear one looked for widely, may
-  // be a smaller circle than the end's clear rim too (wider_rim): a 24 mm
-  // circle at 44 % of its points, 20 mm off, where the cup's rim from
-  // larger starts lay on the edges at more (twenty-sixth session: of the
-  // 101 sequences that ended on such a rim, 5 changed, 3 of them by
-  // 3-18 mm closer, none worse).
-  if (!fist_wide(*r))
-    if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
-      return to_rim(std::move(*wider), end_why + smaller_circle(*r));
+  // An unclear rim near the ray (wider_near_ray): a 24 mm circle at 44 %
+  // of its points, 20 mm off, where the cup's rim from larger starts lay on
+  // the edges at more (twenty-sixth session: of the 101 sequences that
+  // ended on such a rim, 5 changed, 3 of them by 3-18 mm closer, none worse).
+  if (auto c = wider_near_ray()) return c;
   return to_rim(std::move(*r), end_why);
 }
 

@@ -1013,7 +1013,7 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the sha
   // rim, 39 mm at 57 % of its points, which the branch of the fist's sides
   // refused as no thin tool's end (gr5 cup-432).
   const Noted c = detect_noting("accuracy_rim_fist_sides", "cup", gripper_motion_spec("cup", 432, 30.0),
-                                "the enlarged frames' end is a clear rim");
+                                ", a clear one; writing its detections");
   CAPTURE(c.error);
   CHECK(c.error < 0.005);
 }
