@@ -838,7 +838,8 @@ void add_detect_options(po::options_description& desc) {
       "runs on out of view, as a forearm, has no end), or the images show no tool's end there at all (neither an "
       "axis nor a rim), re-detect from the first estimate's next most distal "
       "well-supported optimum (or, with none, the estimate of pass 1's candidates less the rejected point's), at "
-      "most twice, and keep the one whose end shows in the most frames (a first shown in 90 % of them ends the "
+      "most twice, and keep the one whose end shows in the most frames, an end on an axis most frames agree on, "
+      "its sides no fist's, before one on a doubtful axis (a first shown in 90 % of them ends the "
       "retries; with none seen, a retry that reached a rim), dropping the rejected points' candidates (on or off)")(
       "fuse-edge-max", po::value<std::string>()->default_value("on"),
       (std::string("robust, multiscale: also estimate from edge-max's first pass, and re-detect near it when it is "
@@ -1019,6 +1020,12 @@ constexpr double kClearerAxis = 1.5;
 constexpr int kClearerAxisFrames = 10;
 
 bool weak_axis(const Sink& s) { return s.axis_frames >= 0 && est::weak_axis(s.axis_frames, s.end_frames); }
+// The end rests on an axis whose two sides near it lie as far apart as the
+// fist and a tool's end (est::kMaxEndWidth).
+bool fist_sides(const Sink& s) { return s.axis_frames >= 0 && est::fist_wide(s.end_sides_width); }
+// The end rests on an axis that most frames agree on, its sides near the end
+// no fist's: the tool's own, not the fist's edges or a rim's tangent.
+bool sound_axis(const Sink& s) { return s.axis_frames >= 0 && !weak_axis(s) && !fist_sides(s); }
 
 // Passes 2..o.passes from `start` (robust only): each re-detects near the
 // tip that the previous pass's candidates estimate, and pass 1's unprompted
@@ -1134,6 +1141,17 @@ bool end_unseen(const Sink& s) { return end_read(s) && s.outline_ends < kMinOutl
 bool end_seen(const Sink& s) { return s.at_tool_end && end_read(s) && !end_unseen(s); }
 // The share of the frames read that showed the end's outline.
 double shown_share(const Sink& s) { return end_read(s) ? double(s.outline_ends) / s.profiled_frames : 0.0; }
+// Of two retries whose ends show their outlines, the one kept: an end on a
+// sound axis (sound_axis) beats one on a doubtful axis, whatever their
+// shares; otherwise the end shown in more frames. The forearm's far end,
+// where it leaves no trace of running on out of view, can show in more
+// frames than a thin tool's end (an sr12 screwdriver at 320x240 enlarged:
+// 28 of 56 frames on an axis 17 of them agreed on, its sides 76 mm apart,
+// against 21 of 59 on one that 39 agreed on, the blade's).
+bool retry_beats(const Sink& a, const Sink& b) {
+  if (sound_axis(a) != sound_axis(b)) return sound_axis(a);
+  return shown_share(a) > shown_share(b);
+}
 // "N of M frames": how many showed the end's outline, for the messages.
 std::string outline_shown(const Sink& s) {
   return end_read(s) ? std::to_string(s.outline_ends) + " of " + std::to_string(s.profiled_frames) + " frames"
@@ -1286,6 +1304,7 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
   std::optional<Sink> best;  // of the retries whose end shows, the one shown in the most frames
   std::optional<Sink> rim;   // of the retries that reached a rim, the one most on the edges
   int tries = 0, best_try = 0, rim_try = 0;
+  bool by_axis = false;  // best was kept over a doubtful axis's end shown in more frames
   while (tries < kEndRetries) {
     Sink kept = pass1;
     for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
@@ -1324,12 +1343,22 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     }
     if (!end_seen(again)) continue;
     const double share = shown_share(again);
-    if (!best || share > shown_share(*best)) best = std::move(again), best_try = tries;
+    if (!best || retry_beats(again, *best)) {
+      // Kept on its axis over an end that more frames show (retry_beats).
+      by_axis = best && shown_share(*best) > share;
+      best = std::move(again), best_try = tries;
+    } else if (sound_axis(*best) && !sound_axis(again) && share > shown_share(*best)) {
+      by_axis = true;
+    }
     if (share >= kClearOutline) break;
   }
   if (best) {
     std::cerr << "tipflow detect: the end of retry " << best_try << " shows its outline in " << outline_shown(*best)
-              << (tries > 1 ? ", the most frames of the retries" : "") << "; writing its detections\n";
+              << (by_axis ? ", on an axis " + std::to_string(best->axis_frames) + " of " +
+                                std::to_string(best->end_frames) +
+                                " frames agree on, where a retry's end shown in more frames rests on a doubtful axis"
+                          : tries > 1 ? ", the most frames of the retries" : "")
+              << "; writing its detections\n";
     return std::move(*best);
   }
   // No retry reached an end that shows its outline, but one reached a rim:
@@ -1416,9 +1445,6 @@ bool fist_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius > est:
 bool tool_rim(const Sink& s) { return s.rim_on_edges >= 0 && s.rim_radius <= est::kFistRimRadius; }
 // A tool's rim on the edges at est::kClearRimShare of its points or more.
 bool clear_rim(const Sink& s) { return s.rim_on_edges >= 0 && est::clear_rim(s.rim_radius, s.rim_on_edges); }
-// The end rests on an axis whose two sides near it lie as far apart as the
-// fist and a tool's end (est::kMaxEndWidth).
-bool fist_sides(const Sink& s) { return s.axis_frames >= 0 && est::fist_wide(s.end_sides_width); }
 
 void keep_first(const std::string& why) {
   std::cerr << "tipflow detect: " << why << "; keeping the first look's detections\n";

@@ -1018,6 +1018,19 @@ TEST_CASE("tipflow detect at 320x240 on a cup in a dark gripper moved as the sha
   CHECK(c.error < 0.005);
 }
 
+TEST_CASE("tipflow detect at 320x240 on a screwdriver moved as the shared sample's renderer moves its brush: a retry's end on the blade's axis over one shown in more frames") {
+  // Enlarged, the first start's end runs on out of view (4 of 59 frames);
+  // retry 1 reaches the blade's end, shown in 21 of 59 frames on an axis 39
+  // agree on, and retry 2 the forearm's far end, shown in 28 of 56 on an
+  // axis 17 agree on, its sides 76 mm apart. Kept for its share, the
+  // forearm's end lay 292 mm off and the first look's stood (sr12
+  // screwdriver-443: 78.4 mm off).
+  const Noted sd = detect_noting("accuracy_retry_axis", "screwdriver", sample_motion_spec("screwdriver", 443, 30.0),
+                                 "where a retry's end shown in more frames rests on a doubtful axis");
+  CAPTURE(sd.error);
+  CHECK(sd.error < 0.01);
+}
+
 TEST_CASE("tipflow detect at 320x240 on a cup turned about a hand frame beside it: no axis, the rim's normal looked for widely") {
   // The images show no axis along the cup; the rim looked for within 45 deg
   // of the ray from {H}'s origin lies on the edges at 33 % of its points
