@@ -1301,10 +1301,10 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
                                            : ": something that runs on out of view, not a tool's end");
   };
   std::string last = verdict(first);
-  std::optional<Sink> best;  // of the retries whose end shows, the one shown in the most frames
+  std::optional<Sink> best;  // of the retries whose end shows, the one kept (retry_beats)
   std::optional<Sink> rim;   // of the retries that reached a rim, the one most on the edges
   int tries = 0, best_try = 0, rim_try = 0;
-  bool by_axis = false;  // best was kept over a doubtful axis's end shown in more frames
+  double doubtful_share = -1;  // the most frames (as a share) a seen retry's end on a doubtful axis showed in
   while (tries < kEndRetries) {
     Sink kept = pass1;
     for (const auto& r : rejected) drop_near(kept, seq, r.at, drop_px);
@@ -1343,16 +1343,13 @@ Sink detect_passes(const DetectOptions& o, const po::variables_map& vm, const si
     }
     if (!end_seen(again)) continue;
     const double share = shown_share(again);
-    if (!best || retry_beats(again, *best)) {
-      // Kept on its axis over an end that more frames show (retry_beats).
-      by_axis = best && shown_share(*best) > share;
-      best = std::move(again), best_try = tries;
-    } else if (sound_axis(*best) && !sound_axis(again) && share > shown_share(*best)) {
-      by_axis = true;
-    }
+    if (!sound_axis(again)) doubtful_share = std::max(doubtful_share, share);
+    if (!best || retry_beats(again, *best)) best = std::move(again), best_try = tries;
     if (share >= kClearOutline) break;
   }
   if (best) {
+    // Kept on its axis over an end that more frames show (retry_beats).
+    const bool by_axis = sound_axis(*best) && doubtful_share > shown_share(*best);
     std::cerr << "tipflow detect: the end of retry " << best_try << " shows its outline in " << outline_shown(*best)
               << (by_axis ? ", on an axis " + std::to_string(best->axis_frames) + " of " +
                                 std::to_string(best->end_frames) +
