@@ -1561,7 +1561,7 @@ void look_again_enlarged(const DetectOptions& first, const po::variables_map& vm
     // first look's axis lay along the hand (its sides 71-83 mm apart,
     // 52-174 mm off) where the enlarged frames' clear rim was the cup's
     // (45-57 % on edges, 1-5 mm off; twenty-sixth session).
-    if (tool_rim(enlarged) && clear_rim(enlarged))
+    if (clear_rim(enlarged))  // a clear rim is no wider than a tool's (tool_rim)
       return take(first_end + "; the enlarged frames' end is " + rim_text(enlarged) + ", a clear one");
     if (!end_seen(enlarged) || tool_rim(enlarged) || weak_axis(enlarged) || fist_sides(enlarged) ||
         2 * enlarged.outline_ends < enlarged.profiled_frames)

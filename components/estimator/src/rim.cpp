@@ -634,16 +634,6 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     }
     if (!fit) rim_why += (rim_why.empty() ? "" : "; ") + w + (radii.size() > 1 ? " (from " + std::to_string(static_cast<int>(std::lround(radius * 1000))) + " mm)" : std::string());
   }
-  // The rim near the ray may be a smaller circle than the end's rim
-  // (wider_rim), from the start that found it: asked of a clear one here,
-  // and of an unclear one below, where no clear rim is found looked for widely.
-  const auto wider_near_ray = [&]() -> std::optional<EndCorrection> {
-    if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
-      return to_rim(std::move(*wider), end_why + smaller_circle(*r));
-    return std::nullopt;
-  };
-  if (r && clear_rim(*r))
-    if (auto c = wider_near_ray()) return c;
   // A rim as wide as a fist is the fist's: the voter's disc took it in
   // with a thin tool's end, and no narrower window's axis lay within 15 deg
   // of the ray from the hand. That ray is the tool's only where the tool
@@ -692,11 +682,17 @@ std::optional<EndCorrection> correct_end(const Camera& camera, const std::vector
     if (why) *why = end_why + "; no rim either: " + rim_why;
     return std::nullopt;
   }
-  // An unclear rim near the ray (wider_near_ray): a 24 mm circle at 44 %
+  // The rim near the ray may be a smaller circle than the end's rim
+  // (wider_rim), from the start that found it. Asked here, after the
+  // branches above, of a clear rim (which none of them takes: it is no
+  // fist's, and the wide search is not made about it) and of an unclear
+  // one that the wide search found no clear rim for: a 24 mm circle at 44 %
   // of its points, 20 mm off, where the cup's rim from larger starts lay on
   // the edges at more (twenty-sixth session: of the 101 sequences that
-  // ended on such a rim, 5 changed, 3 of them by 3-18 mm closer, none worse).
-  if (auto c = wider_near_ray()) return c;
+  // ended on such an unclear rim, 5 changed, 3 of them by 3-18 mm closer,
+  // none worse).
+  if (auto wider = wider_rim(camera, frames, estimate.tip_hand, r_start, RimNormal::near_ray, *r))
+    return to_rim(std::move(*wider), end_why + smaller_circle(*r));
   return to_rim(std::move(*r), end_why);
 }
 

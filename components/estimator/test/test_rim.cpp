@@ -184,14 +184,13 @@ TEST_CASE("correct_end takes the widest clear rim from larger starts, where it l
   // A wider circle on fewer of its points is no rim to take over a clear
   // one: the end's 26 mm rim stays, against a 36 mm arc over 60 % of its
   // turn nearer the hand.
-  const Eigen::Vector3d end{0.0, 0.0, 0.12};
-  const auto arc_and_end = ring_frames(cam, poses, {{end, 0.026}, {inner, 0.036, 0.6}}, 60, 11);
+  const auto arc_and_end = ring_frames(cam, poses, {{kRim, 0.026}, {inner, 0.036, 0.6}}, 60, 11);
   const auto kept = correct_end(cam, arc_and_end, synthetic::disc(kDisc, 0.026), {}, &why);
   REQUIRE(kept.has_value());
   REQUIRE(kept->rim.has_value());
   INFO(kept->note);
   CAPTURE(kept->rim->radius, kept->rim->on_edges);
-  CHECK((kept->to - end).norm() < 0.002);
+  CHECK((kept->to - kRim).norm() < 0.002);
   CHECK(std::abs(kept->rim->radius - 0.026) < 0.002);
   CHECK(kept->note.find("larger starts") == std::string::npos);
 }

@@ -1023,7 +1023,7 @@ TEST_CASE("tipflow detect at 320x240 on a screwdriver moved as the shared sample
   // retry 1 reaches the blade's end, shown in 21 of 59 frames on an axis 39
   // agree on, and retry 2 the forearm's far end, shown in 28 of 56 on an
   // axis 17 agree on, its sides 76 mm apart. Kept for its share, the
-  // forearm's end lay 292 mm off and the first look's stood (sr12
+  // forearm's end lay 311 mm off and the first look's stood (sr12
   // screwdriver-443: 78.4 mm off).
   const Noted sd = detect_noting("accuracy_retry_axis", "screwdriver", sample_motion_spec("screwdriver", 443, 30.0),
                                  "where a retry's end shown in more frames rests on a doubtful axis");
