@@ -1147,7 +1147,8 @@ double shown_share(const Sink& s) { return end_read(s) ? double(s.outline_ends) 
 // where it leaves no trace of running on out of view, can show in more
 // frames than a thin tool's end (an sr12 screwdriver at 320x240 enlarged:
 // 28 of 56 frames on an axis 17 of them agreed on, its sides 76 mm apart,
-// against 21 of 59 on one that 39 agreed on, the blade's).
+// against 21 of 59 on one that 39 agreed on, the blade's). Tipflow's robust
+// mode, beyond the paper (docs/results-perception.md, twenty-seventh session).
 bool retry_beats(const Sink& a, const Sink& b) {
   if (sound_axis(a) != sound_axis(b)) return sound_axis(a);
   return shown_share(a) > shown_share(b);
